@@ -1,0 +1,73 @@
+// The resolved graph model: includes expanded, parameters substituted and checked.
+#pragma once
+
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "affordflow/engine/diagnostics.h"
+#include "affordflow/engine/node.h"
+#include "affordflow/engine/params.h"
+
+namespace affordflow {
+
+struct GraphNode {
+  std::string name;  ///< unique; included nodes are prefixed "include_name/"
+  std::string type;
+  ParamValues params;  ///< complete (defaults filled), checked against the type's schema
+  ErrorPolicy on_error = ErrorPolicy::kStop;
+  std::string graph_dir;  ///< directory of the file that declared this node
+  SourceLocation where;
+};
+
+struct GraphEdge {
+  std::string from_node, from_port, to_node, to_port;
+  std::optional<size_t> queue_capacity;  ///< overrides the input's declared capacity
+  std::optional<QueuePolicy> queue_policy;
+  SourceLocation where;
+};
+
+struct GraphParam {
+  std::string name;
+  std::string value;  ///< text, after --set
+  std::string doc;
+};
+
+struct Graph {
+  std::string name;
+  std::string description;
+  std::string file;
+  std::vector<GraphParam> params;
+  std::vector<GraphNode> nodes;
+  std::vector<GraphEdge> edges;
+
+  const GraphNode* find_node(const std::string& name) const;
+};
+
+/// --set overrides: "param=value" (graph parameter) or "node.param=value" (node parameter).
+struct Override {
+  std::string key;
+  std::string value;
+};
+std::optional<Override> parse_override(const std::string& text);
+
+struct LoadResult {
+  std::optional<Graph> graph;  ///< set when there are no diagnostics
+  std::vector<Diagnostic> diagnostics;
+  bool ok() const { return diagnostics.empty() && graph.has_value(); }
+};
+
+/// Loads, resolves and validates a graph file. Never throws on bad input.
+LoadResult load_graph_file(const std::string& path, const std::vector<Override>& overrides = {});
+/// Same, from text; `file` names it in diagnostics and anchors relative includes.
+LoadResult load_graph_text(const std::string& text, const std::string& file,
+                           const std::vector<Override>& overrides = {});
+
+/// The resolved graph as YAML (loadable again).
+std::string graph_to_yaml(const Graph& graph);
+/// Picture sources.
+std::string graph_to_dot(const Graph& graph);
+std::string graph_to_mermaid(const Graph& graph);
+
+}  // namespace affordflow

@@ -1,0 +1,226 @@
+// The node API: a node type declares its ports, parameters and synchronisation once; the
+// engine calls process() when the declared policy is met.
+//
+//   class ScaleCloud : public Node {
+//    public:
+//     static constexpr const char* kType = "scale_cloud";
+//     using Params = ScaleParams;
+//     static void declare(NodeDecl& d) {
+//       d.doc("Multiplies every coordinate by a factor.");
+//       d.input("in", "PointCloud", "cloud to scale");
+//       d.output("out", "PointCloud", "scaled cloud").same_contract_as("in");
+//     }
+//     explicit ScaleCloud(const Params& p) : p_(p) {}
+//     Status process(ProcessContext& ctx) override;
+//   };
+//   AFFORDFLOW_REGISTER_NODE(ScaleCloud);
+#pragma once
+
+#include <cstdint>
+#include <deque>
+#include <memory>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "affordflow/engine/packet.h"
+#include "affordflow/engine/status.h"
+
+namespace affordflow {
+
+enum class QueuePolicy { kBlock, kDropOldest };
+enum class SyncPolicy {
+  kSameTimestamp,  ///< fire with one packet of each connected input, all of one timestamp
+  kLatest,         ///< fire on every packet, with the latest value of every other input
+};
+enum class ErrorPolicy { kStop, kSkip };
+
+const char* queue_policy_name(QueuePolicy p);
+const char* sync_policy_name(SyncPolicy p);
+
+/// What a port promises (outputs) or requires (inputs) beyond its C++ type.
+struct PortContract {
+  std::string frame;                ///< e.g. "hand"; empty = not stated
+  std::string frame_param;          ///< outputs: take the frame from this parameter's value
+  std::vector<std::string> fields;  ///< e.g. {"normals"}
+};
+
+struct InputPortDecl {
+  std::string name;
+  std::string type;  ///< registered port type name, or "any"
+  std::string doc;
+  bool optional = false;  ///< may be left unconnected
+  bool collect = false;   ///< gathers the whole stream; process() runs once at end-of-stream
+  bool fan_in = false;    ///< may be fed by several edges (merged in arrival order)
+  size_t queue_capacity = 16;
+  QueuePolicy queue_policy = QueuePolicy::kBlock;
+  PortContract contract;
+
+  InputPortDecl& make_optional() {
+    optional = true;
+    return *this;
+  }
+  InputPortDecl& make_collect() {
+    collect = true;
+    return *this;
+  }
+  InputPortDecl& allow_fan_in() {
+    fan_in = true;
+    return *this;
+  }
+  InputPortDecl& queue(size_t capacity, QueuePolicy policy = QueuePolicy::kBlock) {
+    queue_capacity = capacity;
+    queue_policy = policy;
+    return *this;
+  }
+  InputPortDecl& frame(std::string f) {
+    contract.frame = std::move(f);
+    return *this;
+  }
+  InputPortDecl& fields(std::vector<std::string> f) {
+    contract.fields = std::move(f);
+    return *this;
+  }
+};
+
+struct OutputPortDecl {
+  std::string name;
+  std::string type;  ///< registered type; with same_as set, ignored (resolved from that input)
+  std::string doc;
+  std::string same_as;  ///< "in": this output carries whatever type/contract feeds input "in"
+  PortContract contract;
+
+  OutputPortDecl& same_type_as(std::string input) {
+    same_as = std::move(input);
+    return *this;
+  }
+  OutputPortDecl& frame(std::string f) {
+    contract.frame = std::move(f);
+    return *this;
+  }
+  OutputPortDecl& frame_from_param(std::string param) {
+    contract.frame_param = std::move(param);
+    return *this;
+  }
+  OutputPortDecl& fields(std::vector<std::string> f) {
+    contract.fields = std::move(f);
+    return *this;
+  }
+};
+
+/// A node type's contract, filled by its static declare().
+class NodeDecl {
+ public:
+  NodeDecl& doc(std::string text) {
+    doc_ = std::move(text);
+    return *this;
+  }
+  NodeDecl& category(std::string c) {
+    category_ = std::move(c);
+    return *this;
+  }
+  NodeDecl& sync(SyncPolicy p) {
+    sync_ = p;
+    return *this;
+  }
+  InputPortDecl& input(std::string name, std::string type, std::string doc) {
+    InputPortDecl& in = inputs_.emplace_back();
+    in.name = std::move(name);
+    in.type = std::move(type);
+    in.doc = std::move(doc);
+    return in;
+  }
+  OutputPortDecl& output(std::string name, std::string type, std::string doc) {
+    OutputPortDecl& out = outputs_.emplace_back();
+    out.name = std::move(name);
+    out.type = std::move(type);
+    out.doc = std::move(doc);
+    return out;
+  }
+
+  const std::string& doc() const { return doc_; }
+  const std::string& category() const { return category_; }
+  SyncPolicy sync() const { return sync_; }
+  const std::deque<InputPortDecl>& inputs() const { return inputs_; }
+  const std::deque<OutputPortDecl>& outputs() const { return outputs_; }
+  int input_index(std::string_view name) const;
+  int output_index(std::string_view name) const;
+
+ private:
+  std::string doc_;
+  std::string category_ = "general";
+  SyncPolicy sync_ = SyncPolicy::kSameTimestamp;
+  std::deque<InputPortDecl> inputs_;  // deque: references returned above stay valid
+  std::deque<OutputPortDecl> outputs_;
+};
+
+/// Paths and identity a node gets before data flows.
+struct NodeEnvironment {
+  std::string name;       ///< instance name in the graph (with include prefixes)
+  std::string type;       ///< registered type name
+  std::string graph_dir;  ///< directory of the graph file that declared the node
+  std::string run_dir;    ///< the run's output directory
+
+  /// Relative paths a node reads are relative to its graph file; those it writes, to the run dir.
+  std::string read_path(const std::string& path) const;
+  std::string write_path(const std::string& path) const;
+};
+
+/// What a node sees while it runs. Implemented by the scheduler and by the test harness.
+class ProcessContext {
+ public:
+  virtual ~ProcessContext() = default;
+
+  /// The input packet of this firing for a port (empty() when the port has none this time).
+  virtual const Packet& input(int index) const = 0;
+  const Packet& input(std::string_view port) const { return input(input_index(port)); }
+  template <class T>
+  const T& get(std::string_view port) const {
+    return input(port).template get<T>();
+  }
+  bool has(std::string_view port) const { return !input(port).empty(); }
+
+  /// Everything a collect input gathered (only for collect inputs, in arrival order).
+  virtual const std::vector<Packet>& collected(int index) const = 0;
+  const std::vector<Packet>& collected(std::string_view port) const {
+    return collected(input_index(port));
+  }
+
+  /// Timestamp of this firing (the inputs' common timestamp, or the triggering packet's).
+  virtual int64_t timestamp() const = 0;
+
+  /// Sends a packet on an output port; the engine assigns the sequence number.
+  virtual void emit(int output, Packet packet) = 0;
+  void emit(std::string_view port, Packet packet) { emit(output_index(port), std::move(packet)); }
+  template <class T>
+  void emit(std::string_view port, std::shared_ptr<const T> value, int64_t timestamp_ns) {
+    emit(output_index(port), make_packet<T>(std::move(value), timestamp_ns));
+  }
+  template <class T>
+  void emit(std::string_view port, std::shared_ptr<const T> value) {
+    emit(output_index(port), make_packet<T>(std::move(value), timestamp()));
+  }
+
+  /// Sources: no more packets will come from this node.
+  virtual void end_of_stream() = 0;
+  /// True once the run is asked to stop (SIGINT, an error elsewhere): sources should return.
+  virtual bool stop_requested() const = 0;
+
+  virtual const NodeEnvironment& env() const = 0;
+  virtual int input_index(std::string_view port) const = 0;
+  virtual int output_index(std::string_view port) const = 0;
+};
+
+class Node {
+ public:
+  virtual ~Node() = default;
+  /// Called once before any data flows (open files, allocate). An error stops the run.
+  virtual Status open(const NodeEnvironment&) { return Status::Ok(); }
+  /// Called when the synchronisation policy is met; for sources, repeatedly until
+  /// end_of_stream(); for collect nodes, once when every collect input has ended.
+  virtual Status process(ProcessContext& ctx) = 0;
+  /// Called once after the last input (or, for sources, at end-of-stream / stop): flush here.
+  virtual Status finish(ProcessContext&) { return Status::Ok(); }
+};
+
+}  // namespace affordflow

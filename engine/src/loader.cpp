@@ -1,0 +1,1170 @@
+// Graph loading: YAML -> resolved, validated Graph. Collects every diagnostic of a file instead
+// of stopping at the first, and never throws on bad input.
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <map>
+#include <regex>
+#include <set>
+#include <sstream>
+
+#include "affordflow/engine/graph.h"
+#include "affordflow/engine/registry.h"
+
+namespace affordflow {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+constexpr size_t kMaxGraphFileBytes = 16u << 20;
+constexpr size_t kMaxIncludeDepth = 32;
+const char* const kCommandLine = "<command line>";
+
+std::string join(const std::vector<std::string>& v, const std::string& sep) {
+  std::string out;
+  for (size_t i = 0; i < v.size(); ++i) out += (i ? sep : "") + v[i];
+  return out;
+}
+
+bool valid_name_part(const std::string& s) {
+  if (s.empty() || !(std::isalpha(static_cast<unsigned char>(s[0])) || s[0] == '_')) return false;
+  for (char c : s)
+    if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_')) return false;
+  return true;
+}
+
+bool valid_node_name(const std::string& s) {
+  size_t start = 0;
+  while (true) {
+    size_t slash = s.find('/', start);
+    if (!valid_name_part(s.substr(start, slash == std::string::npos ? std::string::npos
+                                                                      : slash - start)))
+      return false;
+    if (slash == std::string::npos) return true;
+    start = slash + 1;
+  }
+}
+
+/// A parameter value before conversion: a YAML node plus where it came from.
+struct RawValue {
+  YAML::Node node;
+  SourceLocation where;
+};
+
+struct Endpoint {
+  std::string node, port;
+  SourceLocation where;
+};
+
+struct RawEdge {
+  Endpoint from, to;
+  std::optional<size_t> queue_capacity;
+  std::optional<QueuePolicy> queue_policy;
+  SourceLocation where;
+};
+
+class Loader {
+ public:
+  explicit Loader(const std::vector<Override>& overrides) {
+    for (const auto& o : overrides) {
+      YAML::Node value = override_node(o.value);
+      auto dot = o.key.rfind('.');
+      if (dot == std::string::npos)
+        graph_overrides_[o.key] = value;
+      else
+        node_overrides_[o.key.substr(0, dot)][o.key.substr(dot + 1)] = value;
+    }
+  }
+
+  LoadResult load(const std::optional<std::string>& text, const std::string& file) {
+    graph_.file = file;
+    load_document(text, file, "", {}, std::nullopt);
+    check_unused_overrides();
+    resolve_edges();
+    LoadResult result;
+    // Report in reading order: per file (in the order files were first named), by position.
+    std::map<std::string, size_t> file_order;
+    for (const auto& d : diags_) file_order.emplace(d.where.file, file_order.size());
+    std::stable_sort(diags_.begin(), diags_.end(), [&](const Diagnostic& a, const Diagnostic& b) {
+      auto ka = std::make_tuple(file_order[a.where.file], a.where.line, a.where.column);
+      auto kb = std::make_tuple(file_order[b.where.file], b.where.line, b.where.column);
+      return ka < kb;
+    });
+    result.diagnostics = std::move(diags_);
+    if (result.diagnostics.empty()) result.graph = std::move(graph_);
+    return result;
+  }
+
+ private:
+  using Scope = std::map<std::string, YAML::Node>;
+
+  void error(const SourceLocation& where, std::string code, std::string message,
+             std::string hint = "") {
+    diags_.push_back(Diagnostic{where, std::move(code), std::move(message), std::move(hint)});
+  }
+
+  static SourceLocation at(const std::string& file, const YAML::Node& n) {
+    SourceLocation l{file, 0, 0};
+    if (n.IsDefined()) {
+      YAML::Mark m = n.Mark();
+      if (m.line >= 0) l.line = m.line + 1;
+      if (m.column >= 0) l.column = m.column + 1;
+    }
+    return l;
+  }
+
+  static YAML::Node override_node(const std::string& value) {
+    if (!value.empty() && value.front() == '[') {
+      try {
+        YAML::Node n = YAML::Load(value);
+        if (n.IsSequence()) return n;
+      } catch (const std::exception&) {
+      }
+    }
+    return YAML::Node(value);
+  }
+
+  /// Checks a map's keys against the allowed set; reports unknown ones with the nearest name.
+  void check_keys(const std::string& file, const YAML::Node& map,
+                  const std::vector<std::string>& allowed, const std::string& what) {
+    for (auto it = map.begin(); it != map.end(); ++it) {
+      const YAML::Node& key = it->first;
+      if (!key.IsScalar()) {
+        error(at(file, key), "bad-key", "keys of " + what + " must be plain names");
+        continue;
+      }
+      const std::string k = key.Scalar();
+      if (std::find(allowed.begin(), allowed.end(), k) != allowed.end()) continue;
+      std::string near = nearest_name(k, allowed);
+      error(at(file, key), "unknown-key", "unknown key '" + k + "' in " + what,
+            near.empty() ? "allowed keys: " + join(allowed, ", ") : "did you mean '" + near + "'?");
+    }
+  }
+
+  std::optional<std::string> read_file(const std::string& path, const SourceLocation& ref) {
+    std::error_code ec;
+    if (!fs::exists(path, ec)) {
+      error(ref, "file-missing", "graph file '" + path + "' does not exist");
+      return std::nullopt;
+    }
+    if (fs::is_directory(path, ec)) {
+      error(ref, "file-missing", "'" + path + "' is a directory, not a graph file");
+      return std::nullopt;
+    }
+    auto size = fs::file_size(path, ec);
+    if (!ec && size > kMaxGraphFileBytes) {
+      error(SourceLocation{path, 0, 0}, "file-too-large",
+            "graph file is " + std::to_string(size) + " bytes; the limit is " +
+                std::to_string(kMaxGraphFileBytes));
+      return std::nullopt;
+    }
+    std::ifstream in(path, std::ios::binary);
+    if (!in) {
+      error(ref, "file-unreadable", "cannot open graph file '" + path + "'");
+      return std::nullopt;
+    }
+    std::ostringstream ss;
+    ss << in.rdbuf();
+    return ss.str();
+  }
+
+  /// Rejects bytes no YAML text holds (NUL, most control characters) with their position.
+  bool check_text(const std::string& text, const std::string& file) {
+    if (text.size() > kMaxGraphFileBytes) {
+      error(SourceLocation{file, 0, 0}, "file-too-large",
+            "graph text is " + std::to_string(text.size()) + " bytes; the limit is " +
+                std::to_string(kMaxGraphFileBytes));
+      return false;
+    }
+    int line = 1, col = 1;
+    for (unsigned char c : text) {
+      if (c == '\n') {
+        ++line;
+        col = 1;
+        continue;
+      }
+      if ((c < 0x20 && c != '\t' && c != '\r') || c == 0x7f) {
+        error(SourceLocation{file, line, col}, "binary-data",
+              "the file holds a control byte (0x" +
+                  std::string(1, "0123456789abcdef"[c >> 4]) +
+                  std::string(1, "0123456789abcdef"[c & 15]) + "); is it a YAML graph file?");
+        return false;
+      }
+      ++col;
+    }
+    return true;
+  }
+
+  // ---- substitution of ${name} -------------------------------------------------------------
+
+  /// Replaces ${name} references in a scalar with graph parameters of the document's scope.
+  /// A scalar that is exactly "${name}" takes the parameter's YAML value (which may be a list).
+  std::optional<YAML::Node> substitute(const YAML::Node& value, const Scope& scope,
+                                       const std::string& file) {
+    if (value.IsSequence()) {
+      YAML::Node out(YAML::NodeType::Sequence);
+      for (const auto& element : value) {
+        if (!element.IsScalar()) {
+          out.push_back(element);
+          continue;
+        }
+        auto s = substitute(element, scope, file);
+        if (!s) return std::nullopt;
+        out.push_back(*s);
+      }
+      return out;
+    }
+    if (!value.IsScalar()) return value;
+    const std::string& text = value.Scalar();
+    if (text.find("${") == std::string::npos) return value;
+    static const std::regex whole(R"(^\$\{([A-Za-z_][A-Za-z0-9_]*)\}$)");
+    std::smatch m;
+    if (std::regex_match(text, m, whole)) {
+      auto it = scope.find(m[1].str());
+      if (it == scope.end()) {
+        unknown_reference(m[1].str(), scope, at(file, value));
+        return std::nullopt;
+      }
+      return it->second;
+    }
+    std::string out;
+    size_t i = 0;
+    while (i < text.size()) {
+      if (text.compare(i, 3, "$${") == 0) {  // escaped
+        out += "${";
+        i += 3;
+        continue;
+      }
+      if (text.compare(i, 2, "${") == 0) {
+        size_t end = text.find('}', i + 2);
+        if (end == std::string::npos) {
+          error(at(file, value), "bad-reference", "unterminated '${' in '" + text + "'",
+                "write ${name}, or $${ for a literal ${");
+          return std::nullopt;
+        }
+        std::string name = text.substr(i + 2, end - i - 2);
+        auto it = scope.find(name);
+        if (it == scope.end()) {
+          unknown_reference(name, scope, at(file, value));
+          return std::nullopt;
+        }
+        if (!it->second.IsScalar()) {
+          error(at(file, value), "bad-reference",
+                "graph parameter '" + name + "' is a list and cannot be spliced into text",
+                "use it alone: '${" + name + "}'");
+          return std::nullopt;
+        }
+        out += it->second.Scalar();
+        i = end + 1;
+        continue;
+      }
+      out += text[i++];
+    }
+    return YAML::Node(out);
+  }
+
+  void unknown_reference(const std::string& name, const Scope& scope, SourceLocation where) {
+    std::vector<std::string> names;
+    for (const auto& [k, v] : scope) names.push_back(k);
+    std::string near = nearest_name(name, names);
+    error(where, "unknown-reference", "'${" + name + "}' names no graph parameter",
+          near.empty() ? (names.empty() ? "this file declares no params"
+                                        : "graph parameters: " + join(names, ", "))
+                       : "did you mean '${" + near + "}'?");
+  }
+
+  // ---- conversion of parameter values -----------------------------------------------------
+
+  std::optional<double> parse_double(const std::string& s) {
+    double v = 0;
+    const char* b = s.data();
+    const char* e = s.data() + s.size();
+    if (b != e && *b == '+') ++b;
+    auto r = std::from_chars(b, e, v);
+    if (r.ec != std::errc() || r.ptr != e || b == e) return std::nullopt;
+    return v;
+  }
+
+  std::optional<int64_t> parse_int(const std::string& s) {
+    int64_t v = 0;
+    const char* b = s.data();
+    const char* e = s.data() + s.size();
+    if (b != e && *b == '+') ++b;
+    auto r = std::from_chars(b, e, v);
+    if (r.ec != std::errc() || r.ptr != e || b == e) return std::nullopt;
+    return v;
+  }
+
+  std::optional<ParamValue> convert(const ParamInfo& info, const YAML::Node& node,
+                                    const SourceLocation& where, const std::string& label) {
+    auto fail = [&](const std::string& got) -> std::optional<ParamValue> {
+      error(where, "param-type",
+            label + " must be " + std::string(param_kind_name(info.kind)) + ", got " + got,
+            info.doc.empty() ? "" : info.name + ": " + info.doc);
+      return std::nullopt;
+    };
+    auto describe = [](const YAML::Node& n) -> std::string {
+      if (n.IsNull()) return "no value";
+      if (n.IsSequence()) return "a list";
+      if (n.IsMap()) return "a map";
+      std::string s = n.Scalar();
+      if (s.size() > 40) s = s.substr(0, 40) + "...";
+      return "'" + s + "'";
+    };
+    switch (info.kind) {
+      case ParamKind::kBool: {
+        if (!node.IsScalar()) return fail(describe(node));
+        const std::string& s = node.Scalar();
+        if (s == "true" || s == "True" || s == "TRUE") return ParamValue(true);
+        if (s == "false" || s == "False" || s == "FALSE") return ParamValue(false);
+        return fail(describe(node) + " (write true or false)");
+      }
+      case ParamKind::kInt: {
+        if (!node.IsScalar()) return fail(describe(node));
+        if (auto v = parse_int(node.Scalar())) return ParamValue(*v);
+        return fail(describe(node));
+      }
+      case ParamKind::kDouble: {
+        if (!node.IsScalar()) return fail(describe(node));
+        if (auto v = parse_double(node.Scalar())) return ParamValue(*v);
+        return fail(describe(node));
+      }
+      case ParamKind::kString: {
+        if (!node.IsScalar()) return fail(describe(node));
+        return ParamValue(node.Scalar());
+      }
+      case ParamKind::kDoubleList: {
+        if (!node.IsSequence()) return fail(describe(node));
+        std::vector<double> v;
+        for (const auto& e : node) {
+          std::optional<double> d;
+          if (e.IsScalar()) d = parse_double(e.Scalar());
+          if (!d) return fail("a list holding " + describe(e));
+          v.push_back(*d);
+        }
+        return ParamValue(std::move(v));
+      }
+      case ParamKind::kStringList: {
+        if (!node.IsSequence()) return fail(describe(node));
+        std::vector<std::string> v;
+        for (const auto& e : node) {
+          if (!e.IsScalar()) return fail("a list holding " + describe(e));
+          v.push_back(e.Scalar());
+        }
+        return ParamValue(std::move(v));
+      }
+    }
+    return std::nullopt;
+  }
+
+  // ---- documents ---------------------------------------------------------------------------
+
+  void load_document(const std::optional<std::string>& given_text, const std::string& file,
+                     const std::string& prefix, const std::map<std::string, RawValue>& include_args,
+                     std::optional<SourceLocation> include_site) {
+    std::string canonical;
+    {
+      std::error_code ec;
+      canonical = fs::weakly_canonical(fs::absolute(file, ec), ec).string();
+      if (ec) canonical = file;
+    }
+    std::optional<std::string> text = given_text;
+    if (!text) {
+      text = read_file(file, include_site.value_or(SourceLocation{file, 0, 0}));
+      if (!text) return;
+    }
+    if (!check_text(*text, file)) return;
+
+    YAML::Node root;
+    try {
+      root = YAML::Load(*text);
+    } catch (const YAML::Exception& e) {
+      SourceLocation where{file, e.mark.line >= 0 ? e.mark.line + 1 : 0,
+                           e.mark.column >= 0 ? e.mark.column + 1 : 0};
+      error(where, "yaml-syntax", "YAML syntax error: " + e.msg);
+      return;
+    } catch (const std::exception& e) {
+      error(SourceLocation{file, 0, 0}, "yaml-syntax", std::string("YAML error: ") + e.what());
+      return;
+    }
+    if (!root.IsDefined() || root.IsNull()) {
+      error(SourceLocation{file, 1, 1}, "empty-graph", "the graph file is empty",
+            "a graph needs at least 'nodes:'");
+      return;
+    }
+    if (!root.IsMap()) {
+      error(at(file, root), "bad-structure", "a graph file must be a YAML map (name, params, "
+                                             "include, nodes, edges)");
+      return;
+    }
+    const std::string dir = fs::path(file).parent_path().string();
+    include_stack_.push_back(canonical);
+    check_keys(file, root, {"name", "description", "params", "include", "nodes", "edges", "topics"},
+               "the graph");
+
+    const bool top = prefix.empty() && !include_site;
+    if (top) {
+      if (root["name"] && root["name"].IsScalar()) graph_.name = root["name"].Scalar();
+      if (root["description"] && root["description"].IsScalar())
+        graph_.description = root["description"].Scalar();
+      if (graph_.name.empty()) graph_.name = fs::path(file).stem().string();
+    }
+
+    Scope scope = load_params(root["params"], file, top, include_args, include_site);
+    scope["graph_dir"] = YAML::Node(dir.empty() ? "." : dir);
+
+    if (root["topics"]) {
+      error(at(file, root["topics"]), "unsupported",
+            "'topics' (DDS endpoints) is reserved for the DDS transport, which this build does "
+            "not implement yet");
+    }
+    if (const YAML::Node inc = root["include"]) load_includes(inc, file, dir, prefix, scope);
+    if (const YAML::Node nodes = root["nodes"]) {
+      load_nodes(nodes, file, dir, prefix, scope);
+    } else if (!root["include"]) {
+      error(at(file, root), "no-nodes", "the graph declares no 'nodes'");
+    }
+    if (const YAML::Node edges = root["edges"]) load_edges(edges, file, prefix);
+    include_stack_.pop_back();
+  }
+
+  Scope load_params(const YAML::Node& params, const std::string& file, bool top,
+                    const std::map<std::string, RawValue>& include_args,
+                    const std::optional<SourceLocation>& include_site) {
+    Scope scope;
+    if (params && !params.IsNull()) {
+      if (!params.IsMap()) {
+        error(at(file, params), "bad-structure", "'params' must be a map of name: default");
+      } else {
+        for (auto it = params.begin(); it != params.end(); ++it) {
+          if (!it->first.IsScalar()) continue;
+          const std::string name = it->first.Scalar();
+          if (!valid_name_part(name)) {
+            error(at(file, it->first), "bad-name",
+                  "graph parameter name '" + name + "' is not a plain identifier");
+            continue;
+          }
+          if (scope.count(name)) {
+            error(at(file, it->first), "duplicate-param", "graph parameter '" + name +
+                                                               "' is declared twice");
+            continue;
+          }
+          YAML::Node value = it->second;
+          std::string doc;
+          if (value.IsMap()) {
+            check_keys(file, value, {"default", "doc"}, "graph parameter '" + name + "'");
+            if (value["doc"] && value["doc"].IsScalar()) doc = value["doc"].Scalar();
+            value = value["default"];
+            if (!value) {
+              error(at(file, it->first), "bad-structure",
+                    "graph parameter '" + name + "' has no 'default'");
+              continue;
+            }
+          }
+          if (value.IsMap()) {
+            error(at(file, value), "bad-structure",
+                  "graph parameter '" + name + "' must be a number, text or list");
+            continue;
+          }
+          scope[name] = value;
+          if (top) graph_.params.push_back(GraphParam{name, "", doc});
+        }
+      }
+    }
+    // Arguments of an include, then --set for the top file.
+    std::vector<std::string> names;
+    for (const auto& [k, v] : scope) names.push_back(k);
+    for (const auto& [name, raw] : include_args) {
+      if (!scope.count(name)) {
+        std::string near = nearest_name(name, names);
+        error(raw.where, "unknown-param",
+              "the included file '" + file + "' declares no graph parameter '" + name + "'",
+              near.empty() ? "" : "did you mean '" + near + "'?");
+        continue;
+      }
+      scope[name] = raw.node;
+    }
+    if (top) {
+      for (const auto& [name, value] : graph_overrides_) {
+        if (!scope.count(name)) {
+          std::string near = nearest_name(name, names);
+          error(SourceLocation{kCommandLine, 0, 0}, "unknown-param",
+                "--set " + name + ": the graph declares no parameter '" + name + "'",
+                near.empty() ? (names.empty() ? "" : "graph parameters: " + join(names, ", "))
+                             : "did you mean '" + near + "'?");
+          continue;
+        }
+        scope[name] = value;
+      }
+      for (auto& p : graph_.params) {
+        YAML::Emitter e;
+        e << YAML::Flow << scope[p.name];
+        p.value = e.c_str();
+      }
+    }
+    (void)include_site;
+    return scope;
+  }
+
+  void load_includes(const YAML::Node& inc, const std::string& file, const std::string& dir,
+                     const std::string& prefix, const Scope& scope) {
+    if (!inc.IsSequence()) {
+      error(at(file, inc), "bad-structure",
+            "'include' must be a list of {file: PATH, as: NAME, params: {...}}");
+      return;
+    }
+    for (const auto& item : inc) {
+      if (!item.IsMap()) {
+        error(at(file, item), "bad-structure", "an include must be a map {file, as, params}");
+        continue;
+      }
+      check_keys(file, item, {"file", "as", "params"}, "an include");
+      const YAML::Node f = item["file"], as = item["as"];
+      if (!f || !f.IsScalar() || f.Scalar().empty()) {
+        error(at(file, item), "bad-structure", "an include needs 'file: PATH'");
+        continue;
+      }
+      if (!as || !as.IsScalar() || !valid_name_part(as.Scalar())) {
+        error(at(file, as ? as : item), "bad-name",
+              "an include needs 'as: NAME' (a plain identifier; its nodes become NAME/node)");
+        continue;
+      }
+      auto fsub = substitute(f, scope, file);
+      if (!fsub) continue;
+      fs::path p = fsub->Scalar();
+      if (p.is_relative() && !dir.empty()) p = fs::path(dir) / p;
+      std::string path = p.lexically_normal().string();
+      std::error_code ec;
+      if (!fs::exists(path, ec)) {
+        error(at(file, f), "include-missing", "included file '" + path + "' does not exist");
+        continue;
+      }
+      std::string canonical = fs::weakly_canonical(path, ec).string();
+      auto cycle_at = std::find(include_stack_.begin(), include_stack_.end(), canonical);
+      if (cycle_at != include_stack_.end()) {
+        std::vector<std::string> chain;
+        for (auto it = cycle_at; it != include_stack_.end(); ++it)
+          chain.push_back(fs::path(*it).filename().string());
+        chain.push_back(fs::path(canonical).filename().string());
+        error(at(file, f), "include-cycle", "include cycle: " + join(chain, " -> "));
+        continue;
+      }
+      if (include_stack_.size() >= kMaxIncludeDepth) {
+        error(at(file, f), "include-depth",
+              "includes nest deeper than " + std::to_string(kMaxIncludeDepth) + " files");
+        continue;
+      }
+      std::map<std::string, RawValue> args;
+      if (const YAML::Node ps = item["params"]) {
+        if (!ps.IsMap()) {
+          error(at(file, ps), "bad-structure", "include 'params' must be a map");
+          continue;
+        }
+        for (auto it = ps.begin(); it != ps.end(); ++it) {
+          if (!it->first.IsScalar()) continue;
+          auto v = substitute(it->second, scope, file);
+          if (!v) continue;
+          args[it->first.Scalar()] = RawValue{*v, at(file, it->second)};
+        }
+      }
+      load_document(std::nullopt, path, prefix + as.Scalar() + "/", args, at(file, f));
+    }
+  }
+
+  void load_nodes(const YAML::Node& nodes, const std::string& file, const std::string& dir,
+                  const std::string& prefix, const Scope& scope) {
+    if (!nodes.IsMap()) {
+      error(at(file, nodes), "bad-structure", "'nodes' must be a map of name: {type, params}");
+      return;
+    }
+    const auto& registry = NodeRegistry::instance();
+    std::vector<std::string> type_names;
+    for (const auto* info : registry.all()) type_names.push_back(info->name);
+
+    for (auto it = nodes.begin(); it != nodes.end(); ++it) {
+      const YAML::Node& key = it->first;
+      const YAML::Node& body = it->second;
+      if (!key.IsScalar()) {
+        error(at(file, key), "bad-name", "node names must be plain names");
+        continue;
+      }
+      const std::string local = key.Scalar();
+      const std::string name = prefix + local;
+      if (!valid_node_name(local)) {
+        error(at(file, key), "bad-name",
+              "node name '" + local + "' is not an identifier (letters, digits, _)");
+        continue;
+      }
+      if (node_where_.count(name)) {
+        const auto& first = node_where_[name];
+        error(at(file, key), "duplicate-node", "node '" + name + "' is declared twice",
+              "first declared at " + first.file + ":" + std::to_string(first.line));
+        continue;
+      }
+      node_where_[name] = at(file, key);
+      if (!body.IsMap()) {
+        SourceLocation where = body.IsNull() ? at(file, key) : at(file, body);
+        error(where, "bad-structure",
+              "node '" + name + "' must be a map with 'type' (and optional 'params')");
+        continue;
+      }
+      check_keys(file, body, {"type", "params", "on_error", "process", "doc"},
+                 "node '" + name + "'");
+      const YAML::Node type = body["type"];
+      if (!type || !type.IsScalar() || type.Scalar().empty()) {
+        error(at(file, key), "missing-type", "node '" + name + "' has no 'type'");
+        continue;
+      }
+      const NodeTypeInfo* info = registry.find(type.Scalar());
+      if (!info) {
+        std::string near = nearest_name(type.Scalar(), type_names);
+        error(at(file, type), "unknown-node-type",
+              "node '" + name + "': unknown node type '" + type.Scalar() + "'",
+              near.empty() ? "run 'affordflow nodes' for the list of node types"
+                           : "did you mean '" + near + "'?");
+        continue;
+      }
+      GraphNode node;
+      node.name = name;
+      node.type = info->name;
+      node.graph_dir = dir.empty() ? "." : dir;
+      node.where = at(file, key);
+      if (const YAML::Node oe = body["on_error"]) {
+        if (oe.IsScalar() && oe.Scalar() == "stop") {
+          node.on_error = ErrorPolicy::kStop;
+        } else if (oe.IsScalar() && oe.Scalar() == "skip") {
+          node.on_error = ErrorPolicy::kSkip;
+        } else {
+          error(at(file, oe), "bad-value", "node '" + name + "': on_error must be stop or skip");
+        }
+      }
+      if (const YAML::Node proc = body["process"]) {
+        error(at(file, proc), "unsupported",
+              "node '" + name + "': 'process' placement needs the DDS transport, which this "
+              "build does not implement yet");
+      }
+      load_node_params(*info, node, body["params"], file, scope, at(file, key));
+      graph_.nodes.push_back(std::move(node));
+    }
+  }
+
+  void load_node_params(const NodeTypeInfo& info, GraphNode& node, const YAML::Node& params,
+                        const std::string& file, const Scope& scope,
+                        const SourceLocation& node_where) {
+    std::map<std::string, RawValue> raw;
+    std::vector<std::string> names;
+    for (const auto& p : info.params) names.push_back(p.name);
+    bool ok = true;
+    if (params && !params.IsNull()) {
+      if (!params.IsMap()) {
+        error(at(file, params), "bad-structure", "node '" + node.name + "': 'params' must be a map");
+        return;
+      }
+      for (auto it = params.begin(); it != params.end(); ++it) {
+        if (!it->first.IsScalar()) {
+          error(at(file, it->first), "bad-key", "parameter names must be plain names");
+          ok = false;
+          continue;
+        }
+        const std::string pname = it->first.Scalar();
+        if (!info.find_param(pname)) {
+          std::string near = nearest_name(pname, names);
+          error(at(file, it->first), "unknown-param",
+                "node '" + node.name + "' (" + info.name + ") has no parameter '" + pname + "'",
+                near.empty() ? (names.empty() ? info.name + " takes no parameters"
+                                              : "parameters: " + join(names, ", "))
+                             : "did you mean '" + near + "'?");
+          ok = false;
+          continue;
+        }
+        if (raw.count(pname)) {
+          error(at(file, it->first), "duplicate-param",
+                "node '" + node.name + "': parameter '" + pname + "' given twice");
+          ok = false;
+          continue;
+        }
+        auto v = substitute(it->second, scope, file);
+        if (!v) {
+          ok = false;
+          continue;
+        }
+        raw[pname] = RawValue{*v, at(file, it->second)};
+      }
+    }
+    // --set node.param=value
+    if (auto ov = node_overrides_.find(node.name); ov != node_overrides_.end()) {
+      for (const auto& [pname, value] : ov->second) {
+        used_node_overrides_.insert(node.name + "." + pname);
+        if (!info.find_param(pname)) {
+          std::string near = nearest_name(pname, names);
+          error(SourceLocation{kCommandLine, 0, 0}, "unknown-param",
+                "--set " + node.name + "." + pname + ": node '" + node.name + "' (" + info.name +
+                    ") has no parameter '" + pname + "'",
+                near.empty() ? "" : "did you mean '" + near + "'?");
+          ok = false;
+          continue;
+        }
+        raw[pname] = RawValue{value, SourceLocation{kCommandLine, 0, 0}};
+      }
+    }
+    ParamValues values;
+    for (const auto& [pname, rv] : raw) {
+      const ParamInfo* pi = info.find_param(pname);
+      const std::string label = "node '" + node.name + "': parameter '" + pname + "'";
+      auto converted = convert(*pi, rv.node, rv.where, label);
+      if (!converted) {
+        ok = false;
+        continue;
+      }
+      if (std::string err = check_param_value(*pi, *converted); !err.empty()) {
+        std::string hint;
+        if (!pi->constraint.one_of.empty()) hint = "allowed: " + join(pi->constraint.one_of, ", ");
+        error(rv.where, "param-range", label + " " + err, hint);
+        ok = false;
+        continue;
+      }
+      values[pname] = std::move(*converted);
+    }
+    // Required parameters: a non_empty string whose default is empty must be given.
+    for (const auto& p : info.params) {
+      if (values.count(p.name) || raw.count(p.name)) continue;
+      if (!check_param_value(p, p.default_value).empty()) {
+        error(node_where, "missing-param",
+              "node '" + node.name + "' (" + info.name + ") needs parameter '" + p.name + "'",
+              p.doc);
+        ok = false;
+      }
+    }
+    node.params = with_defaults(info, std::move(values));
+    if (ok && info.validate) {
+      if (std::string err = info.validate(node.params); !err.empty()) {
+        error(params ? at(file, params) : node_where, "param-range",
+              "node '" + node.name + "' (" + info.name + "): " + err);
+      }
+    }
+  }
+
+  std::optional<Endpoint> parse_endpoint(const YAML::Node& n, const std::string& file,
+                                         const std::string& prefix, const char* role) {
+    if (!n || !n.IsScalar() || n.Scalar().empty()) return std::nullopt;
+    const std::string& s = n.Scalar();
+    auto dot = s.rfind('.');
+    if (dot == std::string::npos || dot == 0 || dot + 1 == s.size()) {
+      error(at(file, n), "bad-endpoint",
+            std::string("edge '") + role + "' must be NODE.PORT, got '" + s + "'");
+      return std::nullopt;
+    }
+    return Endpoint{prefix + s.substr(0, dot), s.substr(dot + 1), at(file, n)};
+  }
+
+  void load_edges(const YAML::Node& edges, const std::string& file, const std::string& prefix) {
+    if (!edges.IsSequence()) {
+      error(at(file, edges), "bad-structure", "'edges' must be a list of {from: a.out, to: b.in}");
+      return;
+    }
+    for (const auto& e : edges) {
+      if (!e.IsMap()) {
+        error(at(file, e), "bad-structure", "an edge must be a map {from: a.out, to: b.in}");
+        continue;
+      }
+      check_keys(file, e, {"from", "to", "queue", "policy"}, "an edge");
+      if (!e["from"] || !e["to"]) {
+        error(at(file, e), "bad-structure", "an edge needs both 'from' and 'to'");
+        continue;
+      }
+      auto from = parse_endpoint(e["from"], file, prefix, "from");
+      auto to = parse_endpoint(e["to"], file, prefix, "to");
+      if (!from || !to) {
+        if (!from && e["from"] && !e["from"].IsScalar())
+          error(at(file, e["from"]), "bad-endpoint", "edge 'from' must be NODE.PORT");
+        if (!to && e["to"] && !e["to"].IsScalar())
+          error(at(file, e["to"]), "bad-endpoint", "edge 'to' must be NODE.PORT");
+        continue;
+      }
+      RawEdge edge{*from, *to, std::nullopt, std::nullopt, at(file, e)};
+      if (const YAML::Node q = e["queue"]) {
+        auto v = q.IsScalar() ? parse_int(q.Scalar()) : std::nullopt;
+        if (!v || *v < 1 || *v > 1'000'000) {
+          error(at(file, q), "bad-value", "edge 'queue' must be a whole number in [1, 1000000]");
+          continue;
+        }
+        edge.queue_capacity = static_cast<size_t>(*v);
+      }
+      if (const YAML::Node p = e["policy"]) {
+        if (p.IsScalar() && p.Scalar() == "block") {
+          edge.queue_policy = QueuePolicy::kBlock;
+        } else if (p.IsScalar() && p.Scalar() == "drop_oldest") {
+          edge.queue_policy = QueuePolicy::kDropOldest;
+        } else {
+          error(at(file, p), "bad-value", "edge 'policy' must be block or drop_oldest");
+          continue;
+        }
+      }
+      raw_edges_.push_back(std::move(edge));
+    }
+  }
+
+  void check_unused_overrides() {
+    for (const auto& [node, params] : node_overrides_) {
+      for (const auto& [pname, v] : params) {
+        if (used_node_overrides_.count(node + "." + pname)) continue;
+        std::vector<std::string> names;
+        for (const auto& n : graph_.nodes) names.push_back(n.name);
+        std::string near = nearest_name(node, names);
+        error(SourceLocation{kCommandLine, 0, 0}, "unknown-node",
+              "--set " + node + "." + pname + ": the graph has no node '" + node + "'",
+              near.empty() ? "" : "did you mean '" + near + "'?");
+      }
+    }
+  }
+
+  // ---- graph-level checks ------------------------------------------------------------------
+
+  struct PortRef {
+    size_t node;
+    int port;
+  };
+
+  struct ResolvedOutput {
+    std::string type;  // "" = unknown (fed by nothing)
+    PortContract contract;
+    bool resolved = false;
+  };
+
+  void resolve_edges() {
+    const auto& registry = NodeRegistry::instance();
+    std::map<std::string, size_t> index;
+    std::vector<std::string> node_names;
+    for (size_t i = 0; i < graph_.nodes.size(); ++i) {
+      index[graph_.nodes[i].name] = i;
+      node_names.push_back(graph_.nodes[i].name);
+    }
+    std::vector<const NodeTypeInfo*> infos;
+    for (const auto& n : graph_.nodes) infos.push_back(registry.find(n.type));
+
+    auto find_node = [&](const Endpoint& ep) -> std::optional<size_t> {
+      auto it = index.find(ep.node);
+      if (it != index.end()) return it->second;
+      if (node_where_.count(ep.node)) return std::nullopt;  // declared, already reported
+      std::string near = nearest_name(ep.node, node_names);
+      error(ep.where, "unknown-node", "edge names node '" + ep.node + "', which is not declared",
+            near.empty() ? "nodes: " + join(node_names, ", ") : "did you mean '" + near + "'?");
+      return std::nullopt;
+    };
+
+    struct Wire {
+      PortRef from, to;
+      const RawEdge* raw;
+    };
+    std::vector<Wire> wires;
+    for (const auto& e : raw_edges_) {
+      auto a = find_node(e.from);
+      auto b = find_node(e.to);
+      if (!a || !b) continue;
+      const NodeDecl& da = infos[*a]->decl;
+      const NodeDecl& db = infos[*b]->decl;
+      int out = da.output_index(e.from.port);
+      int in = db.input_index(e.to.port);
+      bool bad = false;
+      if (out < 0) {
+        port_error(e.from, *infos[*a], true);
+        bad = true;
+      }
+      if (in < 0) {
+        port_error(e.to, *infos[*b], false);
+        bad = true;
+      }
+      if (!bad) wires.push_back(Wire{{*a, out}, {*b, in}, &e});
+    }
+
+    // Fan-in and unconnected inputs.
+    std::map<std::pair<size_t, int>, std::vector<const Wire*>> feeding;
+    for (const auto& w : wires) feeding[{w.to.node, w.to.port}].push_back(&w);
+    for (const auto& [key, ws] : feeding) {
+      const auto& in = infos[key.first]->decl.inputs()[key.second];
+      if (ws.size() > 1 && !in.fan_in) {
+        for (size_t k = 1; k < ws.size(); ++k) {
+          const auto& first = ws[0]->raw->from;
+          error(ws[k]->raw->where, "input-fed-twice",
+                "input '" + graph_.nodes[key.first].name + "." + in.name + "' is fed by '" +
+                    ws[k]->raw->from.node + "." + ws[k]->raw->from.port + "' and already by '" +
+                    first.node + "." + first.port + "' (line " + std::to_string(first.where.line) +
+                    ")",
+                "this input takes one edge; add a merge node or remove one edge");
+        }
+      }
+    }
+    for (size_t i = 0; i < graph_.nodes.size(); ++i) {
+      const auto& ins = infos[i]->decl.inputs();
+      for (size_t k = 0; k < ins.size(); ++k) {
+        if (ins[k].optional || feeding.count({i, static_cast<int>(k)})) continue;
+        error(graph_.nodes[i].where, "missing-input",
+              "input '" + graph_.nodes[i].name + "." + ins[k].name + "' (" + ins[k].type +
+                  ") has no edge",
+              "add an edge {from: SOME_NODE.PORT, to: " + graph_.nodes[i].name + "." +
+                  ins[k].name + "}");
+      }
+    }
+
+    // Cycles (Tarjan's strongly connected components).
+    const size_t n = graph_.nodes.size();
+    std::vector<std::vector<size_t>> adj(n);
+    for (const auto& w : wires) adj[w.from.node].push_back(w.to.node);
+    for (auto& a : adj) {
+      std::sort(a.begin(), a.end());
+      a.erase(std::unique(a.begin(), a.end()), a.end());
+    }
+    std::vector<bool> cyclic(n, false);
+    report_cycles(adj, cyclic);
+
+    // Types and contracts, in topological order.
+    std::vector<int> indeg(n, 0);
+    for (size_t u = 0; u < n; ++u)
+      for (size_t v : adj[u]) indeg[v]++;
+    std::vector<size_t> order, ready;
+    for (size_t u = 0; u < n; ++u)
+      if (indeg[u] == 0) ready.push_back(u);
+    while (!ready.empty()) {
+      size_t u = ready.back();
+      ready.pop_back();
+      order.push_back(u);
+      for (size_t v : adj[u])
+        if (--indeg[v] == 0) ready.push_back(v);
+    }
+    std::vector<std::vector<ResolvedOutput>> outputs(n);
+    for (size_t i = 0; i < n; ++i) outputs[i].resize(infos[i]->decl.outputs().size());
+    auto input_source = [&](size_t node, int port) -> const Wire* {
+      auto it = feeding.find({node, port});
+      return it == feeding.end() ? nullptr : it->second.front();
+    };
+    for (size_t u : order) {
+      const NodeDecl& d = infos[u]->decl;
+      for (size_t k = 0; k < d.outputs().size(); ++k) {
+        const auto& od = d.outputs()[k];
+        ResolvedOutput r;
+        if (!od.same_as.empty()) {
+          const Wire* w = input_source(u, d.input_index(od.same_as));
+          if (w) r = outputs[w->from.node][w->from.port];
+          if (!od.contract.frame.empty()) r.contract.frame = od.contract.frame;
+          for (const auto& f : od.contract.fields)
+            if (std::find(r.contract.fields.begin(), r.contract.fields.end(), f) ==
+                r.contract.fields.end())
+              r.contract.fields.push_back(f);
+        } else {
+          r.type = od.type;
+          r.contract = od.contract;
+        }
+        if (!od.contract.frame_param.empty()) {
+          auto it = graph_.nodes[u].params.find(od.contract.frame_param);
+          if (it != graph_.nodes[u].params.end() && std::holds_alternative<std::string>(it->second))
+            r.contract.frame = std::get<std::string>(it->second);
+        }
+        r.resolved = true;
+        outputs[u][k] = r;
+      }
+    }
+    for (const auto& w : wires) {
+      if (cyclic[w.from.node] || cyclic[w.to.node]) continue;
+      const ResolvedOutput& out = outputs[w.from.node][w.from.port];
+      const auto& in = infos[w.to.node]->decl.inputs()[w.to.port];
+      const std::string a = w.raw->from.node + "." + w.raw->from.port;
+      const std::string b = w.raw->to.node + "." + w.raw->to.port;
+      if (in.type != kAnyType && !out.type.empty() && out.type != in.type) {
+        error(w.raw->where, "type-mismatch",
+              "edge " + a + " -> " + b + ": " + a + " carries " + out.type + " but " + b +
+                  " takes " + in.type);
+        continue;
+      }
+      if (!in.contract.frame.empty()) {
+        if (out.contract.frame.empty()) {
+          error(w.raw->where, "contract-mismatch",
+                "edge " + a + " -> " + b + ": " + b + " requires frame '" + in.contract.frame +
+                    "' but " + a + " does not state its frame");
+        } else if (out.contract.frame != in.contract.frame) {
+          error(w.raw->where, "contract-mismatch",
+                "edge " + a + " -> " + b + ": " + b + " requires frame '" + in.contract.frame +
+                    "' but " + a + " is in frame '" + out.contract.frame + "'",
+                "transform the data into frame '" + in.contract.frame + "' first");
+        }
+      }
+      for (const auto& f : in.contract.fields) {
+        if (std::find(out.contract.fields.begin(), out.contract.fields.end(), f) ==
+            out.contract.fields.end()) {
+          error(w.raw->where, "contract-mismatch",
+                "edge " + a + " -> " + b + ": " + b + " requires field '" + f + "' that " + a +
+                    " does not provide");
+        }
+      }
+    }
+
+    for (const auto& w : wires) {
+      GraphEdge ge;
+      ge.from_node = w.raw->from.node;
+      ge.from_port = w.raw->from.port;
+      ge.to_node = w.raw->to.node;
+      ge.to_port = w.raw->to.port;
+      ge.queue_capacity = w.raw->queue_capacity;
+      ge.queue_policy = w.raw->queue_policy;
+      ge.where = w.raw->where;
+      graph_.edges.push_back(std::move(ge));
+    }
+  }
+
+  void port_error(const Endpoint& ep, const NodeTypeInfo& info, bool want_output) {
+    const NodeDecl& d = info.decl;
+    std::vector<std::string> names;
+    if (want_output)
+      for (const auto& o : d.outputs()) names.push_back(o.name);
+    else
+      for (const auto& i : d.inputs()) names.push_back(i.name);
+    bool wrong_direction = want_output ? d.input_index(ep.port) >= 0 : d.output_index(ep.port) >= 0;
+    std::string hint;
+    if (wrong_direction) {
+      hint = "'" + ep.port + "' is an " + (want_output ? "input" : "output") +
+             "; edges go from an output to an input";
+    } else if (std::string near = nearest_name(ep.port, names); !near.empty()) {
+      hint = "did you mean '" + near + "'?";
+    } else {
+      hint = names.empty() ? info.name + " has no " + (want_output ? "outputs" : "inputs")
+                           : std::string(want_output ? "outputs" : "inputs") + ": " +
+                                 join(names, ", ");
+    }
+    error(ep.where, "unknown-port",
+          "node '" + ep.node + "' (" + info.name + ") has no " +
+              (want_output ? "output" : "input") + " '" + ep.port + "'",
+          hint);
+  }
+
+  void report_cycles(const std::vector<std::vector<size_t>>& adj, std::vector<bool>& cyclic) {
+    const size_t n = adj.size();
+    std::vector<int> idx(n, -1), low(n, 0);
+    std::vector<bool> on(n, false);
+    std::vector<size_t> stack;
+    int counter = 0;
+    std::vector<std::vector<size_t>> sccs;
+    // Iterative Tarjan (graphs may be large; no deep recursion).
+    for (size_t root = 0; root < n; ++root) {
+      if (idx[root] >= 0) continue;
+      std::vector<std::pair<size_t, size_t>> work{{root, 0}};
+      while (!work.empty()) {
+        auto& [v, next] = work.back();
+        if (next == 0 && idx[v] < 0) {
+          idx[v] = low[v] = counter++;
+          stack.push_back(v);
+          on[v] = true;
+        }
+        if (next < adj[v].size()) {
+          size_t w = adj[v][next++];
+          if (idx[w] < 0) {
+            work.push_back({w, 0});
+          } else if (on[w]) {
+            low[v] = std::min(low[v], idx[w]);
+          }
+          continue;
+        }
+        if (low[v] == idx[v]) {
+          std::vector<size_t> comp;
+          size_t w;
+          do {
+            w = stack.back();
+            stack.pop_back();
+            on[w] = false;
+            comp.push_back(w);
+          } while (w != v);
+          bool self = std::find(adj[v].begin(), adj[v].end(), v) != adj[v].end();
+          if (comp.size() > 1 || self) sccs.push_back(comp);
+        }
+        size_t done = v;
+        work.pop_back();
+        if (!work.empty()) low[work.back().first] = std::min(low[work.back().first], low[done]);
+      }
+    }
+    for (const auto& comp : sccs) {
+      std::set<size_t> members(comp.begin(), comp.end());
+      for (size_t v : comp) cyclic[v] = true;
+      // Walk one cycle inside the component from its first-declared node.
+      size_t start = *members.begin();
+      std::vector<size_t> path{start};
+      std::map<size_t, size_t> pos{{start, 0}};
+      size_t cur = start;
+      std::vector<std::string> names;
+      while (true) {
+        size_t nxt = SIZE_MAX;
+        for (size_t w : adj[cur])
+          if (members.count(w)) {
+            nxt = w;
+            if (w == start) break;
+          }
+        if (nxt == SIZE_MAX) break;
+        if (pos.count(nxt)) {
+          for (size_t k = pos[nxt]; k < path.size(); ++k)
+            names.push_back(graph_.nodes[path[k]].name);
+          names.push_back(graph_.nodes[nxt].name);
+          break;
+        }
+        pos[nxt] = path.size();
+        path.push_back(nxt);
+        cur = nxt;
+      }
+      error(graph_.nodes[start].where, "cycle", "the graph has a cycle: " + join(names, " -> "),
+            "data must flow one way; remove one of these edges");
+    }
+  }
+
+  std::map<std::string, YAML::Node> graph_overrides_;
+  std::map<std::string, std::map<std::string, YAML::Node>> node_overrides_;
+  std::set<std::string> used_node_overrides_;
+  std::vector<Diagnostic> diags_;
+  std::vector<std::string> include_stack_;
+  std::map<std::string, SourceLocation> node_where_;
+  std::vector<RawEdge> raw_edges_;
+  Graph graph_;
+};
+
+}  // namespace
+
+std::optional<Override> parse_override(const std::string& text) {
+  auto eq = text.find('=');
+  if (eq == std::string::npos || eq == 0) return std::nullopt;
+  Override o{text.substr(0, eq), text.substr(eq + 1)};
+  auto dot = o.key.rfind('.');
+  if (dot == o.key.size() - 1) return std::nullopt;
+  return o;
+}
+
+LoadResult load_graph_file(const std::string& path, const std::vector<Override>& overrides) {
+  try {
+    return Loader(overrides).load(std::nullopt, path);
+  } catch (const std::exception& e) {
+    LoadResult r;
+    r.diagnostics.push_back(
+        Diagnostic{SourceLocation{path, 0, 0}, "internal", std::string("loader: ") + e.what(), ""});
+    return r;
+  }
+}
+
+LoadResult load_graph_text(const std::string& text, const std::string& file,
+                           const std::vector<Override>& overrides) {
+  try {
+    return Loader(overrides).load(text, file);
+  } catch (const std::exception& e) {
+    LoadResult r;
+    r.diagnostics.push_back(
+        Diagnostic{SourceLocation{file, 0, 0}, "internal", std::string("loader: ") + e.what(), ""});
+    return r;
+  }
+}
+
+const GraphNode* Graph::find_node(const std::string& node_name) const {
+  for (const auto& n : nodes)
+    if (n.name == node_name) return &n;
+  return nullptr;
+}
+
+}  // namespace affordflow

@@ -1,0 +1,30 @@
+include(GoogleTest)
+
+add_library(affordflow_test_nodes STATIC unit/engine/test_nodes.cpp)
+target_link_libraries(affordflow_test_nodes PUBLIC affordflow::engine PRIVATE affordflow_warnings)
+
+add_executable(engine_tests
+  unit/engine/test_loader.cpp
+  unit/engine/test_scheduler.cpp
+)
+target_link_libraries(engine_tests PRIVATE
+  "$<LINK_LIBRARY:WHOLE_ARCHIVE,affordflow_test_nodes>" affordflow::all_nodes
+  GTest::gtest_main affordflow_warnings)
+gtest_discover_tests(engine_tests WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
+                     PROPERTIES TIMEOUT 120 DISCOVERY_TIMEOUT 60)
+
+add_executable(node_tests
+  unit/nodes/test_cloud_io.cpp
+  unit/nodes/test_cloud_ops.cpp
+  unit/nodes/test_table_io.cpp
+)
+target_link_libraries(node_tests PRIVATE affordflow_io_algorithms affordflow_perception_algorithms
+                                         GTest::gtest_main affordflow_warnings)
+gtest_discover_tests(node_tests WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
+                     PROPERTIES TIMEOUT 120 DISCOVERY_TIMEOUT 60)
+
+# The CLI end to end: exit codes, golden diagnostics, runs of the shipped example graphs.
+add_test(NAME cli_end_to_end
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/cli_test.sh $<TARGET_FILE:affordflow>
+         WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+set_tests_properties(cli_end_to_end PROPERTIES TIMEOUT 300)

@@ -1,0 +1,4 @@
+include:
+  - {file: include-cycle-b.yaml, as: b}
+nodes:
+  count: {type: counter}

@@ -1,0 +1,4 @@
+include:
+  - {file: no-such-subgraph.yaml, as: sub}
+nodes:
+  count: {type: counter}

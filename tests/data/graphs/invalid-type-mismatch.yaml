@@ -1,0 +1,5 @@
+nodes:
+  count: {type: counter}
+  scale: {type: scale_cloud}
+edges:
+  - {from: count.record, to: scale.in}

@@ -1,0 +1,5 @@
+nodes:
+  count: {type: countr}
+  table: {type: csv_sink}
+edges:
+  - {from: count.record, to: table.record}

@@ -1,0 +1,3 @@
+nodes:
+  count: {type: counter, params: {count: 3}
+  table: {type: csv_sink}

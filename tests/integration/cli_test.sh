@@ -1,0 +1,98 @@
+#!/usr/bin/env bash
+# End-to-end checks of the affordflow CLI: exit codes, golden diagnostics, example runs, SIGINT.
+# Usage: cli_test.sh PATH/TO/affordflow   (run from the project root)
+set -u
+AF="$1"
+TMP=$(mktemp -d)
+trap 'rm -rf "$TMP"' EXIT
+pass=0
+fail=0
+check() {  # check NAME COMMAND...: passes when the command succeeds
+  local name="$1"; shift
+  if "$@"; then pass=$((pass + 1)); else fail=$((fail + 1)); echo "FAIL: $name"; fi
+}
+exit_code() { "$@" >"$TMP/out" 2>"$TMP/err"; echo $?; }
+
+check "--version" test "$(exit_code "$AF" --version)" = 0
+
+# Every shipped graph validates.
+mapfile -t shipped < <(find graphs -name '*.yaml' | sort)
+check "shipped graphs exist" test "${#shipped[@]}" -gt 0
+check "validate shipped graphs" test "$(exit_code "$AF" validate "${shipped[@]}")" = 0
+
+# Golden invalid cases: exit 1 and the pinned text.
+for f in tests/data/graphs/invalid-*.yaml; do
+  code=$(exit_code "$AF" validate "$f")
+  check "validate $f exits 1" test "$code" = 1
+  check "validate $f prints the pinned diagnostics" grep -qF -f "${f%.yaml}.expected" "$TMP/out"
+  cmp_ok() { head -c "$(wc -c <"${f%.yaml}.expected")" "$TMP/out" | cmp -s - "${f%.yaml}.expected"; }
+  check "validate $f output starts with the pinned text" cmp_ok
+done
+check "valid + invalid together exits 1" \
+  test "$(exit_code "$AF" validate tests/data/graphs/valid-minimal.yaml tests/data/graphs/invalid-cycle.yaml)" = 1
+
+# Usage errors exit 2.
+check "validate without files exits 2" test "$(exit_code "$AF" validate)" = 2
+check "unknown flag exits 2" test "$(exit_code "$AF" validate --bogus x.yaml)" = 2
+check "bad --set exits 2" test "$(exit_code "$AF" validate tests/data/graphs/valid-minimal.yaml --set nonsense)" = 2
+
+# --json diagnostics.
+"$AF" validate --json tests/data/graphs/invalid-type-mismatch.yaml >"$TMP/json"
+check "--json names the code" grep -q '"code": "type-mismatch"' "$TMP/json"
+check "--json names the line" grep -q '"line": 5' "$TMP/json"
+
+# Arbitrary bytes never crash the validator.
+head -c 4096 /dev/urandom >"$TMP/random.yaml"
+code=$(exit_code "$AF" validate "$TMP/random.yaml")
+check "random bytes exit 1 (got $code)" test "$code" = 1
+
+# nodes
+check "nodes lists counter" sh -c "'$AF' nodes | grep -q '^counter'"
+check "nodes TYPE --json" sh -c "'$AF' nodes crop_box --json | grep -q '\"name\": \"min\"'"
+check "nodes unknown exits 1" test "$(exit_code "$AF" nodes countr)" = 1
+check "nodes unknown suggests" grep -q "did you mean 'counter'" "$TMP/err"
+
+# graph pictures
+check "graph dot" sh -c "'$AF' graph graphs/examples/crop_clouds.yaml --format dot | grep -q digraph"
+check "graph mermaid" sh -c "'$AF' graph graphs/examples/crop_clouds.yaml --format mermaid | grep -q flowchart"
+
+# Runs of the example graphs.
+for g in graphs/examples/*.yaml; do
+  name=$(basename "$g" .yaml)
+  code=$(exit_code "$AF" run "$g" --out "$TMP/run-$name" --threads 2)
+  check "run $g exits 0 (got $code: $(tail -n 3 "$TMP/err"))" test "$code" = 0
+  check "run $g wrote the resolved graph" test -s "$TMP/run-$name/graph.resolved.yaml"
+  check "run $g wrote summary.json" grep -q '"ok": true' "$TMP/run-$name/summary.json"
+done
+check "crop_clouds wrote clouds" sh -c "ls '$TMP/run-crop_clouds/cropped/' | grep -q pcd"
+check "crop_clouds wrote stats" grep -q "points,min_x" "$TMP/run-crop_clouds/stats.csv"
+
+# A graph whose node fails: exit 1, the node named.
+code=$(exit_code "$AF" run tests/data/graphs/valid-params-and-include.yaml --out "$TMP/run-fail")
+check "run with a missing input file exits 1" test "$code" = 1
+check "failure names the node" grep -q "node 'load/src' (cloud_file_source)" "$TMP/err"
+
+# A run that does not validate runs nothing.
+code=$(exit_code "$AF" run tests/data/graphs/invalid-cycle.yaml --out "$TMP/run-invalid")
+check "run of an invalid graph exits 1" test "$code" = 1
+check "run of an invalid graph wrote nothing" test ! -e "$TMP/run-invalid"
+
+# SIGINT ends an endless streaming graph cleanly.
+"$AF" run graphs/examples/ticker.yaml --set count=0 --out "$TMP/run-sigint" >"$TMP/sig.out" 2>"$TMP/sig.err" &
+pid=$!
+sleep 1.5
+kill -INT "$pid"
+for _ in $(seq 1 50); do kill -0 "$pid" 2>/dev/null || break; sleep 0.1; done
+if kill -0 "$pid" 2>/dev/null; then
+  kill -KILL "$pid"
+  check "SIGINT ends the run within 5 s" false
+else
+  wait "$pid"
+  code=$?
+  check "SIGINT exit code 0 (got $code)" test "$code" = 0
+  check "SIGINT summary says interrupted" grep -q '"interrupted": true' "$TMP/run-sigint/summary.json"
+  check "SIGINT flushed the table" test -s "$TMP/run-sigint/ticks.csv"
+fi
+
+echo "$pass passed, $fail failed"
+test "$fail" = 0

@@ -1,0 +1,276 @@
+#include "test_nodes.h"
+
+#include <chrono>
+
+#include "affordflow/engine/registry.h"
+
+namespace affordflow::test {
+
+Recorder& Recorder::instance() {
+  static Recorder r;
+  return r;
+}
+void Recorder::clear() {
+  std::lock_guard lock(mu_);
+  data_.clear();
+  produced = consumed = max_in_flight = 0;
+}
+void Recorder::add(const std::string& sink, Received r) {
+  std::lock_guard lock(mu_);
+  data_[sink].push_back(r);
+}
+std::vector<Received> Recorder::get(const std::string& sink) {
+  std::lock_guard lock(mu_);
+  return data_[sink];
+}
+
+AFFORDFLOW_REGISTER_PORT_TYPE(TestInt, "TestInt", "an integer (engine tests only)");
+
+namespace {
+
+void note_in_flight() {
+  auto& r = Recorder::instance();
+  int64_t f = r.produced.load() - r.consumed.load();
+  int64_t m = r.max_in_flight.load();
+  while (f > m && !r.max_in_flight.compare_exchange_weak(m, f)) {
+  }
+}
+
+struct SourceParams {
+  int64_t count = 10;
+  int64_t start = 0;
+  int64_t step_ns = 1;
+  int64_t every = 1;  ///< emit only values divisible by this (to make streams misaligned)
+  bool count_production = false;
+  template <class V>
+  void visit(V& v) {
+    v("count", count, "number of values (0 = endless until stopped)", at_least(0));
+    v("start", start, "first value");
+    v("step_ns", step_ns, "timestamp step", at_least(0));
+    v("every", every, "emit only multiples of this", at_least(1));
+    v("count_production", count_production, "update the recorder's produced counter");
+  }
+};
+
+class TestSource : public Node {
+ public:
+  static constexpr const char* kType = "test_source";
+  using Params = SourceParams;
+  static void declare(NodeDecl& d) {
+    d.doc("emits TestInt values start, start+1, ...").category("test");
+    d.output("out", "TestInt", "values");
+  }
+  explicit TestSource(const Params& p) : p_(p) {}
+  Status process(ProcessContext& ctx) override {
+    if (ctx.stop_requested() || (p_.count > 0 && i_ >= p_.count)) {
+      ctx.end_of_stream();
+      return Status::Ok();
+    }
+    int64_t v = p_.start + i_;
+    int64_t ts = i_ * p_.step_ns;
+    ++i_;
+    if (v % p_.every != 0) return Status::Ok();
+    if (p_.count_production) {
+      Recorder::instance().produced++;
+      note_in_flight();
+    }
+    ctx.emit("out", std::make_shared<const TestInt>(TestInt{v}), ts);
+    if (p_.count == 0) std::this_thread::sleep_for(std::chrono::microseconds(200));
+    return Status::Ok();
+  }
+
+ private:
+  Params p_;
+  int64_t i_ = 0;
+};
+AFFORDFLOW_REGISTER_NODE(TestSource);
+
+struct WorkParams {
+  int64_t sleep_us = 0;
+  int64_t fail_at = -1;
+  int64_t keep_below = INT64_MAX;
+  bool count_consumption = false;
+  template <class V>
+  void visit(V& v) {
+    v("sleep_us", sleep_us, "time spent per packet", at_least(0));
+    v("fail_at", fail_at, "fail on this value (-1: never)");
+    v("keep_below", keep_below, "forward only values below this");
+    v("count_consumption", count_consumption, "update the recorder's consumed counter");
+  }
+};
+
+class TestWork : public Node {
+ public:
+  static constexpr const char* kType = "test_work";
+  using Params = WorkParams;
+  static void declare(NodeDecl& d) {
+    d.doc("forwards values, optionally slowly or failing").category("test");
+    d.input("in", "TestInt", "values").queue(4);
+    d.output("out", "TestInt", "the same values");
+  }
+  explicit TestWork(const Params& p) : p_(p) {}
+  Status process(ProcessContext& ctx) override {
+    const auto& v = ctx.get<TestInt>("in");
+    if (p_.sleep_us > 0) std::this_thread::sleep_for(std::chrono::microseconds(p_.sleep_us));
+    if (p_.count_consumption) Recorder::instance().consumed++;
+    if (v.value == p_.fail_at) return Status::Error("value " + std::to_string(v.value) + " is bad");
+    if (v.value < p_.keep_below) ctx.emit(0, ctx.input(0));
+    return Status::Ok();
+  }
+
+ private:
+  Params p_;
+};
+AFFORDFLOW_REGISTER_NODE(TestWork);
+
+/// Forwards values; at end-of-stream emits how many it saw.
+class TestCountOnFinish : public Node {
+ public:
+  static constexpr const char* kType = "test_count_on_finish";
+  using Params = NoParams;
+  static void declare(NodeDecl& d) {
+    d.doc("forwards values, then their count at end-of-stream").category("test");
+    d.input("in", "TestInt", "values");
+    d.output("out", "TestInt", "values, then the count");
+  }
+  explicit TestCountOnFinish(const Params&) {}
+  Status process(ProcessContext& ctx) override {
+    ++n_;
+    ctx.emit(0, ctx.input(0));
+    return Status::Ok();
+  }
+  Status finish(ProcessContext& ctx) override {
+    ctx.emit("out", std::make_shared<const TestInt>(TestInt{n_}), INT64_MAX);
+    return Status::Ok();
+  }
+
+ private:
+  int64_t n_ = 0;
+};
+AFFORDFLOW_REGISTER_NODE(TestCountOnFinish);
+
+class TestSink : public Node {
+ public:
+  static constexpr const char* kType = "test_sink";
+  using Params = WorkParams;
+  static void declare(NodeDecl& d) {
+    d.doc("records what it receives").category("test");
+    d.input("in", "TestInt", "values").allow_fan_in();
+  }
+  explicit TestSink(const Params& p) : p_(p) {}
+  Status open(const NodeEnvironment& env) override {
+    name_ = env.name;
+    return Status::Ok();
+  }
+  Status process(ProcessContext& ctx) override {
+    if (p_.sleep_us > 0) std::this_thread::sleep_for(std::chrono::microseconds(p_.sleep_us));
+    if (p_.count_consumption) Recorder::instance().consumed++;
+    const Packet& p = ctx.input(0);
+    if (p.get<TestInt>().value == p_.fail_at) throw std::runtime_error("sink exploded");
+    Recorder::instance().add(name_, Received{p.get<TestInt>().value, p.timestamp_ns, p.sequence});
+    return Status::Ok();
+  }
+
+ private:
+  Params p_;
+  std::string name_;
+};
+AFFORDFLOW_REGISTER_NODE(TestSink);
+
+/// Sums two inputs of one timestamp.
+class TestAdd : public Node {
+ public:
+  static constexpr const char* kType = "test_add";
+  using Params = NoParams;
+  static void declare(NodeDecl& d) {
+    d.doc("a + b for packets of one timestamp").category("test");
+    d.input("a", "TestInt", "");
+    d.input("b", "TestInt", "");
+    d.output("sum", "TestInt", "");
+  }
+  explicit TestAdd(const Params&) {}
+  Status process(ProcessContext& ctx) override {
+    int64_t s = ctx.get<TestInt>("a").value + ctx.get<TestInt>("b").value;
+    ctx.emit("sum", std::make_shared<const TestInt>(TestInt{s}));
+    return Status::Ok();
+  }
+};
+AFFORDFLOW_REGISTER_NODE(TestAdd);
+
+/// a + latest b.
+class TestLatest : public Node {
+ public:
+  static constexpr const char* kType = "test_latest";
+  using Params = NoParams;
+  static void declare(NodeDecl& d) {
+    d.doc("a * 1000 + latest b").category("test").sync(SyncPolicy::kLatest);
+    d.input("a", "TestInt", "");
+    d.input("b", "TestInt", "");
+    d.output("out", "TestInt", "");
+  }
+  explicit TestLatest(const Params&) {}
+  Status process(ProcessContext& ctx) override {
+    int64_t s = ctx.get<TestInt>("a").value * 1000 + ctx.get<TestInt>("b").value;
+    ctx.emit("out", std::make_shared<const TestInt>(TestInt{s}));
+    return Status::Ok();
+  }
+};
+AFFORDFLOW_REGISTER_NODE(TestLatest);
+
+/// Collects a whole stream and emits its count and its sum.
+class TestCollect : public Node {
+ public:
+  static constexpr const char* kType = "test_collect";
+  using Params = NoParams;
+  static void declare(NodeDecl& d) {
+    d.doc("count and sum of a whole stream").category("test");
+    d.input("in", "TestInt", "").make_collect();
+    d.output("count", "TestInt", "");
+    d.output("sum", "TestInt", "");
+  }
+  explicit TestCollect(const Params&) {}
+  Status process(ProcessContext& ctx) override {
+    int64_t sum = 0;
+    for (const auto& p : ctx.collected("in")) sum += p.get<TestInt>().value;
+    auto n = static_cast<int64_t>(ctx.collected("in").size());
+    ctx.emit("count", std::make_shared<const TestInt>(TestInt{n}));
+    ctx.emit("sum", std::make_shared<const TestInt>(TestInt{sum}));
+    return Status::Ok();
+  }
+};
+AFFORDFLOW_REGISTER_NODE(TestCollect);
+
+/// Requires a hand-frame input with normals (contract checks).
+class TestNeedsNormals : public Node {
+ public:
+  static constexpr const char* kType = "test_needs_normals";
+  using Params = NoParams;
+  static void declare(NodeDecl& d) {
+    d.doc("takes a PointCloud in the hand frame with normals").category("test");
+    d.input("cloud", "PointCloud", "").frame("hand").fields({"normals"});
+  }
+  explicit TestNeedsNormals(const Params&) {}
+  Status process(ProcessContext&) override { return Status::Ok(); }
+};
+AFFORDFLOW_REGISTER_NODE(TestNeedsNormals);
+
+/// Adds normals (contract producer for tests).
+class TestAddNormals : public Node {
+ public:
+  static constexpr const char* kType = "test_add_normals";
+  using Params = NoParams;
+  static void declare(NodeDecl& d) {
+    d.doc("claims to add normals").category("test");
+    d.input("cloud", "PointCloud", "");
+    d.output("out", "PointCloud", "").same_type_as("cloud").fields({"normals"});
+  }
+  explicit TestAddNormals(const Params&) {}
+  Status process(ProcessContext& ctx) override {
+    ctx.emit(0, ctx.input(0));
+    return Status::Ok();
+  }
+};
+AFFORDFLOW_REGISTER_NODE(TestAddNormals);
+
+}  // namespace
+}  // namespace affordflow::test

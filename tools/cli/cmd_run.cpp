@@ -1,0 +1,147 @@
+// `affordflow run GRAPH [--set k=v]... [--out DIR] [--threads N]`.
+#include <spdlog/spdlog.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <csignal>
+#include <ctime>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+
+#include "affordflow/engine/graph.h"
+#include "affordflow/engine/scheduler.h"
+#include "cli/commands.h"
+
+namespace affordflow::cli {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+std::atomic<int> g_stop_requests{0};
+
+extern "C" void on_stop_signal(int) { g_stop_requests.fetch_add(1); }
+
+void install_signal_handlers() {
+  struct sigaction sa {};
+  sa.sa_handler = on_stop_signal;
+  sigemptyset(&sa.sa_mask);
+  sa.sa_flags = 0;
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
+}
+
+std::string default_run_dir(const std::string& graph_name) {
+  std::time_t t = std::time(nullptr);
+  std::tm tm{};
+  localtime_r(&t, &tm);
+  char stamp[32];
+  std::strftime(stamp, sizeof stamp, "%Y%m%d-%H%M%S", &tm);
+  std::string base = "runs/" + graph_name + "-" + stamp;
+  std::string dir = base;
+  for (int i = 2; fs::exists(dir); ++i) dir = base + "-" + std::to_string(i);
+  return dir;
+}
+
+bool write_file(const fs::path& path, const std::string& text) {
+  std::ofstream out(path);
+  out << text;
+  return static_cast<bool>(out);
+}
+
+}  // namespace
+
+void add_run_command(CLI::App& app, int* exit_code) {
+  auto* cmd = app.add_subcommand("run", "validate and run a graph");
+  auto file = std::make_shared<std::string>();
+  auto sets = std::make_shared<std::vector<std::string>>();
+  auto out = std::make_shared<std::string>();
+  auto threads = std::make_shared<int>(0);
+  auto quiet = std::make_shared<bool>(false);
+  cmd->add_option("graph", *file, "graph file (YAML)")->required();
+  cmd->add_option("--set", *sets, "override: param=value (graph) or node.param=value (node)");
+  cmd->add_option("--out", *out, "run directory (default: runs/<graph>-<date>-<time>)");
+  cmd->add_option("--threads", *threads, "worker threads (default: the number of cores)")
+      ->check(CLI::Range(0, 256));
+  cmd->add_flag("--quiet", *quiet, "no progress output and no summary table");
+  cmd->callback([=]() {
+    if (!check_registry_or_report()) {
+      *exit_code = 3;
+      return;
+    }
+    std::vector<Override> overrides;
+    if (!parse_overrides(*sets, overrides)) {
+      *exit_code = 2;
+      return;
+    }
+    LoadResult r = load_graph_file(*file, overrides);
+    if (!r.ok()) {
+      std::cerr << format_diagnostics(r.diagnostics);
+      std::cerr << *file << ": " << r.diagnostics.size() << " error(s); nothing was run\n";
+      *exit_code = 1;
+      return;
+    }
+    const Graph& graph = *r.graph;
+    std::string run_dir = out->empty() ? default_run_dir(graph.name) : *out;
+    std::error_code ec;
+    fs::create_directories(run_dir, ec);
+    if (ec) {
+      std::cerr << "error: cannot create run directory '" << run_dir << "': " << ec.message()
+                << "\n";
+      *exit_code = 1;
+      return;
+    }
+    if (!write_file(fs::path(run_dir) / "graph.resolved.yaml", graph_to_yaml(graph))) {
+      std::cerr << "error: cannot write to run directory '" << run_dir << "'\n";
+      *exit_code = 1;
+      return;
+    }
+
+    install_signal_handlers();
+    RunOptions options;
+    options.threads = *threads;
+    options.run_dir = run_dir;
+    options.stop_requests = &g_stop_requests;
+    const bool tty = isatty(STDERR_FILENO) != 0;
+    options.progress_period_s = tty ? 0.25 : 5.0;
+    bool progress_shown = false;
+    if (!*quiet) {
+      options.progress = [&](const RunSummary& s) {
+        if (s.wall_s < 1.0) return;  // short runs print only the summary
+        uint64_t fired = 0, drops = 0;
+        for (const auto& n : s.nodes) {
+          fired += n.fired;
+          drops += n.drops();
+        }
+        char line[256];
+        std::snprintf(line, sizeof line, "%8.1f s | %llu firings | %llu drops", s.wall_s,
+                      static_cast<unsigned long long>(fired),
+                      static_cast<unsigned long long>(drops));
+        if (tty) {
+          static const char spin[] = "|/-\\";
+          std::cerr << "\r" << spin[static_cast<int>(s.wall_s * 4) % 4] << " " << line
+                    << "   " << std::flush;
+          progress_shown = true;
+        } else {
+          std::cerr << "progress: " << line << "\n";
+        }
+      };
+    }
+    RunSummary summary = run_graph(graph, options);
+    if (progress_shown) std::cerr << "\n";
+    write_file(fs::path(run_dir) / "summary.json", summary.to_json() + "\n");
+    if (!*quiet) {
+      std::cout << summary.to_table();
+      std::cout << "run directory: " << run_dir << "\n";
+    }
+    if (!summary.ok) {
+      std::cerr << "error: " << summary.error << "\n";
+      *exit_code = 1;
+      return;
+    }
+    *exit_code = 0;
+  });
+}
+
+}  // namespace affordflow::cli

@@ -1,0 +1,24 @@
+// Sub-commands of the affordflow CLI. Each adds itself to the app and returns the exit code
+// through *exit_code when it runs.
+#pragma once
+
+#include <CLI/CLI.hpp>
+#include <string>
+#include <vector>
+
+#include "affordflow/engine/graph.h"
+
+namespace affordflow::cli {
+
+void add_run_command(CLI::App& app, int* exit_code);
+void add_validate_command(CLI::App& app, int* exit_code);
+void add_graph_command(CLI::App& app, int* exit_code);
+void add_nodes_command(CLI::App& app, int* exit_code);
+
+/// Problems in the registered node declarations (printed and fatal: a build bug).
+bool check_registry_or_report();
+
+/// Parses --set values; prints an error and returns false on a malformed one.
+bool parse_overrides(const std::vector<std::string>& sets, std::vector<Override>& out);
+
+}  // namespace affordflow::cli
