@@ -148,6 +148,8 @@ class Run {
   int sleepers_ = 0;
   bool shutdown_ = false;
 
+  std::mutex done_mu_;
+  std::condition_variable done_cv_;  // notified when the last node finishes
   std::atomic<int> active_{0};
   std::atomic<size_t> finished_{0};
   std::atomic<bool> stop_{false}, aborting_{false};
@@ -488,8 +490,11 @@ void Run::finish(NodeRt& n) {
     }
   }
   for (NodeRt* p : wake) schedule(*p);
-  finished_.fetch_add(1);
   active_.fetch_sub(1);
+  if (finished_.fetch_add(1) + 1 == nodes_.size()) {
+    std::lock_guard lock(done_mu_);
+    done_cv_.notify_all();
+  }
 }
 
 void Run::worker_loop() {
@@ -597,7 +602,11 @@ RunSummary Run::execute() {
   const auto poll = std::chrono::milliseconds(5);
   int ticks = 0;
   while (finished_.load() < nodes_.size()) {
-    std::this_thread::sleep_for(poll);
+    {
+      std::unique_lock lock(done_mu_);
+      done_cv_.wait_for(lock, poll, [&] { return finished_.load() == nodes_.size(); });
+    }
+    if (finished_.load() == nodes_.size()) break;
     ++ticks;
     if (options_.stop_requests) {
       int requests = options_.stop_requests->load();

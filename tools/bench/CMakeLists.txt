@@ -1,0 +1,3 @@
+add_executable(bench_scheduler bench_scheduler.cpp)
+target_link_libraries(bench_scheduler PRIVATE affordflow::engine affordflow::all_nodes
+                                              benchmark::benchmark affordflow_warnings)
