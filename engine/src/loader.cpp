@@ -134,7 +134,7 @@ class Loader {
   void check_keys(const std::string& file, const YAML::Node& map,
                   const std::vector<std::string>& allowed, const std::string& what) {
     for (auto it = map.begin(); it != map.end(); ++it) {
-      const YAML::Node& key = it->first;
+      const YAML::Node key = it->first;  // a copy: it-> yields a temporary proxy
       if (!key.IsScalar()) {
         error(at(file, key), "bad-key", "keys of " + what + " must be plain names");
         continue;
@@ -588,8 +588,8 @@ class Loader {
     for (const auto* info : registry.all()) type_names.push_back(info->name);
 
     for (auto it = nodes.begin(); it != nodes.end(); ++it) {
-      const YAML::Node& key = it->first;
-      const YAML::Node& body = it->second;
+      const YAML::Node key = it->first;  // a copy: it-> yields a temporary proxy
+      const YAML::Node body = it->second;
       if (!key.IsScalar()) {
         error(at(file, key), "bad-name", "node names must be plain names");
         continue;

@@ -75,7 +75,6 @@ struct NodeRt {
 };
 
 const Packet kEmptyPacket{};
-const std::vector<Packet> kEmptyCollection{};
 
 class Run;
 

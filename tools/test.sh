@@ -1,0 +1,61 @@
+#!/usr/bin/env bash
+# Everything CI checks, from a fresh clone: install what is missing, build with warnings as
+# errors and run every test; then the ASan/UBSan build and its tests; then fuzz the graph loader
+# for a bounded time; then the formatting check. Exits non-zero when anything fails.
+# Usage: tools/test.sh            (AFFORDFLOW_FUZZ_SECONDS=60 by default)
+set -uo pipefail
+cd "$(dirname "$0")/.."
+fuzz_seconds="${AFFORDFLOW_FUZZ_SECONDS:-60}"
+failed_steps=()
+passed=0
+failed=0
+step() { echo; echo "==== $*"; }
+
+count_ctest() {  # adds a ctest log's counts to the totals
+  local line
+  line=$(grep -E "tests passed, [0-9]+ tests failed out of [0-9]+" "$1" | tail -n 1)
+  if [ -n "$line" ]; then
+    local f n
+    f=$(sed -E 's/.* ([0-9]+) tests failed out of ([0-9]+).*/\1/' <<<"$line")
+    n=$(sed -E 's/.* ([0-9]+) tests failed out of ([0-9]+).*/\2/' <<<"$line")
+    passed=$((passed + n - f))
+    failed=$((failed + f))
+  else
+    failed=$((failed + 1))
+  fi
+}
+
+step "install dependencies"
+bash tools/install_deps.sh || exit 1
+
+step "release build (warnings as errors) and tests"
+if cmake --preset ci >/dev/null && cmake --build --preset ci; then
+  ctest --preset ci -j2 2>&1 | tee build/ctest.log
+  [ "${PIPESTATUS[0]}" -eq 0 ] || failed_steps+=("release tests")
+  count_ctest build/ctest.log
+else
+  failed_steps+=("release build"); failed=$((failed + 1))
+fi
+
+step "ASan + UBSan build and tests"
+if cmake --preset asan >/dev/null && cmake --build --preset asan; then
+  ctest --preset asan -j2 2>&1 | tee build-asan/ctest.log
+  [ "${PIPESTATUS[0]}" -eq 0 ] || failed_steps+=("sanitizer tests")
+  count_ctest build-asan/ctest.log
+else
+  failed_steps+=("sanitizer build"); failed=$((failed + 1))
+fi
+
+step "fuzz the graph loader (${fuzz_seconds} s)"
+if bash tools/fuzz.sh "$fuzz_seconds"; then passed=$((passed + 1)); else
+  failed_steps+=("fuzz"); failed=$((failed + 1)); fi
+
+step "formatting (clang-format)"
+mapfile -t sources < <(git ls-files '*.cpp' '*.h')
+if clang-format --dry-run --Werror "${sources[@]}"; then passed=$((passed + 1)); else
+  failed_steps+=("clang-format"); failed=$((failed + 1)); fi
+
+echo
+if [ ${#failed_steps[@]} -gt 0 ]; then echo "failed steps: ${failed_steps[*]}"; fi
+echo "affordflow: $passed passed, $failed failed"
+[ ${#failed_steps[@]} -eq 0 ] && [ "$failed" -eq 0 ]
