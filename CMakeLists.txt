@@ -55,6 +55,9 @@ find_package(PCL 1.13 REQUIRED COMPONENTS common io)
 
 add_subdirectory(engine)
 add_subdirectory(nodes)
+if(EXISTS ${PROJECT_SOURCE_DIR}/sim/CMakeLists.txt)
+  add_subdirectory(sim)
+endif()
 add_subdirectory(tools)
 
 if(AFFORDFLOW_BUILD_TESTS)

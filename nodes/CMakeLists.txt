@@ -34,3 +34,11 @@ target_link_libraries(affordflow_nodes
 add_library(affordflow_all_nodes INTERFACE)
 add_library(affordflow::all_nodes ALIAS affordflow_all_nodes)
 target_link_libraries(affordflow_all_nodes INTERFACE "$<LINK_LIBRARY:WHOLE_ARCHIVE,affordflow_nodes>")
+
+# Further areas: each nodes/<area>/CMakeLists.txt defines its algorithm library and adds its node
+# adapters to affordflow_nodes with target_sources().
+foreach(area features learning)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/CMakeLists.txt)
+    add_subdirectory(${area})
+  endif()
+endforeach()

@@ -28,3 +28,10 @@ add_test(NAME cli_end_to_end
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/cli_test.sh $<TARGET_FILE:affordflow>
          WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 set_tests_properties(cli_end_to_end PROPERTIES TIMEOUT 300)
+
+# Per-area test suites: tests/unit/<area>/CMakeLists.txt.
+foreach(area features learning sim)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/unit/${area}/CMakeLists.txt)
+    add_subdirectory(unit/${area})
+  endif()
+endforeach()

@@ -10,11 +10,20 @@ std::string yaml_quote(const std::string& s) {
   std::string out = "\"";
   for (char c : s) {
     switch (c) {
-      case '"': out += "\\\""; break;
-      case '\\': out += "\\\\"; break;
-      case '\n': out += "\\n"; break;
-      case '\t': out += "\\t"; break;
-      default: out += c;
+      case '"':
+        out += "\\\"";
+        break;
+      case '\\':
+        out += "\\\\";
+        break;
+      case '\n':
+        out += "\\n";
+        break;
+      case '\t':
+        out += "\\t";
+        break;
+      default:
+        out += c;
     }
   }
   return out + "\"";
@@ -63,7 +72,8 @@ std::string graph_to_yaml(const Graph& g) {
     if (n.on_error == ErrorPolicy::kSkip) os << "    on_error: skip\n";
     if (!n.params.empty()) {
       os << "    params:\n";
-      for (const auto& [k, v] : n.params) os << "      " << k << ": " << param_value_text(v) << "\n";
+      for (const auto& [k, v] : n.params)
+        os << "      " << k << ": " << param_value_text(v) << "\n";
     }
   }
   if (!g.edges.empty()) {
@@ -81,7 +91,8 @@ std::string graph_to_yaml(const Graph& g) {
 
 std::string graph_to_dot(const Graph& g) {
   std::ostringstream os;
-  os << "digraph " << dot_quote(g.name) << " {\n  rankdir=LR;\n  node [shape=box, style=rounded];\n";
+  os << "digraph " << dot_quote(g.name)
+     << " {\n  rankdir=LR;\n  node [shape=box, style=rounded];\n";
   for (const auto& n : g.nodes)
     os << "  " << dot_quote(n.name) << " [label=" << dot_quote(n.name + "\n" + n.type) << "];\n";
   for (const auto& e : g.edges) {

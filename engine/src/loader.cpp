@@ -43,8 +43,8 @@ bool valid_node_name(const std::string& s) {
   size_t start = 0;
   while (true) {
     size_t slash = s.find('/', start);
-    if (!valid_name_part(s.substr(start, slash == std::string::npos ? std::string::npos
-                                                                      : slash - start)))
+    if (!valid_name_part(
+            s.substr(start, slash == std::string::npos ? std::string::npos : slash - start)))
       return false;
     if (slash == std::string::npos) return true;
     start = slash + 1;
@@ -191,8 +191,7 @@ class Loader {
       }
       if ((c < 0x20 && c != '\t' && c != '\r') || c == 0x7f) {
         error(SourceLocation{file, line, col}, "binary-data",
-              "the file holds a control byte (0x" +
-                  std::string(1, "0123456789abcdef"[c >> 4]) +
+              "the file holds a control byte (0x" + std::string(1, "0123456789abcdef"[c >> 4]) +
                   std::string(1, "0123456789abcdef"[c & 15]) + "); is it a YAML graph file?");
         return false;
       }
@@ -399,8 +398,9 @@ class Loader {
       return;
     }
     if (!root.IsMap()) {
-      error(at(file, root), "bad-structure", "a graph file must be a YAML map (name, params, "
-                                             "include, nodes, edges)");
+      error(at(file, root), "bad-structure",
+            "a graph file must be a YAML map (name, params, "
+            "include, nodes, edges)");
       return;
     }
     const std::string dir = fs::path(file).parent_path().string();
@@ -451,8 +451,8 @@ class Loader {
             continue;
           }
           if (scope.count(name)) {
-            error(at(file, it->first), "duplicate-param", "graph parameter '" + name +
-                                                               "' is declared twice");
+            error(at(file, it->first), "duplicate-param",
+                  "graph parameter '" + name + "' is declared twice");
             continue;
           }
           YAML::Node value = it->second;
@@ -646,8 +646,9 @@ class Loader {
       }
       if (const YAML::Node proc = body["process"]) {
         error(at(file, proc), "unsupported",
-              "node '" + name + "': 'process' placement needs the DDS transport, which this "
-              "build does not implement yet");
+              "node '" + name +
+                  "': 'process' placement needs the DDS transport, which this "
+                  "build does not implement yet");
       }
       load_node_params(*info, node, body["params"], file, scope, at(file, key));
       graph_.nodes.push_back(std::move(node));
@@ -663,7 +664,8 @@ class Loader {
     bool ok = true;
     if (params && !params.IsNull()) {
       if (!params.IsMap()) {
-        error(at(file, params), "bad-structure", "node '" + node.name + "': 'params' must be a map");
+        error(at(file, params), "bad-structure",
+              "node '" + node.name + "': 'params' must be a map");
         return;
       }
       for (auto it = params.begin(); it != params.end(); ++it) {
@@ -907,8 +909,8 @@ class Loader {
         error(graph_.nodes[i].where, "missing-input",
               "input '" + graph_.nodes[i].name + "." + ins[k].name + "' (" + ins[k].type +
                   ") has no edge",
-              "add an edge {from: SOME_NODE.PORT, to: " + graph_.nodes[i].name + "." +
-                  ins[k].name + "}");
+              "add an edge {from: SOME_NODE.PORT, to: " + graph_.nodes[i].name + "." + ins[k].name +
+                  "}");
       }
     }
 
@@ -1031,9 +1033,9 @@ class Loader {
     } else if (std::string near = nearest_name(ep.port, names); !near.empty()) {
       hint = "did you mean '" + near + "'?";
     } else {
-      hint = names.empty() ? info.name + " has no " + (want_output ? "outputs" : "inputs")
-                           : std::string(want_output ? "outputs" : "inputs") + ": " +
-                                 join(names, ", ");
+      hint = names.empty()
+                 ? info.name + " has no " + (want_output ? "outputs" : "inputs")
+                 : std::string(want_output ? "outputs" : "inputs") + ": " + join(names, ", ");
     }
     error(ep.where, "unknown-port",
           "node '" + ep.node + "' (" + info.name + ") has no " +

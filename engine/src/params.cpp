@@ -8,12 +8,18 @@ namespace affordflow {
 
 const char* param_kind_name(ParamKind kind) {
   switch (kind) {
-    case ParamKind::kBool: return "bool";
-    case ParamKind::kInt: return "int";
-    case ParamKind::kDouble: return "double";
-    case ParamKind::kString: return "string";
-    case ParamKind::kDoubleList: return "list of double";
-    case ParamKind::kStringList: return "list of string";
+    case ParamKind::kBool:
+      return "bool";
+    case ParamKind::kInt:
+      return "int";
+    case ParamKind::kDouble:
+      return "double";
+    case ParamKind::kString:
+      return "string";
+    case ParamKind::kDoubleList:
+      return "list of double";
+    case ParamKind::kStringList:
+      return "list of string";
   }
   return "?";
 }
@@ -91,9 +97,12 @@ std::string check_param_value(const ParamInfo& info, const ParamValue& value) {
     return "";
   };
   switch (info.kind) {
-    case ParamKind::kBool: return "";
-    case ParamKind::kInt: return check_number(static_cast<double>(std::get<int64_t>(value)));
-    case ParamKind::kDouble: return check_number(std::get<double>(value));
+    case ParamKind::kBool:
+      return "";
+    case ParamKind::kInt:
+      return check_number(static_cast<double>(std::get<int64_t>(value)));
+    case ParamKind::kDouble:
+      return check_number(std::get<double>(value));
     case ParamKind::kString: {
       const auto& s = std::get<std::string>(value);
       if (auto e = check_size(s.size(), "characters"); !e.empty()) return e;
@@ -110,7 +119,8 @@ std::string check_param_value(const ParamInfo& info, const ParamValue& value) {
       const auto& v = std::get<std::vector<double>>(value);
       if (auto e = check_size(v.size(), "elements"); !e.empty()) return e;
       for (size_t i = 0; i < v.size(); ++i)
-        if (auto e = check_number(v[i]); !e.empty()) return "element " + std::to_string(i) + " " + e;
+        if (auto e = check_number(v[i]); !e.empty())
+          return "element " + std::to_string(i) + " " + e;
       return "";
     }
     case ParamKind::kStringList: {

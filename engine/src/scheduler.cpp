@@ -98,9 +98,7 @@ class ContextImpl final : public ProcessContext {
   void end_of_stream() override { eos_ = true; }
   bool stop_requested() const override;
   const NodeEnvironment& env() const override { return n_.env; }
-  int input_index(std::string_view port) const override {
-    return n_.info->decl.input_index(port);
-  }
+  int input_index(std::string_view port) const override { return n_.info->decl.input_index(port); }
   int output_index(std::string_view port) const override {
     return n_.info->decl.output_index(port);
   }
@@ -173,7 +171,9 @@ void ContextImpl::emit(int output, Packet packet) {
   for (const Link& l : n_.outputs[output]) run_.deliver(*l.target, l.input, packet);
 }
 
-bool ContextImpl::stop_requested() const { return run_.stop_requested(); }
+bool ContextImpl::stop_requested() const {
+  return run_.stop_requested();
+}
 
 bool Run::build(std::string& error) {
   const auto& registry = NodeRegistry::instance();
@@ -241,8 +241,8 @@ bool Run::build(std::string& error) {
     try {
       n->node = n->info->create(n->gnode->params);
     } catch (const std::exception& ex) {
-      error = "node '" + n->gnode->name + "' (" + n->gnode->type + "): cannot be created: " +
-              ex.what();
+      error =
+          "node '" + n->gnode->name + "' (" + n->gnode->type + "): cannot be created: " + ex.what();
       return false;
     }
   }
@@ -313,7 +313,8 @@ Action Run::decide(NodeRt& n, std::vector<NodeRt*>& wake) {
     n.collect_fired = true;
     n.firing_ts = 0;
     for (const auto& in : n.inputs)
-      if (!in->collected.empty()) n.firing_ts = std::max(n.firing_ts, in->collected.back().timestamp_ns);
+      if (!in->collected.empty())
+        n.firing_ts = std::max(n.firing_ts, in->collected.back().timestamp_ns);
     return Action::kFire;
   }
   if (n.connected_inputs == 0) return Action::kFinish;
@@ -421,8 +422,9 @@ void Run::fire(NodeRt& n) {
   } catch (...) {
     status = Status::Error("unknown exception");
   }
-  n.busy_ns.fetch_add(std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now() - t0).count(),
-                      std::memory_order_relaxed);
+  n.busy_ns.fetch_add(
+      std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now() - t0).count(),
+      std::memory_order_relaxed);
   n.fired.fetch_add(1, std::memory_order_relaxed);
   if (!status.ok()) fail(n, status.message(), !n.is_source);
   if (ctx.eos()) {
@@ -442,7 +444,8 @@ void Run::fail(NodeRt& n, const std::string& message, bool on_packet) {
   if (n.gnode->on_error == ErrorPolicy::kSkip && on_packet) {
     uint64_t count = n.errors.load();
     if (count <= 5) spdlog::warn("{} (skipped: on_error is skip)", what);
-    if (count == 5) spdlog::warn("node '{}': further skipped errors are only counted", n.gnode->name);
+    if (count == 5)
+      spdlog::warn("node '{}': further skipped errors are only counted", n.gnode->name);
     return;
   }
   {
@@ -565,8 +568,9 @@ RunSummary Run::snapshot() const {
 
 RunSummary Run::execute() {
   start_ = Clock::now();
-  threads_ = options_.threads > 0 ? options_.threads
-                                  : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
+  threads_ = options_.threads > 0
+                 ? options_.threads
+                 : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
   RunSummary summary;
   std::string error;
   if (!build(error)) {
@@ -585,8 +589,8 @@ RunSummary Run::execute() {
     if (!s.ok()) {
       summary = snapshot();
       summary.ok = false;
-      summary.error = "node '" + n->gnode->name + "' (" + n->gnode->type +
-                      ") failed to open: " + s.message();
+      summary.error =
+          "node '" + n->gnode->name + "' (" + n->gnode->type + ") failed to open: " + s.message();
       return summary;
     }
   }
@@ -630,9 +634,8 @@ RunSummary Run::execute() {
       }
       last_fired = fired;
     }
-    if (options_.progress &&
-        std::chrono::duration<double>(Clock::now() - last_progress).count() >=
-            options_.progress_period_s) {
+    if (options_.progress && std::chrono::duration<double>(Clock::now() - last_progress).count() >=
+                                 options_.progress_period_s) {
       last_progress = Clock::now();
       options_.progress(snapshot());
     }
@@ -688,10 +691,14 @@ std::string RunSummary::to_json(int indent) const {
   j["threads"] = threads;
   j["nodes"] = nlohmann::json::array();
   for (const auto& n : nodes) {
-    nlohmann::json jn{{"name", n.name},       {"type", n.type},
-                      {"fired", n.fired},     {"packets_in", n.packets_in()},
-                      {"packets_out", n.packets_out}, {"drops", n.drops()},
-                      {"errors", n.errors},   {"busy_s", n.busy_s}};
+    nlohmann::json jn{{"name", n.name},
+                      {"type", n.type},
+                      {"fired", n.fired},
+                      {"packets_in", n.packets_in()},
+                      {"packets_out", n.packets_out},
+                      {"drops", n.drops()},
+                      {"errors", n.errors},
+                      {"busy_s", n.busy_s}};
     jn["inputs"] = nlohmann::json::array();
     for (const auto& i : n.inputs)
       jn["inputs"].push_back({{"port", i.port},
@@ -714,9 +721,8 @@ std::string RunSummary::to_table() const {
   os << line;
   for (const auto& n : nodes) {
     std::string label = n.name + " (" + n.type + ")";
-    std::snprintf(line, sizeof line, "%-*s %10llu %10llu %8llu %7llu %9.3f\n",
-                  static_cast<int>(w), label.c_str(),
-                  static_cast<unsigned long long>(n.packets_in()),
+    std::snprintf(line, sizeof line, "%-*s %10llu %10llu %8llu %7llu %9.3f\n", static_cast<int>(w),
+                  label.c_str(), static_cast<unsigned long long>(n.packets_in()),
                   static_cast<unsigned long long>(n.packets_out),
                   static_cast<unsigned long long>(n.drops()),
                   static_cast<unsigned long long>(n.errors), n.busy_s);

@@ -27,9 +27,7 @@ class NodeHarness::Context final : public ProcessContext {
   void end_of_stream() override { h_.ended_ = true; }
   bool stop_requested() const override { return false; }
   const NodeEnvironment& env() const override { return h_.env_; }
-  int input_index(std::string_view port) const override {
-    return h_.info_->decl.input_index(port);
-  }
+  int input_index(std::string_view port) const override { return h_.info_->decl.input_index(port); }
   int output_index(std::string_view port) const override {
     return h_.info_->decl.output_index(port);
   }
@@ -62,7 +60,9 @@ NodeHarness::NodeHarness(const std::string& type, ParamValues params, NodeEnviro
 
 NodeHarness::~NodeHarness() = default;
 
-Status NodeHarness::open() { return node_->open(env_); }
+Status NodeHarness::open() {
+  return node_->open(env_);
+}
 
 Status NodeHarness::fire(const std::map<std::string, Packet>& inputs, int64_t ts) {
   for (auto& p : current_) p = Packet{};

@@ -1,6 +1,8 @@
 // Port types of the core node library: the plain data types that travel between nodes.
 #include "affordflow/engine/port_types.h"
 
+#include "affordflow/types/feature_vector.h"
+#include "affordflow/types/image.h"
 #include "affordflow/types/point_cloud.h"
 #include "affordflow/types/record.h"
 
@@ -10,5 +12,9 @@ AFFORDFLOW_REGISTER_PORT_TYPE(PointCloud, "PointCloud",
                               "points (metres) in a named frame, optional normals and rgb");
 AFFORDFLOW_REGISTER_PORT_TYPE(Record, "Record",
                               "one table row: named columns of int64, double or string values");
+AFFORDFLOW_REGISTER_PORT_TYPE(Image, "Image",
+                              "pixels: gray/rgb 8-bit, depth (16-bit mm or float m), labels");
+AFFORDFLOW_REGISTER_PORT_TYPE(FeatureVector, "FeatureVector",
+                              "a named descriptor of one tool-pose (e.g. OMS-EGI BALAN)");
 
 }  // namespace affordflow

@@ -1,7 +1,7 @@
 // crop_box / scale_cloud / cloud_stats: nodes over the plain algorithms of cloud_ops.h.
 #include <Eigen/Core>
-#include <cstdint>
 #include <charconv>
+#include <cstdint>
 #include <memory>
 #include <string>
 #include <utility>

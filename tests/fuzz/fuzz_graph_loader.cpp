@@ -1,8 +1,8 @@
 // libFuzzer target for the graph loader: arbitrary bytes must give diagnostics, never a crash,
 // a hang or an exception; and a graph that loads must load again from its resolved YAML.
 #include <cstdint>
-#include <cstdlib>
 #include <cstdio>
+#include <cstdlib>
 #include <string>
 
 #include "affordflow/engine/graph.h"

@@ -74,10 +74,10 @@ class BlobSink : public Node {
 AFFORDFLOW_REGISTER_NODE(BlobSink);
 
 Graph chain(int hops, int64_t count, int64_t bytes) {
-  std::string yaml = "nodes:\n  src: {type: bench_blob_source, params: {count: " +
-                     std::to_string(count) + ", bytes: " + std::to_string(bytes) + "}}\n";
-  for (int i = 0; i < hops - 1; ++i)
-    yaml += "  p" + std::to_string(i) + ": {type: pass_through}\n";
+  std::string yaml =
+      "nodes:\n  src: {type: bench_blob_source, params: {count: " + std::to_string(count) +
+      ", bytes: " + std::to_string(bytes) + "}}\n";
+  for (int i = 0; i < hops - 1; ++i) yaml += "  p" + std::to_string(i) + ": {type: pass_through}\n";
   yaml += "  sink: {type: bench_blob_sink}\nedges:\n";
   std::string prev = "src.out";
   for (int i = 0; i < hops - 1; ++i) {
@@ -103,9 +103,8 @@ void BM_ChainPerHop(benchmark::State& state) {
     if (!s.ok) state.SkipWithError(s.error.c_str());
   }
   const double hop_count = static_cast<double>(count) * hops;
-  state.counters["per_hop"] =
-      benchmark::Counter(hop_count, benchmark::Counter::kIsIterationInvariantRate |
-                                        benchmark::Counter::kInvert);
+  state.counters["per_hop"] = benchmark::Counter(
+      hop_count, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
   state.counters["hops_per_s"] =
       benchmark::Counter(hop_count, benchmark::Counter::kIsIterationInvariantRate);
 }

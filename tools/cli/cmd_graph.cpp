@@ -68,7 +68,8 @@ void add_validate_command(CLI::App& app, int* exit_code) {
 }
 
 void add_graph_command(CLI::App& app, int* exit_code) {
-  auto* cmd = app.add_subcommand("graph", "print a graph as a picture source (Graphviz or Mermaid)");
+  auto* cmd =
+      app.add_subcommand("graph", "print a graph as a picture source (Graphviz or Mermaid)");
   auto file = std::make_shared<std::string>();
   auto format = std::make_shared<std::string>("dot");
   auto sets = std::make_shared<std::vector<std::string>>();

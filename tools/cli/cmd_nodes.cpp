@@ -39,7 +39,8 @@ nlohmann::json node_json(const NodeTypeInfo& info) {
   }
   j["outputs"] = nlohmann::json::array();
   for (const auto& out : d.outputs()) {
-    nlohmann::json o{{"name", out.name}, {"doc", out.doc}, {"contract", contract_json(out.contract)}};
+    nlohmann::json o{
+        {"name", out.name}, {"doc", out.doc}, {"contract", contract_json(out.contract)}};
     if (out.same_as.empty())
       o["type"] = out.type;
     else
@@ -80,8 +81,8 @@ std::string constraint_text(const ParamInfo& p) {
     s += "one of:";
     for (const auto& v : c.one_of) s += " " + v;
   }
-  bool required = p.kind == ParamKind::kString && c.min_size &&
-                  std::get<std::string>(p.default_value).empty();
+  bool required =
+      p.kind == ParamKind::kString && c.min_size && std::get<std::string>(p.default_value).empty();
   if (required) s += (s.empty() ? "" : ", ") + std::string("required");
   return s;
 }
@@ -106,14 +107,15 @@ void print_node(const NodeTypeInfo& info) {
     std::cout << "    " << out.name << " : "
               << (out.same_as.empty() ? out.type : "same as input '" + out.same_as + "'");
     if (!out.contract.frame.empty()) std::cout << " @" << out.contract.frame;
-    if (!out.contract.frame_param.empty()) std::cout << " @<param " << out.contract.frame_param << ">";
+    if (!out.contract.frame_param.empty())
+      std::cout << " @<param " << out.contract.frame_param << ">";
     for (const auto& f : out.contract.fields) std::cout << " +" << f;
     std::cout << "\n      " << out.doc << "\n";
   }
   if (!info.params.empty()) std::cout << "  params:\n";
   for (const auto& p : info.params) {
-    std::cout << "    " << p.name << " : " << param_kind_name(p.kind)
-              << " = " << param_value_text(p.default_value);
+    std::cout << "    " << p.name << " : " << param_kind_name(p.kind) << " = "
+              << param_value_text(p.default_value);
     std::string c = constraint_text(p);
     if (!c.empty()) std::cout << "  (" << c << ")";
     std::cout << "\n      " << p.doc << "\n";

@@ -21,7 +21,9 @@ namespace {
 
 std::atomic<int> g_stop_requests{0};
 
-extern "C" void on_stop_signal(int) { g_stop_requests.fetch_add(1); }
+extern "C" void on_stop_signal(int) {
+  g_stop_requests.fetch_add(1);
+}
 
 void install_signal_handlers() {
   struct sigaction sa {};
@@ -120,8 +122,8 @@ void add_run_command(CLI::App& app, int* exit_code) {
                       static_cast<unsigned long long>(drops));
         if (tty) {
           static const char spin[] = "|/-\\";
-          std::cerr << "\r" << spin[static_cast<int>(s.wall_s * 4) % 4] << " " << line
-                    << "   " << std::flush;
+          std::cerr << "\r" << spin[static_cast<int>(s.wall_s * 4) % 4] << " " << line << "   "
+                    << std::flush;
           progress_shown = true;
         } else {
           std::cerr << "progress: " << line << "\n";

@@ -71,8 +71,8 @@ TEST(GoldenGraphs, EveryInvalidCaseGivesThePinnedDiagnostics) {
 }
 
 TEST(Loader, ParamsSubstitutionAndIncludesResolve) {
-  LoadResult r = load_graph_file((kGolden / "valid-params-and-include.yaml").string(),
-                                 {{"factor", "3.5"}});
+  LoadResult r =
+      load_graph_file((kGolden / "valid-params-and-include.yaml").string(), {{"factor", "3.5"}});
   ASSERT_TRUE(r.ok()) << format_diagnostics(r.diagnostics);
   const Graph& g = *r.graph;
   EXPECT_EQ(g.name, "params_and_include");
@@ -98,9 +98,9 @@ TEST(Loader, NodeOverrideFromTheCommandLine) {
 }
 
 TEST(Loader, BadOverridesAreReported) {
-  LoadResult r = load_graph_file((kGolden / "valid-minimal.yaml").string(),
-                                 {{"count.cont", "7"}, {"cuont.count", "1"}, {"nothing", "1"},
-                                  {"count.count", "-3"}});
+  LoadResult r = load_graph_file(
+      (kGolden / "valid-minimal.yaml").string(),
+      {{"count.cont", "7"}, {"cuont.count", "1"}, {"nothing", "1"}, {"count.count", "-3"}});
   ASSERT_FALSE(r.ok());
   std::string text = format_diagnostics(r.diagnostics);
   EXPECT_NE(text.find("<command line>: error: --set count.cont: node 'count' (counter) has no "
@@ -112,8 +112,7 @@ TEST(Loader, BadOverridesAreReported) {
   EXPECT_NE(text.find("--set nothing: the graph declares no parameter 'nothing'"),
             std::string::npos)
       << text;
-  EXPECT_NE(text.find("parameter 'count' is -3, outside the allowed range >= 0"),
-            std::string::npos)
+  EXPECT_NE(text.find("parameter 'count' is -3, outside the allowed range >= 0"), std::string::npos)
       << text;
 }
 
@@ -156,8 +155,15 @@ edges:
 
 TEST(Loader, NeverThrowsOnHostileInput) {
   std::vector<std::string> inputs = {
-      "", std::string("\0\1\2\3", 4), "[[[[[[[[[[", "nodes: [1, 2, 3]", "nodes: {a: 1}",
-      "edges: 5\nnodes: {}", "? [a, b]\n: c", "nodes:\n  a: {type: [x]}", "&a [*a]",
+      "",
+      std::string("\0\1\2\3", 4),
+      "[[[[[[[[[[",
+      "nodes: [1, 2, 3]",
+      "nodes: {a: 1}",
+      "edges: 5\nnodes: {}",
+      "? [a, b]\n: c",
+      "nodes:\n  a: {type: [x]}",
+      "&a [*a]",
       "nodes: {a: {type: counter, params: {count: [1, [2, [3]]]}}}",
   };
   std::string deep(100000, '[');

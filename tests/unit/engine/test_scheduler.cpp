@@ -198,7 +198,8 @@ edges:
   auto got = Recorder::instance().get("sink");
   // b's one value (t=0) pairs with every value of a.
   ASSERT_EQ(got.size(), 5u);
-  for (size_t i = 0; i < got.size(); ++i) EXPECT_EQ(got[i].value, 1000 * static_cast<int64_t>(i) + 7);
+  for (size_t i = 0; i < got.size(); ++i)
+    EXPECT_EQ(got[i].value, 1000 * static_cast<int64_t>(i) + 7);
 }
 
 TEST(Scheduler, ErrorStopsTheRunNamingNodeTypeAndTimestamp) {

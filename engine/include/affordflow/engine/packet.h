@@ -29,7 +29,8 @@ struct Packet {
   template <class T>
   const T& get() const {
     if (!holds<T>() || !data) {
-      throw EngineBug(std::string("packet holds ") + type.name() + ", asked for " + typeid(T).name());
+      throw EngineBug(std::string("packet holds ") + type.name() + ", asked for " +
+                      typeid(T).name());
     }
     return *static_cast<const T*>(data.get());
   }

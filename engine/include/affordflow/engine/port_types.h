@@ -43,8 +43,8 @@ struct PortTypeRegistration {
 #define AFFORDFLOW_CONCAT(a, b) AFFORDFLOW_CONCAT_INNER(a, b)
 
 /// Registers C++ type T under NAME (a string literal) at static-initialisation time.
-#define AFFORDFLOW_REGISTER_PORT_TYPE(T, NAME, DOC)                                        \
-  static const ::affordflow::PortTypeRegistration<T> AFFORDFLOW_CONCAT(af_port_type_, \
-                                                                       __LINE__)(NAME, DOC)
+#define AFFORDFLOW_REGISTER_PORT_TYPE(T, NAME, DOC)                                              \
+  static const ::affordflow::PortTypeRegistration<T> AFFORDFLOW_CONCAT(af_port_type_, __LINE__)( \
+      NAME, DOC)
 
 }  // namespace affordflow

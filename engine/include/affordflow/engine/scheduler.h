@@ -14,9 +14,9 @@ namespace affordflow {
 struct InputStats {
   std::string port;
   uint64_t received = 0;
-  uint64_t dropped_full = 0;      ///< drop-oldest queue overflow
-  uint64_t dropped_unsynced = 0;  ///< same-timestamp alignment discarded a lone packet
-  uint64_t dropped_after_end = 0; ///< arrived after the node could no longer fire
+  uint64_t dropped_full = 0;       ///< drop-oldest queue overflow
+  uint64_t dropped_unsynced = 0;   ///< same-timestamp alignment discarded a lone packet
+  uint64_t dropped_after_end = 0;  ///< arrived after the node could no longer fire
 };
 
 struct NodeStats {

@@ -11,10 +11,10 @@
 namespace affordflow {
 
 struct PointCloud {
-  std::string frame;                   ///< e.g. "hand", "camera", "world"; empty = unknown
-  std::vector<Eigen::Vector3f> points;  ///< metres, in `frame`
-  std::vector<Eigen::Vector3f> normals; ///< empty, or one unit normal per point
-  std::vector<uint32_t> rgb;           ///< empty, or one 0x00RRGGBB colour per point
+  std::string frame;                     ///< e.g. "hand", "camera", "world"; empty = unknown
+  std::vector<Eigen::Vector3f> points;   ///< metres, in `frame`
+  std::vector<Eigen::Vector3f> normals;  ///< empty, or one unit normal per point
+  std::vector<uint32_t> rgb;             ///< empty, or one 0x00RRGGBB colour per point
 
   size_t size() const { return points.size(); }
   bool empty() const { return points.empty(); }
