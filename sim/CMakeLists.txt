@@ -1,0 +1,17 @@
+# The simulator: tool library, grasps, ODE world and actions, depth camera; its nodes join the
+# whole-archive node library.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(ODE REQUIRED IMPORTED_TARGET ode)
+find_package(assimp REQUIRED)
+
+add_library(affordflow_sim STATIC
+  src/grasp.cpp
+  src/tool_files.cpp
+  src/tool_model.cpp
+  src/world.cpp
+)
+add_library(affordflow::sim ALIAS affordflow_sim)
+target_include_directories(affordflow_sim PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
+target_link_libraries(affordflow_sim
+  PUBLIC affordflow::types
+  PRIVATE PkgConfig::ODE assimp::assimp affordflow_io_algorithms affordflow_warnings)

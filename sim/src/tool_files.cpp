@@ -1,0 +1,197 @@
+// Tools from files: meshes through assimp, clouds through the project's PCD/PLY reader.
+#include <assimp/postprocess.h>
+#include <assimp/scene.h>
+
+#include <assimp/Exporter.hpp>
+#include <assimp/Importer.hpp>
+#include <cmath>
+#include <filesystem>
+#include <map>
+#include <random>
+#include <stdexcept>
+#include <tuple>
+
+#include "affordflow/sim/tool_model.h"
+#include "io/cloud_io.h"
+
+namespace affordflow::sim {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string lower_ext(const std::string& path) {
+  std::string e = fs::path(path).extension().string();
+  for (char& c : e) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return e;
+}
+
+uint64_t name_seed(const std::string& s) {
+  uint64_t h = 1469598103934665603ull;
+  for (char c : s) h = (h ^ static_cast<unsigned char>(c)) * 1099511628211ull;
+  return h;
+}
+
+void cloud_from_mesh(ToolModel& t, int n) {
+  std::vector<double> cumulative;
+  double total = 0;
+  for (const auto& tri : t.mesh.triangles) {
+    const auto& a = t.mesh.vertices[tri[0]];
+    total += 0.5 * (t.mesh.vertices[tri[1]] - a).cross(t.mesh.vertices[tri[2]] - a).norm();
+    cumulative.push_back(total);
+  }
+  std::mt19937_64 rng(name_seed(t.name));
+  auto u = [&] { return static_cast<double>(rng() >> 11) * 0x1.0p-53; };
+  t.cloud = PointCloud{};
+  t.cloud.frame = "tool";
+  for (int i = 0; i < n; ++i) {
+    const double pick = u() * total;
+    size_t k = std::lower_bound(cumulative.begin(), cumulative.end(), pick) - cumulative.begin();
+    k = std::min(k, cumulative.size() - 1);
+    const auto& tri = t.mesh.triangles[k];
+    const Eigen::Vector3d a = t.mesh.vertices[tri[0]], b = t.mesh.vertices[tri[1]],
+                          c = t.mesh.vertices[tri[2]];
+    double r1 = std::sqrt(u()), r2 = u();
+    Eigen::Vector3d p = (1 - r1) * a + r1 * (1 - r2) * b + r1 * r2 * c;
+    Eigen::Vector3d nrm = (b - a).cross(c - a);
+    if (nrm.norm() > 0) nrm.normalize();
+    t.cloud.points.push_back(p.cast<float>());
+    t.cloud.normals.push_back(nrm.cast<float>());
+  }
+}
+
+/// Collision boxes for a cloud: 1 cm voxels, merged into runs along Y (the handle axis).
+void boxes_from_cloud(ToolModel& t, double voxel = 0.01) {
+  std::map<std::tuple<int, int, int>, bool> occupied;
+  for (const auto& p : t.cloud.points)
+    occupied[{static_cast<int>(std::floor(p.x() / voxel)), static_cast<int>(std::floor(p.z() / voxel)),
+              static_cast<int>(std::floor(p.y() / voxel))}] = true;
+  // Keys are ordered (x, z, y): runs of consecutive y within one (x, z) column become one box.
+  auto it = occupied.begin();
+  while (it != occupied.end()) {
+    auto [x, z, y0] = it->first;
+    int y1 = y0;
+    auto next = std::next(it);
+    while (next != occupied.end() && std::get<0>(next->first) == x && std::get<1>(next->first) == z &&
+           std::get<2>(next->first) == y1 + 1) {
+      ++y1;
+      ++next;
+    }
+    Box b;
+    b.half = Eigen::Vector3d(voxel / 2, (y1 - y0 + 1) * voxel / 2, voxel / 2);
+    b.center = Eigen::Vector3d((x + 0.5) * voxel, (y0 + y1 + 1) * voxel / 2, (z + 0.5) * voxel);
+    t.boxes.push_back(b);
+    it = next;
+  }
+  for (const auto& b : t.boxes) t.mesh.append_box(b);
+}
+
+}  // namespace
+
+ToolModel load_tool_file(const std::string& path) {
+  std::error_code ec;
+  if (!fs::exists(path, ec)) throw std::runtime_error(path + ": no such file");
+  if (fs::is_directory(path, ec)) throw std::runtime_error(path + ": is a directory");
+  if (fs::file_size(path, ec) == 0) throw std::runtime_error(path + ": file is empty (0 bytes)");
+  ToolModel t;
+  t.name = fs::path(path).stem().string();
+  t.family = "file";
+  t.source = path;
+  const std::string ext = lower_ext(path);
+  bool as_cloud = ext == ".pcd";
+  if (!as_cloud) {
+    Assimp::Importer importer;
+    const aiScene* scene =
+        importer.ReadFile(path, aiProcess_Triangulate | aiProcess_JoinIdenticalVertices |
+                                    aiProcess_PreTransformVertices);
+    if (!scene && ext == ".ply") {
+      as_cloud = true;  // a PLY cloud without faces
+    } else if (!scene) {
+      throw std::runtime_error(path + ": cannot read the mesh: " + importer.GetErrorString());
+    } else {
+      for (unsigned m = 0; m < scene->mNumMeshes; ++m) {
+        const aiMesh* mesh = scene->mMeshes[m];
+        const int base = static_cast<int>(t.mesh.vertices.size());
+        for (unsigned v = 0; v < mesh->mNumVertices; ++v) {
+          const aiVector3D& q = mesh->mVertices[v];
+          if (!std::isfinite(q.x) || !std::isfinite(q.y) || !std::isfinite(q.z))
+            throw std::runtime_error(path + ": vertex " + std::to_string(v) + " is not finite");
+          t.mesh.vertices.emplace_back(q.x, q.y, q.z);
+        }
+        for (unsigned f = 0; f < mesh->mNumFaces; ++f) {
+          const aiFace& face = mesh->mFaces[f];
+          if (face.mNumIndices != 3) continue;
+          t.mesh.triangles.emplace_back(base + static_cast<int>(face.mIndices[0]),
+                                        base + static_cast<int>(face.mIndices[1]),
+                                        base + static_cast<int>(face.mIndices[2]));
+        }
+      }
+      if (t.mesh.triangles.empty()) {
+        if (ext == ".ply") {
+          as_cloud = true;
+          t.mesh = TriangleMesh{};
+        } else {
+          throw std::runtime_error(path + ": the file holds no triangles");
+        }
+      } else if (t.mesh.area() <= 0) {
+        throw std::runtime_error(path + ": the mesh has zero surface area");
+      }
+    }
+  }
+  if (as_cloud) {
+    CloudReadResult r = read_cloud_file(path, true);
+    if (!r.error.empty()) throw std::runtime_error(r.error);
+    if (r.cloud.size() < 10)
+      throw std::runtime_error(path + ": only " + std::to_string(r.cloud.size()) +
+                               " points; a tool needs at least 10");
+    t.cloud = std::move(r.cloud);
+    t.cloud.frame = "tool";
+    boxes_from_cloud(t);
+  } else {
+    t.collide_with_mesh = true;
+    cloud_from_mesh(t, 3000);
+  }
+  t.tooltip = tooltip_by_rule(t.cloud);
+  return t;
+}
+
+void export_tool(const ToolModel& tool, const std::string& path) {
+  const std::string ext = lower_ext(path);
+  if (ext == ".pcd") {
+    std::string err = write_cloud_file(tool.cloud, path, false);
+    if (!err.empty()) throw std::runtime_error(err);
+    return;
+  }
+  const char* format = ext == ".obj" ? "obj" : ext == ".ply" ? "ply" : ext == ".stl" ? "stl" : nullptr;
+  if (!format) throw std::runtime_error(path + ": export as .obj, .ply, .stl (mesh) or .pcd (cloud)");
+  aiScene scene;
+  scene.mRootNode = new aiNode();
+  scene.mMaterials = new aiMaterial*[1]{new aiMaterial()};
+  scene.mNumMaterials = 1;
+  scene.mMeshes = new aiMesh*[1]{new aiMesh()};
+  scene.mNumMeshes = 1;
+  scene.mRootNode->mMeshes = new unsigned[1]{0};
+  scene.mRootNode->mNumMeshes = 1;
+  aiMesh* m = scene.mMeshes[0];
+  m->mMaterialIndex = 0;
+  m->mPrimitiveTypes = aiPrimitiveType_TRIANGLE;
+  m->mNumVertices = static_cast<unsigned>(tool.mesh.vertices.size());
+  m->mVertices = new aiVector3D[m->mNumVertices];
+  for (unsigned i = 0; i < m->mNumVertices; ++i) {
+    const auto& v = tool.mesh.vertices[i];
+    m->mVertices[i] = aiVector3D(static_cast<float>(v.x()), static_cast<float>(v.y()),
+                                 static_cast<float>(v.z()));
+  }
+  m->mNumFaces = static_cast<unsigned>(tool.mesh.triangles.size());
+  m->mFaces = new aiFace[m->mNumFaces];
+  for (unsigned i = 0; i < m->mNumFaces; ++i) {
+    m->mFaces[i].mNumIndices = 3;
+    m->mFaces[i].mIndices = new unsigned[3];
+    for (int k = 0; k < 3; ++k) m->mFaces[i].mIndices[k] = static_cast<unsigned>(tool.mesh.triangles[i][k]);
+  }
+  Assimp::Exporter exporter;
+  if (exporter.Export(&scene, format, path) != AI_SUCCESS)
+    throw std::runtime_error(path + ": export failed: " + exporter.GetErrorString());
+}
+
+}  // namespace affordflow::sim

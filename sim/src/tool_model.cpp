@@ -1,0 +1,295 @@
+// Procedural tool generator. Every tool is a handle (a square bar along -Y from the origin)
+// plus an effector built from boxes at its far end; the parameters of variant i come from a
+// Kronecker sequence so the 10 variants of a family spread evenly over the documented ranges.
+#include <algorithm>
+#include <cmath>
+#include <random>
+#include <stdexcept>
+
+#include "affordflow/sim/tool_model.h"
+
+namespace affordflow::sim {
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+double deg(double d) { return d * kPi / 180.0; }
+
+/// Fractional part of 0.5 + i * alpha_k (alpha_k = sqrt of the k-th prime): in [0, 1).
+double spread(int i, int k) {
+  static const double primes[] = {2, 3, 5, 7, 11, 13, 17, 19, 23, 29};
+  double a = std::sqrt(primes[k % 10]);
+  double v = 0.5 + i * a;
+  return v - std::floor(v);
+}
+double lerp(double lo, double hi, double t) { return lo + (hi - lo) * t; }
+
+Box box(const Eigen::Vector3d& center, const Eigen::Vector3d& half, double rot_z_deg = 0,
+        const Eigen::Vector3d& pivot = Eigen::Vector3d::Zero()) {
+  Box b;
+  Eigen::Matrix3d r = Eigen::AngleAxisd(deg(rot_z_deg), Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  b.rotation = r;
+  b.center = pivot + r * (center - pivot);
+  b.half = half;
+  return b;
+}
+
+struct Builder {
+  ToolModel t;
+  double L = 0.26, r = 0.008;
+
+  void handle(double length, double half_width) {
+    L = length;
+    r = half_width;
+    t.shape["handle_length_m"] = L;
+    t.shape["handle_half_width_m"] = r;
+    t.boxes.push_back(box({0, -L / 2, 0}, {r, L / 2, r}));
+  }
+};
+
+void sample_cloud(ToolModel& t, uint64_t seed) {
+  double area = 0;
+  for (const auto& b : t.boxes) area += b.area();
+  const int n = std::clamp(static_cast<int>(std::lround(area * 90000.0)), 1500, 5000);
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u(-1.0, 1.0), pick(0.0, area);
+  t.cloud = PointCloud{};
+  t.cloud.frame = "tool";
+  int guard = 0;
+  while (static_cast<int>(t.cloud.points.size()) < n && guard++ < n * 50) {
+    double a = pick(rng);
+    size_t bi = 0;
+    for (; bi + 1 < t.boxes.size(); ++bi) {
+      if (a < t.boxes[bi].area()) break;
+      a -= t.boxes[bi].area();
+    }
+    const Box& b = t.boxes[bi];
+    // Choose a face by area: faces +-x (area y*z), +-y (x*z), +-z (x*y).
+    const double ax = b.half.y() * b.half.z(), ay = b.half.x() * b.half.z(),
+                 az = b.half.x() * b.half.y();
+    double f = std::uniform_real_distribution<double>(0, 2 * (ax + ay + az))(rng);
+    int axis = f < 2 * ax ? 0 : (f < 2 * (ax + ay) ? 1 : 2);
+    double sign = u(rng) < 0 ? -1.0 : 1.0;
+    Eigen::Vector3d local(u(rng) * b.half.x(), u(rng) * b.half.y(), u(rng) * b.half.z());
+    local[axis] = sign * b.half[axis];
+    Eigen::Vector3d normal_local = Eigen::Vector3d::Zero();
+    normal_local[axis] = sign;
+    Eigen::Vector3d p = b.center + b.rotation * local;
+    bool inside_other = false;
+    for (size_t k = 0; k < t.boxes.size() && !inside_other; ++k)
+      if (k != bi && t.boxes[k].contains(p, -0.0005)) inside_other = true;
+    if (inside_other) continue;
+    t.cloud.points.push_back(p.cast<float>());
+    t.cloud.normals.push_back((b.rotation * normal_local).cast<float>());
+  }
+}
+
+ToolModel finish(Builder& bld, const std::string& family, int index, Eigen::Vector3d tip) {
+  ToolModel& t = bld.t;
+  t.family = family;
+  t.name = family + std::to_string(index);
+  t.source = "procedural";
+  t.tooltip = tip;
+  for (const auto& b : t.boxes) t.mesh.append_box(b);
+  uint64_t seed = 1469598103934665603ull;
+  for (char c : t.name) seed = (seed ^ static_cast<unsigned char>(c)) * 1099511628211ull;
+  sample_cloud(t, seed);
+  return t;
+}
+
+}  // namespace
+
+std::array<Eigen::Vector3d, 8> Box::corners() const {
+  std::array<Eigen::Vector3d, 8> c;
+  for (int i = 0; i < 8; ++i) {
+    Eigen::Vector3d s((i & 1) ? 1 : -1, (i & 2) ? 1 : -1, (i & 4) ? 1 : -1);
+    c[i] = center + rotation * s.cwiseProduct(half);
+  }
+  return c;
+}
+
+bool Box::contains(const Eigen::Vector3d& p, double margin) const {
+  Eigen::Vector3d local = rotation.transpose() * (p - center);
+  return (local.cwiseAbs() - half).maxCoeff() <= margin;
+}
+
+void TriangleMesh::append_box(const Box& b) {
+  const int base = static_cast<int>(vertices.size());
+  for (const auto& c : b.corners()) vertices.push_back(c);
+  // Corner i has bit 0 = +x, bit 1 = +y, bit 2 = +z. Faces wound counter-clockwise outside.
+  static const int faces[6][4] = {{0, 4, 6, 2}, {1, 3, 7, 5}, {0, 1, 5, 4},
+                                  {2, 6, 7, 3}, {0, 2, 3, 1}, {4, 5, 7, 6}};
+  for (const auto& f : faces) {
+    triangles.emplace_back(base + f[0], base + f[1], base + f[2]);
+    triangles.emplace_back(base + f[0], base + f[2], base + f[3]);
+  }
+}
+
+void TriangleMesh::append(const TriangleMesh& other) {
+  const int base = static_cast<int>(vertices.size());
+  vertices.insert(vertices.end(), other.vertices.begin(), other.vertices.end());
+  for (const auto& t : other.triangles) triangles.push_back(t + Eigen::Vector3i::Constant(base));
+}
+
+double TriangleMesh::area() const {
+  double a = 0;
+  for (const auto& t : triangles)
+    a += 0.5 * (vertices[t[1]] - vertices[t[0]]).cross(vertices[t[2]] - vertices[t[0]]).norm();
+  return a;
+}
+
+const std::vector<std::string>& experiment_families() {
+  static const std::vector<std::string> f = {"rake", "hoe", "hook", "shovel", "stick"};
+  return f;
+}
+
+const std::vector<std::string>& all_families() {
+  static const std::vector<std::string> f = {"rake",  "hoe",      "hook", "shovel",
+                                             "stick", "flat_top", "star"};
+  return f;
+}
+
+ToolModel make_tool(const std::string& family, int index) {
+  Builder b;
+  auto s = [&](int k) { return spread(index, k); };
+  const double thick = 0.005;
+  if (family == "stick") {
+    b.handle(lerp(0.24, 0.34, s(0)), lerp(0.005, 0.012, s(1)));
+    return finish(b, family, index, {0, -b.L, 0});
+  }
+  if (family == "hoe") {
+    b.handle(lerp(0.22, 0.30, s(0)), lerp(0.006, 0.010, s(1)));
+    const double depth = lerp(0.06, 0.12, s(2)), width = lerp(0.04, 0.08, s(3));
+    const double angle = lerp(0.0, 25.0, s(4));
+    b.t.shape["blade_depth_m"] = depth;
+    b.t.shape["blade_width_m"] = width;
+    b.t.shape["blade_angle_deg"] = angle;
+    const Eigen::Vector3d pivot(0, -b.L, 0);
+    b.t.boxes.push_back(box({depth / 2 - b.r / 2, -b.L - thick / 2, 0},
+                            {depth / 2 + b.r / 2, thick / 2, width / 2}, angle, pivot));
+    Eigen::Vector3d tip = pivot + Eigen::AngleAxisd(deg(angle), Eigen::Vector3d::UnitZ()) *
+                                      Eigen::Vector3d(depth, -thick / 2, 0);
+    return finish(b, family, index, tip);
+  }
+  if (family == "rake") {
+    b.handle(lerp(0.22, 0.30, s(0)), lerp(0.006, 0.010, s(1)));
+    const double width = lerp(0.06, 0.13, s(2)), tine = lerp(0.02, 0.05, s(3));
+    const int tines = 3 + static_cast<int>(std::floor(s(4) * 5));  // 3..7
+    const double bar_depth = 0.012, bar_h = 0.010;
+    b.t.shape["head_width_m"] = width;
+    b.t.shape["tine_length_m"] = tine;
+    b.t.shape["tines"] = tines;
+    b.t.boxes.push_back(
+        box({bar_depth / 2 - b.r, -b.L - bar_h / 2, 0}, {bar_depth / 2, bar_h / 2, width / 2}));
+    const double front = bar_depth - b.r;
+    for (int k = 0; k < tines; ++k) {
+      double z = tines == 1 ? 0 : -width / 2 + 0.003 + k * (width - 0.006) / (tines - 1);
+      b.t.boxes.push_back(
+          box({front + tine / 2, -b.L - bar_h / 2, z}, {tine / 2, 0.003, 0.0025}));
+    }
+    return finish(b, family, index, {front + tine, -b.L - bar_h / 2, 0});
+  }
+  if (family == "hook") {
+    b.handle(lerp(0.22, 0.31, s(0)), lerp(0.006, 0.010, s(1)));
+    const double reach = lerp(0.06, 0.13, s(2)), barb = lerp(0.015, 0.04, s(3));
+    const double angle = lerp(-10.0, 25.0, s(4));
+    const double w = 0.006;
+    b.t.shape["arm_length_m"] = reach;
+    b.t.shape["barb_length_m"] = barb;
+    b.t.shape["arm_angle_deg"] = angle;
+    const Eigen::Vector3d pivot(0, -b.L, 0);
+    b.t.boxes.push_back(box({reach / 2, -b.L - w, 0}, {reach / 2, w, w}, angle, pivot));
+    b.t.boxes.push_back(box({reach - w, -b.L - 2 * w + barb / 2, 0}, {w, barb / 2, w}, angle, pivot));
+    Eigen::Vector3d tip = pivot + Eigen::AngleAxisd(deg(angle), Eigen::Vector3d::UnitZ()) *
+                                      Eigen::Vector3d(reach, -2 * w, 0);
+    return finish(b, family, index, tip);
+  }
+  if (family == "shovel") {
+    b.handle(lerp(0.20, 0.28, s(0)), lerp(0.006, 0.010, s(1)));
+    const double length = lerp(0.05, 0.10, s(2)), width = lerp(0.05, 0.10, s(3));
+    const double lean = lerp(0.0, 25.0, s(4));
+    b.t.shape["blade_length_m"] = length;
+    b.t.shape["blade_width_m"] = width;
+    b.t.shape["blade_lean_deg"] = lean;
+    const Eigen::Vector3d pivot(0, -b.L, 0);
+    // Leaning forward: the blade's lower edge moves towards +X (a rotation about -Z... +Z turns
+    // -Y towards +X).
+    b.t.boxes.push_back(box({0, -b.L - length / 2, 0}, {0.002, length / 2, width / 2}, lean, pivot));
+    Eigen::Vector3d tip = pivot + Eigen::AngleAxisd(deg(lean), Eigen::Vector3d::UnitZ()) *
+                                      Eigen::Vector3d(0.002, -length, 0);
+    return finish(b, family, index, tip);
+  }
+  if (family == "flat_top") {
+    b.handle(lerp(0.22, 0.30, s(0)), lerp(0.006, 0.010, s(1)));
+    const double side = lerp(0.03, 0.05, s(2));
+    b.t.shape["plate_half_side_m"] = side;
+    b.t.boxes.push_back(box({0, -b.L - thick / 2, 0}, {side, thick / 2, side}));
+    return finish(b, family, index, {side, -b.L - thick / 2, 0});
+  }
+  if (family == "star") {
+    b.handle(lerp(0.22, 0.30, s(0)), lerp(0.006, 0.010, s(1)));
+    const double arm = lerp(0.03, 0.05, s(2));
+    const int arms = 4 + static_cast<int>(std::floor(s(3) * 3));  // 4..6
+    b.t.shape["arm_length_m"] = arm;
+    b.t.shape["arms"] = arms;
+    for (int k = 0; k < arms; ++k) {
+      double a = 360.0 * k / arms;
+      Box bx;
+      bx.rotation = Eigen::AngleAxisd(deg(a), Eigen::Vector3d::UnitY()).toRotationMatrix();
+      bx.half = {arm / 2, thick / 2, 0.004};
+      bx.center = bx.rotation * Eigen::Vector3d(arm / 2, 0, 0) + Eigen::Vector3d(0, -b.L - thick / 2, 0);
+      b.t.boxes.push_back(bx);
+    }
+    return finish(b, family, index, {arm, -b.L - thick / 2, 0});
+  }
+  std::string known;
+  for (const auto& f : all_families()) known += (known.empty() ? "" : ", ") + f;
+  throw std::invalid_argument("unknown tool family '" + family + "' (known: " + known + ")");
+}
+
+std::vector<ToolModel> default_library() {
+  std::vector<ToolModel> tools;
+  for (const auto& f : experiment_families())
+    for (int i = 0; i < 10; ++i) tools.push_back(make_tool(f, i));
+  return tools;
+}
+
+ToolModel tool_by_name(const std::string& name) {
+  size_t digits = name.size();
+  while (digits > 0 && std::isdigit(static_cast<unsigned char>(name[digits - 1]))) --digits;
+  std::string family = name.substr(0, digits);
+  if (digits < name.size() && name.size() - digits <= 4) {
+    for (const auto& f : all_families())
+      if (f == family) return make_tool(family, std::stoi(name.substr(digits)));
+  }
+  throw std::invalid_argument("unknown tool '" + name +
+                              "': built-in tools are FAMILYN, e.g. rake0..rake9, hoe0..hoe9, "
+                              "hook0..9, shovel0..9, stick0..9, flat_top0.., star0.. (see "
+                              "'affordflow sim tools')");
+}
+
+Eigen::Vector3d tooltip_by_rule(const PointCloud& canonical) {
+  if (canonical.empty()) throw std::invalid_argument("tooltip_by_rule: empty cloud");
+  float ymin = canonical.points[0].y(), ymax = ymin;
+  Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
+  for (const auto& p : canonical.points) {
+    ymin = std::min(ymin, p.y());
+    ymax = std::max(ymax, p.y());
+    centroid += p.cast<double>();
+  }
+  centroid /= static_cast<double>(canonical.size());
+  const float ymid = 0.5f * (ymin + ymax);
+  const Eigen::Vector3f* best = nullptr;
+  double best_score = -1e18;
+  for (const auto& p : canonical.points) {
+    if (p.y() > ymid) continue;
+    const double score = 0.8 * (p.x() - centroid.x()) + 0.2 * p.cast<double>().norm();
+    if (score > best_score) {
+      best_score = score;
+      best = &p;
+    }
+  }
+  return {best->x(), best->y(), 0.0};
+}
+
+}  // namespace affordflow::sim

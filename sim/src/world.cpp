@@ -1,0 +1,383 @@
+// ODE world and actions. The tool is one kinematic body (infinite mass, driven by setting its
+// velocity every step so contacts see the true relative motion) carrying the tool's boxes; the
+// cube is a dynamic box; the table a static box. dWorldQuickStep reorders constraints with ODE's
+// one global random generator, so each simulation keeps its own generator state and steps under
+// a process-wide lock (restoring its state first): results are bit-identical whatever thread
+// runs them and whatever runs beside them. Each world also gets its own threading
+// implementation (ODE's default one is shared and not thread-safe). Contact penetration is corrected at a bounded speed, and the hand stops descending as
+// soon as the tool touches the cube (a guarded move): a rigid tool can never press the cube
+// into the table, the cause of the "jumping" objects the thesis reports.
+#include <ode/ode.h>
+
+#include <algorithm>
+#include <cmath>
+#include <mutex>
+#include <random>
+#include <stdexcept>
+
+#include "affordflow/sim/world.h"
+
+namespace affordflow::sim {
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+constexpr unsigned kToolBits = 1, kTableBits = 2, kCubeBits = 4;
+constexpr int kMaxContactsPerPair = 4;
+
+std::mutex& ode_step_mutex() {
+  static std::mutex m;
+  return m;
+}
+
+void ensure_ode() {
+  static std::once_flag once;
+  std::call_once(once, [] { dInitODE2(0); });
+  thread_local bool thread_ready = false;
+  if (!thread_ready) {
+    dAllocateODEDataForThread(dAllocateMaskAll);
+    thread_ready = true;
+  }
+}
+
+double min_jerk(double tau) {
+  tau = std::clamp(tau, 0.0, 1.0);
+  return tau * tau * tau * (10.0 + tau * (-15.0 + 6.0 * tau));
+}
+
+struct Phase {
+  Eigen::Vector3d delta;  // hand displacement over the phase
+  double duration;
+  bool guarded;  // stop as soon as the tool touches the cube
+};
+
+class Simulation {
+ public:
+  Simulation(const WorldConfig& cfg, const ToolModel* tool, const Eigen::Matrix3d& tool_rotation,
+             const Eigen::Vector3d& hand_start, const Eigen::Vector2d& cube_xy)
+      : cfg_(cfg) {
+    ensure_ode();
+    world_ = dWorldCreate();
+    dWorldSetGravity(world_, 0, 0, -9.81);
+    dWorldSetERP(world_, 0.2);
+    dWorldSetCFM(world_, 1e-6);
+    dWorldSetContactMaxCorrectingVel(world_, 0.05);
+    dWorldSetContactSurfaceLayer(world_, 0.0005);
+    dWorldSetAutoDisableFlag(world_, 0);
+    dWorldSetAngularDamping(world_, 0.002);
+    dWorldSetQuickStepNumIterations(world_, 40);
+    threading_ = dThreadingAllocateSelfThreadedImplementation();
+    dWorldSetStepThreadingImplementation(world_, dThreadingImplementationGetFunctions(threading_),
+                                         threading_);
+    space_ = dSimpleSpaceCreate(nullptr);
+    contacts_ = dJointGroupCreate(0);
+
+    table_ = dCreateBox(space_, 1.6, 1.6, 0.1);
+    dGeomSetPosition(table_, -0.4, 0.0, cfg.table_z - 0.05);
+    dGeomSetCategoryBits(table_, kTableBits);
+    dGeomSetCollideBits(table_, kCubeBits);
+
+    cube_ = dBodyCreate(world_);
+    dMass m;
+    dMassSetBoxTotal(&m, cfg.cube_mass, cfg.cube_size, cfg.cube_size, cfg.cube_size);
+    dBodySetMass(cube_, &m);
+    dBodySetPosition(cube_, cube_xy.x(), cube_xy.y(), cfg.table_z + cfg.cube_size / 2);
+    cube_geom_ = dCreateBox(space_, cfg.cube_size, cfg.cube_size, cfg.cube_size);
+    dGeomSetBody(cube_geom_, cube_);
+    dGeomSetCategoryBits(cube_geom_, kCubeBits);
+    dGeomSetCollideBits(cube_geom_, kToolBits | kTableBits);
+
+    if (tool) {
+      tool_ = dBodyCreate(world_);
+      dBodySetKinematic(tool_);
+      dBodySetPosition(tool_, hand_start.x(), hand_start.y(), hand_start.z());
+      dMatrix3 r;
+      to_ode(tool_rotation, r);
+      dBodySetRotation(tool_, r);
+      add_tool_geometry(*tool);
+    }
+  }
+
+  ~Simulation() {
+    if (mesh_data_) dGeomTriMeshDataDestroy(mesh_data_);
+    dJointGroupDestroy(contacts_);
+    dSpaceDestroy(space_);
+    dWorldSetStepThreadingImplementation(world_, nullptr, nullptr);
+    dWorldDestroy(world_);
+    dThreadingFreeImplementation(threading_);
+  }
+
+  Eigen::Vector3d cube_position() const {
+    const dReal* p = dBodyGetPosition(cube_);
+    return {p[0], p[1], p[2]};
+  }
+  double cube_yaw() const {
+    const dReal* r = dBodyGetRotation(cube_);  // row-major 3x4
+    return std::atan2(r[4], r[0]);
+  }
+  double cube_speed() const {
+    const dReal* v = dBodyGetLinearVel(cube_);
+    return std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+  }
+  double cube_spin() const {
+    const dReal* w = dBodyGetAngularVel(cube_);
+    return std::sqrt(w[0] * w[0] + w[1] * w[1] + w[2] * w[2]);
+  }
+  Eigen::Vector3d hand_position() const {
+    const dReal* p = dBodyGetPosition(tool_);
+    return {p[0], p[1], p[2]};
+  }
+
+  /// One step; the kinematic hand moves towards `hand_target` within the step.
+  void step(const Eigen::Vector3d* hand_target, ActionResult& r) {
+    if (tool_) {
+      Eigen::Vector3d v = Eigen::Vector3d::Zero();
+      if (hand_target) v = (*hand_target - hand_position()) / cfg_.dt;
+      dBodySetLinearVel(tool_, v.x(), v.y(), v.z());
+      dBodySetAngularVel(tool_, 0, 0, 0);
+    }
+    tool_contacts_ = 0;
+    dSpaceCollide(space_, this, &Simulation::near_callback);
+    {
+      std::lock_guard lock(ode_step_mutex());
+      dRandSetSeed(rand_state_);
+      dWorldQuickStep(world_, cfg_.dt);
+      rand_state_ = dRandGetSeed();
+    }
+    dJointGroupEmpty(contacts_);
+    r.steps++;
+    r.sim_time_s += cfg_.dt;
+    if (tool_contacts_ > 0) r.touched = true;
+    r.min_object_z = std::min(r.min_object_z, cube_position().z());
+    r.max_object_speed = std::max(r.max_object_speed, cube_speed());
+  }
+
+  int tool_contacts() const { return tool_contacts_; }
+
+ private:
+  static void to_ode(const Eigen::Matrix3d& m, dMatrix3 r) {
+    for (int i = 0; i < 3; ++i) {
+      for (int j = 0; j < 3; ++j) r[i * 4 + j] = m(i, j);
+      r[i * 4 + 3] = 0;
+    }
+  }
+
+  void add_tool_geometry(const ToolModel& tool) {
+    auto setup = [&](dGeomID g) {
+      dGeomSetBody(g, tool_);
+      dGeomSetCategoryBits(g, kToolBits);
+      dGeomSetCollideBits(g, kCubeBits);
+    };
+    if (tool.collide_with_mesh) {
+      vertices_.clear();
+      indices_.clear();
+      for (const auto& v : tool.mesh.vertices) vertices_.insert(vertices_.end(), {v.x(), v.y(), v.z()});
+      for (const auto& t : tool.mesh.triangles) indices_.insert(indices_.end(), {t[0], t[1], t[2]});
+      mesh_data_ = dGeomTriMeshDataCreate();
+      dGeomTriMeshDataBuildDouble(mesh_data_, vertices_.data(), 3 * sizeof(double),
+                                  static_cast<int>(tool.mesh.vertices.size()), indices_.data(),
+                                  static_cast<int>(indices_.size()), 3 * sizeof(int));
+      dGeomID g = dCreateTriMesh(space_, mesh_data_, nullptr, nullptr, nullptr);
+      setup(g);
+      return;
+    }
+    for (const Box& b : tool.boxes) {
+      dGeomID g = dCreateBox(space_, 2 * b.half.x(), 2 * b.half.y(), 2 * b.half.z());
+      setup(g);
+      dGeomSetOffsetPosition(g, b.center.x(), b.center.y(), b.center.z());
+      dMatrix3 r;
+      to_ode(b.rotation, r);
+      dGeomSetOffsetRotation(g, r);
+    }
+  }
+
+  static void near_callback(void* data, dGeomID a, dGeomID b) {
+    auto* self = static_cast<Simulation*>(data);
+    const unsigned ca = dGeomGetCategoryBits(a), cb = dGeomGetCategoryBits(b);
+    if (!((ca & dGeomGetCollideBits(b)) || (cb & dGeomGetCollideBits(a)))) return;
+    const bool with_tool = ((ca | cb) & kToolBits) != 0;
+    dContact c[kMaxContactsPerPair];
+    int n = dCollide(a, b, kMaxContactsPerPair, &c[0].geom, sizeof(dContact));
+    for (int i = 0; i < n; ++i) {
+      c[i].surface.mode = dContactApprox1 | dContactSoftERP | dContactSoftCFM;
+      c[i].surface.mu = with_tool ? self->cfg_.friction_tool : self->cfg_.friction_table;
+      c[i].surface.soft_erp = 0.2;
+      c[i].surface.soft_cfm = 1e-5;
+      dJointID j = dJointCreateContact(self->world_, self->contacts_, &c[i]);
+      dJointAttach(j, dGeomGetBody(a), dGeomGetBody(b));
+    }
+    if (with_tool) self->tool_contacts_ += n;
+  }
+
+  const WorldConfig& cfg_;
+  dWorldID world_;
+  dSpaceID space_;
+  dJointGroupID contacts_;
+  dGeomID table_, cube_geom_;
+  dBodyID cube_ = nullptr, tool_ = nullptr;
+  dTriMeshDataID mesh_data_ = nullptr;
+  std::vector<double> vertices_;
+  std::vector<int> indices_;
+  int tool_contacts_ = 0;
+  dThreadingImplementationID threading_ = nullptr;
+  unsigned long rand_state_ = 1;  // this simulation's share of ODE's random generator
+};
+
+struct ToolPlacement {
+  Eigen::Matrix3d rotation;  // tool geometry (canonical frame) in R
+  Eigen::Vector3d tip;       // tooltip offset from the hand, in R
+  double lowest;             // lowest geometry point relative to the hand, z in R
+};
+
+ToolPlacement place(const ToolModel& tool, const Grasp& g) {
+  const Eigen::Matrix3d r_hand = hand_orientation_for_actions();
+  const Eigen::Isometry3d t_hand_tool = grasp_transform(g);
+  ToolPlacement p;
+  p.rotation = r_hand * t_hand_tool.linear();
+  p.tip = r_hand * (t_hand_tool * tool.tooltip);
+  p.lowest = 1e9;
+  auto consider = [&](const Eigen::Vector3d& q) {
+    p.lowest = std::min(p.lowest, (r_hand * (t_hand_tool * q)).z());
+  };
+  if (!tool.boxes.empty() && !tool.collide_with_mesh) {
+    for (const auto& b : tool.boxes)
+      for (const auto& c : b.corners()) consider(c);
+  } else {
+    for (const auto& v : tool.mesh.vertices) consider(v);
+  }
+  return p;
+}
+
+/// Runs: hand starts `lift` above the lowered start pose, descends (guarded), follows `path`,
+/// lifts, then waits for the cube to settle. `tip_start` is where the tooltip goes down.
+ActionResult act(const ToolModel& tool, const Grasp& g, const Eigen::Vector2d& tip_start,
+                 const Eigen::Vector3d& motion, double motion_s, const Eigen::Vector2d& cube_xy,
+                 const WorldConfig& cfg) {
+  ActionResult r;
+  const ToolPlacement pl = place(tool, g);
+  const double hand_z_low = cfg.table_z + cfg.clearance - pl.lowest;
+  const Eigen::Vector3d hand_low(tip_start.x() - pl.tip.x(), tip_start.y() - pl.tip.y(), hand_z_low);
+  const double tip_height = hand_z_low + pl.tip.z() - cfg.table_z;
+  r.object_start = {cube_xy.x(), cube_xy.y(), cfg.table_z + cfg.cube_size / 2};
+  r.object_end = r.object_start;
+  r.min_object_z = r.object_start.z();
+  if (tip_height > 0.8 * cfg.cube_size) {
+    r.feasible = false;
+    r.reason = "with this grasp the tooltip stays " + std::to_string(tip_height * 100).substr(0, 4) +
+               " cm above the table (another part of the tool is lowest): it cannot reach the object";
+    return r;
+  }
+  for (const Eigen::Vector3d& h : {hand_low, Eigen::Vector3d(hand_low + motion)}) {
+    if (h.head<2>().norm() > cfg.reach || h.x() > -0.05) {
+      r.feasible = false;
+      r.reason = "out of reach: the hand would go to (" + std::to_string(h.x()).substr(0, 6) + ", " +
+                 std::to_string(h.y()).substr(0, 6) + ") m";
+      return r;
+    }
+  }
+  const Eigen::Vector3d up(0, 0, cfg.lift);
+  Simulation sim(cfg, &tool, pl.rotation, hand_low + up, cube_xy);
+  const std::vector<Phase> phases = {
+      {-up, 0.4, true}, {motion, motion_s, false}, {up, 0.3, false}};
+  for (const Phase& ph : phases) {
+    const Eigen::Vector3d from = sim.hand_position();
+    const int n = std::max(1, static_cast<int>(std::lround(ph.duration / cfg.dt)));
+    for (int i = 1; i <= n; ++i) {
+      Eigen::Vector3d target = from + ph.delta * min_jerk(static_cast<double>(i) / n);
+      sim.step(&target, r);
+      if (ph.guarded && sim.tool_contacts() > 0) break;
+    }
+  }
+  // Settle: the hand holds still until the cube rests (or 1.5 s).
+  int calm = 0;
+  const Eigen::Vector3d hold = sim.hand_position();
+  for (int i = 0; i < static_cast<int>(1.5 / cfg.dt) && calm < 25; ++i) {
+    sim.step(&hold, r);
+    calm = (sim.cube_speed() < 0.002 && sim.cube_spin() < 0.02) ? calm + 1 : 0;
+  }
+  r.object_end = sim.cube_position();
+  r.dx_m = r.object_end.x() - r.object_start.x();
+  r.dy_m = r.object_end.y() - r.object_start.y();
+  r.effect_m = std::hypot(r.dx_m, r.dy_m);
+  r.direction_deg = std::atan2(r.dy_m, r.dx_m) * 180.0 / kPi;
+  double yaw = sim.cube_yaw() * 180.0 / kPi;
+  r.rotation_deg = std::remainder(yaw, 360.0);
+  return r;
+}
+
+Eigen::Vector2d planar(double theta_deg) {
+  const double t = theta_deg * kPi / 180.0;
+  return {-std::sin(t), std::cos(t)};  // 0 -> +Y, 90 -> -X, 180 -> -Y, 270 -> +X
+}
+
+}  // namespace
+
+Eigen::Matrix3d hand_orientation_for_actions() {
+  Eigen::Matrix3d r;
+  r.col(0) = Eigen::Vector3d(1, 0, 0);   // hand X -> robot +X
+  r.col(1) = Eigen::Vector3d(0, 0, 1);   // hand Y -> robot +Z
+  r.col(2) = Eigen::Vector3d(0, -1, 0);  // hand Z -> robot -Y
+  return r;
+}
+
+uint64_t derive_seed(uint64_t base, const std::string& key) {
+  uint64_t h = 1469598103934665603ull;
+  for (char c : key) h = (h ^ static_cast<unsigned char>(c)) * 1099511628211ull;
+  uint64_t z = base + 0x9e3779b97f4a7c15ull * (h | 1);
+  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
+  z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
+  return z ^ (z >> 31);
+}
+
+Eigen::Vector2d object_start_for_seed(const WorldConfig& cfg, uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  // Uniform in [-1, 1) from 53 random bits: the same on every standard library.
+  auto u = [&] { return static_cast<double>(rng() >> 11) * 0x1.0p-53 * 2.0 - 1.0; };
+  const double jx = u(), jy = u();
+  return cfg.object_mean + cfg.object_jitter * Eigen::Vector2d(jx, jy);
+}
+
+ActionResult drag(const ToolModel& tool, const Grasp& g, double theta_deg, uint64_t seed,
+                  const WorldConfig& cfg, double length_m) {
+  const Eigen::Vector2d cube = object_start_for_seed(cfg, seed);
+  const Eigen::Vector2d d = planar(theta_deg);
+  const Eigen::Vector2d tip = cube - d * (cfg.cube_size / 2 + 0.02);
+  const Eigen::Vector3d motion(d.x() * length_m, d.y() * length_m, 0);
+  return act(tool, g, tip, motion, 8.0 * length_m, cube, cfg);
+}
+
+ActionResult pull(const ToolModel& tool, const Grasp& g, double alpha_cm, uint64_t seed,
+                  const WorldConfig& cfg) {
+  const Eigen::Vector2d cube = object_start_for_seed(cfg, seed);
+  const Eigen::Vector2d tip(cube.x() - (cfg.cube_size / 2 + 0.03), cube.y() + alpha_cm / 100.0);
+  return act(tool, g, tip, Eigen::Vector3d(0.20, 0, 0), 1.6, cube, cfg);
+}
+
+ActionResult push(const ToolModel& tool, const Grasp& g, double alpha_cm, uint64_t seed,
+                  const WorldConfig& cfg, double length_m) {
+  const Eigen::Vector2d cube = object_start_for_seed(cfg, seed);
+  const Eigen::Vector2d tip(cube.x() + (cfg.cube_size / 2 + 0.02), cube.y() + alpha_cm / 100.0);
+  return act(tool, g, tip, Eigen::Vector3d(-length_m, 0, 0), 8.0 * length_m, cube, cfg);
+}
+
+ActionResult slide(const ToolModel& tool, const Grasp& g, int side, uint64_t seed,
+                   const WorldConfig& cfg, double length_m) {
+  return drag(tool, g, side >= 0 ? 0.0 : 180.0, seed, cfg, length_m);
+}
+
+ActionResult idle(double seconds, uint64_t seed, const WorldConfig& cfg) {
+  ActionResult r;
+  const Eigen::Vector2d cube = object_start_for_seed(cfg, seed);
+  Simulation sim(cfg, nullptr, Eigen::Matrix3d::Identity(), Eigen::Vector3d::Zero(), cube);
+  r.object_start = sim.cube_position();
+  r.min_object_z = r.object_start.z();
+  const int n = static_cast<int>(std::lround(seconds / cfg.dt));
+  for (int i = 0; i < n; ++i) sim.step(nullptr, r);
+  r.object_end = sim.cube_position();
+  r.dx_m = r.object_end.x() - r.object_start.x();
+  r.dy_m = r.object_end.y() - r.object_start.y();
+  r.effect_m = (r.object_end - r.object_start).norm();
+  return r;
+}
+
+}  // namespace affordflow::sim

@@ -1,0 +1,7 @@
+add_executable(sim_tests
+  test_tools.cpp
+  test_physics.cpp
+)
+target_link_libraries(sim_tests PRIVATE affordflow::sim GTest::gtest_main affordflow_warnings)
+gtest_discover_tests(sim_tests WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
+                     PROPERTIES TIMEOUT 300 DISCOVERY_TIMEOUT 60)
