@@ -15,3 +15,7 @@ target_include_directories(affordflow_sim PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRE
 target_link_libraries(affordflow_sim
   PUBLIC affordflow::types
   PRIVATE PkgConfig::ODE assimp::assimp affordflow_io_algorithms affordflow_warnings)
+
+# Node adapters join the whole-archive node library.
+target_sources(affordflow_nodes PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/nodes/sim_nodes.cpp)
+target_link_libraries(affordflow_nodes PUBLIC affordflow_sim)

@@ -188,7 +188,7 @@ bool Run::build(std::string& error) {
       return false;
     }
     const NodeDecl& d = n->info->decl;
-    n->env = NodeEnvironment{gn.name, gn.type, gn.graph_dir, options_.run_dir};
+    n->env = NodeEnvironment{gn.name, gn.type, gn.graph_dir, options_.run_dir, threads_};
     for (const auto& in : d.inputs()) {
       auto rt = std::make_unique<InputRt>();
       rt->decl = &in;

@@ -11,7 +11,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <atomic>
 #include <mutex>
+#include <thread>
 #include <random>
 #include <stdexcept>
 
@@ -25,9 +27,23 @@ constexpr double kPi = 3.14159265358979323846;
 constexpr unsigned kToolBits = 1, kTableBits = 2, kCubeBits = 4;
 constexpr int kMaxContactsPerPair = 4;
 
-std::mutex& ode_step_mutex() {
-  static std::mutex m;
-  return m;
+/// Guards ODE's global random generator around each quick step. The critical section is a few
+/// microseconds, so a spin lock (yielding after a while) beats a mutex's sleeps and wake-ups.
+class StepLock {
+ public:
+  void lock() {
+    for (int spins = 0; flag_.test_and_set(std::memory_order_acquire); ++spins)
+      if (spins > 64) std::this_thread::yield();
+  }
+  void unlock() { flag_.clear(std::memory_order_release); }
+
+ private:
+  std::atomic_flag flag_ = ATOMIC_FLAG_INIT;
+};
+
+StepLock& ode_step_lock() {
+  static StepLock l;
+  return l;
 }
 
 void ensure_ode() {
@@ -61,7 +77,7 @@ class Simulation {
     dWorldSetGravity(world_, 0, 0, -9.81);
     dWorldSetERP(world_, 0.2);
     dWorldSetCFM(world_, 1e-6);
-    dWorldSetContactMaxCorrectingVel(world_, 0.05);
+    dWorldSetContactMaxCorrectingVel(world_, 0.1);
     dWorldSetContactSurfaceLayer(world_, 0.0005);
     dWorldSetAutoDisableFlag(world_, 0);
     dWorldSetAngularDamping(world_, 0.002);
@@ -139,7 +155,7 @@ class Simulation {
     tool_contacts_ = 0;
     dSpaceCollide(space_, this, &Simulation::near_callback);
     {
-      std::lock_guard lock(ode_step_mutex());
+      std::lock_guard lock(ode_step_lock());
       dRandSetSeed(rand_state_);
       dWorldQuickStep(world_, cfg_.dt);
       rand_state_ = dRandGetSeed();
@@ -201,7 +217,7 @@ class Simulation {
     for (int i = 0; i < n; ++i) {
       c[i].surface.mode = dContactApprox1 | dContactSoftERP | dContactSoftCFM;
       c[i].surface.mu = with_tool ? self->cfg_.friction_tool : self->cfg_.friction_table;
-      c[i].surface.soft_erp = 0.2;
+      c[i].surface.soft_erp = 0.5;
       c[i].surface.soft_cfm = 1e-5;
       dJointID j = dJointCreateContact(self->world_, self->contacts_, &c[i]);
       dJointAttach(j, dGeomGetBody(a), dGeomGetBody(b));
@@ -279,12 +295,21 @@ ActionResult act(const ToolModel& tool, const Grasp& g, const Eigen::Vector2d& t
   Simulation sim(cfg, &tool, pl.rotation, hand_low + up, cube_xy);
   const std::vector<Phase> phases = {
       {-up, 0.4, true}, {motion, motion_s, false}, {up, 0.3, false}};
+  // The hand is compliant upwards: when the tool presses the cube into the table (its centre
+  // sinks below its resting height while touched), the hand yields by that much, as an
+  // impedance-controlled arm would, instead of squeezing the cube through the table.
+  const double rest_z = cfg.table_z + cfg.cube_size / 2;
+  double yield_z = 0;
   for (const Phase& ph : phases) {
     const Eigen::Vector3d from = sim.hand_position();
+    const double yield_at_start = yield_z;
     const int n = std::max(1, static_cast<int>(std::lround(ph.duration / cfg.dt)));
     for (int i = 1; i <= n; ++i) {
       Eigen::Vector3d target = from + ph.delta * min_jerk(static_cast<double>(i) / n);
+      target.z() += yield_z - yield_at_start;
       sim.step(&target, r);
+      const double sink = rest_z - sim.cube_position().z();
+      if (sim.tool_contacts() > 0 && sink > 0.0003) yield_z += sink;
       if (ph.guarded && sim.tool_contacts() > 0) break;
     }
   }

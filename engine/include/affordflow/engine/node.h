@@ -160,6 +160,7 @@ struct NodeEnvironment {
   std::string type;       ///< registered type name
   std::string graph_dir;  ///< directory of the graph file that declared the node
   std::string run_dir;    ///< the run's output directory
+  int threads = 1;        ///< the run's worker count: a node that parallelises inside uses this
 
   /// Relative paths a node reads are relative to its graph file; those it writes, to the run dir.
   std::string read_path(const std::string& path) const;

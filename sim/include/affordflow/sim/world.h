@@ -23,7 +23,7 @@ struct WorldConfig {
   double object_jitter = 0.04;      ///< uniform +/- jitter of the start, per axis, from the seed
   double clearance = 0.003;         ///< lowest tool point above the table while acting
   double lift = 0.08;               ///< hand lifted this much before and after the action
-  double dt = 0.002;                ///< physics step, seconds
+  double dt = 0.004;                ///< physics step, seconds
   double reach = 0.70;              ///< hand must stay within this planar distance of the torso
 };
 
@@ -66,6 +66,9 @@ ActionResult slide(const ToolModel& tool, const Grasp& g, int side, uint64_t see
                    const WorldConfig& cfg = {}, double length_m = 0.15);
 /// No tool motion at all for `seconds` (physics check: the cube must stay put).
 ActionResult idle(double seconds, uint64_t seed, const WorldConfig& cfg = {});
+
+/// How many messages ODE's solver printed so far (degenerate contact sets); for diagnostics.
+long solver_messages();
 
 /// A stable 64-bit seed from a base seed and a key (FNV-1a + splitmix64): same key, same seed
 /// on every machine.

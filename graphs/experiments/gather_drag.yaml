@@ -1,0 +1,20 @@
+name: gather_drag
+description: >
+  The thesis's drag data set (methods 3.3): 50 tools x 3 grasps (phi -90, 0, 90) x 4 trials x
+  8 directions (0..315 deg) = 4800 drags in the ODE simulator, written to drag_trials.csv.
+params:
+  seed: {default: 1, doc: base seed of every action}
+  trials: {default: 4, doc: trials per tool-pose and direction}
+nodes:
+  poses:
+    type: sim_tool_poses
+    params: {phis: [-90, 0, 90]}
+  drag:
+    type: sim_action_trials
+    params: {action: drag, trials: "${trials}", seed: "${seed}"}
+  table:
+    type: csv_sink
+    params: {path: drag_trials.csv}
+edges:
+  - {from: poses.pose, to: drag.pose}
+  - {from: drag.trials, to: table.record}

@@ -1,0 +1,216 @@
+// Engine nodes of the simulator: tool-pose sweeps and action trials.
+#include <charconv>
+#include <filesystem>
+#include <memory>
+
+#include "affordflow/engine/registry.h"
+#include "affordflow/sim/parallel.h"
+#include "affordflow/sim/tool_pose.h"
+#include "affordflow/sim/world.h"
+#include "affordflow/types/record.h"
+
+namespace affordflow::sim {
+
+AFFORDFLOW_REGISTER_PORT_TYPE(ToolPose, "ToolPose",
+                              "a tool (geometry, canonical cloud, tooltip) held in a grasp");
+
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string fmt(double v) {
+  char buf[32];
+  auto r = std::to_chars(buf, buf + sizeof buf, v);
+  return std::string(buf, r.ptr);
+}
+
+struct ToolPosesParams {
+  std::vector<std::string> tools;
+  std::vector<std::string> tool_files;
+  std::vector<double> phis{-90.0, 0.0, 90.0};
+  std::vector<double> deltas{0.0};
+  template <class V>
+  void visit(V& v) {
+    v("tools", tools, "built-in tool names (rake0, hoe3 ...); empty with no tool_files = the "
+                      "default library of 50 tools");
+    v("tool_files", tool_files,
+      "tool files or directories (meshes .x .obj .ply .stl, clouds .pcd) in the canonical hand "
+      "frame, relative to the graph file");
+    v("phis", phis, "grasp orientations phi, degrees (-90 right, 0 front, +90 left)",
+      non_empty_range(-180, 180));
+    v("deltas", deltas, "grasp displacements along the handle, cm", non_empty_range(-10, 10));
+  }
+  static Constraint non_empty_range(double lo, double hi) {
+    Constraint c = range(lo, hi);
+    c.min_size = 1;
+    return c;
+  }
+};
+
+/// Emits every tool x phi x delta as a ToolPose and its oriented model (hand frame, normals).
+class ToolPoses : public Node {
+ public:
+  static constexpr const char* kType = "sim_tool_poses";
+  using Params = ToolPosesParams;
+  static void declare(NodeDecl& d) {
+    d.category("sim").doc(
+        "Sweeps tools x grasps: emits each tool-pose and its oriented model (the canonical cloud "
+        "as held, hand frame, with normals). Tool-pose i has timestamp i.");
+    d.output("pose", "ToolPose", "tool and grasp");
+    d.output("oriented", "PointCloud", "oriented model, metres, hand frame")
+        .frame("hand")
+        .fields({"normals"});
+  }
+  explicit ToolPoses(const Params& p) : p_(p) {}
+  Status open(const NodeEnvironment& env) override {
+    try {
+      for (const auto& name : p_.tools)
+        tools_.push_back(std::make_shared<const ToolModel>(tool_by_name(name)));
+      for (const auto& f : p_.tool_files) {
+        const std::string path = env.read_path(f);
+        if (fs::is_directory(path)) {
+          std::vector<std::string> files;
+          for (const auto& e : fs::directory_iterator(path))
+            if (e.is_regular_file()) files.push_back(e.path().string());
+          std::sort(files.begin(), files.end());
+          if (files.empty()) return Status::Error(path + ": no tool files in this directory");
+          for (const auto& file : files)
+            tools_.push_back(std::make_shared<const ToolModel>(load_tool_file(file)));
+        } else {
+          tools_.push_back(std::make_shared<const ToolModel>(load_tool_file(path)));
+        }
+      }
+      if (p_.tools.empty() && p_.tool_files.empty())
+        for (auto& t : default_library()) tools_.push_back(std::make_shared<const ToolModel>(std::move(t)));
+    } catch (const std::exception& e) {
+      return Status::Error(e.what());
+    }
+    return Status::Ok();
+  }
+  Status process(ProcessContext& ctx) override {
+    const size_t per_tool = p_.phis.size() * p_.deltas.size();
+    if (ctx.stop_requested() || next_ >= tools_.size() * per_tool) {
+      ctx.end_of_stream();
+      return Status::Ok();
+    }
+    const size_t i = next_++;
+    auto pose = std::make_shared<ToolPose>();
+    pose->tool = tools_[i / per_tool];
+    pose->grasp = Grasp{p_.phis[(i % per_tool) / p_.deltas.size()], p_.deltas[i % p_.deltas.size()]};
+    pose->index = static_cast<int>(i);
+    auto cloud = std::make_shared<PointCloud>(oriented_cloud(*pose->tool, pose->grasp));
+    const auto ts = static_cast<int64_t>(i);
+    ctx.emit<ToolPose>("pose", std::move(pose), ts);
+    ctx.emit<PointCloud>("oriented", std::move(cloud), ts);
+    return Status::Ok();
+  }
+
+ private:
+  Params p_;
+  std::vector<std::shared_ptr<const ToolModel>> tools_;
+  size_t next_ = 0;
+};
+AFFORDFLOW_REGISTER_NODE(ToolPoses);
+
+const std::vector<std::string>& trial_columns() {
+  static const std::vector<std::string> c = {
+      "tool",     "family",   "phi_deg",      "delta_cm",      "trial",        "action",
+      "param",    "feasible", "effect_m",     "dx_m",          "dy_m",         "direction_deg",
+      "rotation_deg", "touched", "object_x_m", "object_y_m", "seed"};
+  return c;
+}
+
+struct TrialsParams {
+  std::string action = "drag";
+  int64_t trials = 4;
+  std::vector<double> values;
+  int64_t seed = 1;
+  template <class V>
+  void visit(V& v) {
+    v("action", action, "drag (values: theta_deg) or pull (values: alpha_cm)",
+      one_of({"drag", "pull"}));
+    v("trials", trials, "trials per tool-pose and value (the object is re-placed each time)",
+      range(1, 1000));
+    v("values", values,
+      "action parameters; empty = the thesis's: drag theta 0..315 step 45, pull alpha -5..5 cm");
+    v("seed", seed, "base seed; every action's seed derives from it and the action's identity");
+  }
+};
+
+/// Runs every action of a tool-pose (trials x values) in the simulator; emits one Record per
+/// action, in a fixed order (trial-major, then value). ODE's quick-step solver draws from one
+/// process-wide random generator, so the simulator serialises its steps within a process (see
+/// sim/src/world.cpp); actions therefore run one after the other here, and more throughput
+/// comes from more processes (simulator servers), not threads.
+class ActionTrials : public Node {
+ public:
+  static constexpr const char* kType = "sim_action_trials";
+  using Params = TrialsParams;
+  static void declare(NodeDecl& d) {
+    d.category("sim").doc(
+        "Executes drag or pull trials for each tool-pose in the ODE simulator and emits one "
+        "record per action: tool, family, phi_deg, delta_cm, trial, action, param, feasible, "
+        "effect_m, dx_m, dy_m, direction_deg, rotation_deg, touched, object_x_m, object_y_m, "
+        "seed. Infeasible actions have feasible 0 and effect 0.");
+    d.input("pose", "ToolPose", "the tool-pose to act with");
+    d.output("trials", "Record", "one record per action");
+  }
+  explicit ActionTrials(const Params& p) : p_(p) {
+    if (p_.values.empty()) {
+      if (p_.action == "drag")
+        for (int k = 0; k < 8; ++k) p_.values.push_back(45.0 * k);
+      else
+        for (int a = -5; a <= 5; ++a) p_.values.push_back(a);
+    }
+    columns_ = std::make_shared<const std::vector<std::string>>(trial_columns());
+  }
+  Status process(ProcessContext& ctx) override {
+    const ToolPose& tp = ctx.get<ToolPose>("pose");
+    const size_t n = static_cast<size_t>(p_.trials) * p_.values.size();
+    std::vector<ActionResult> results(n);
+    std::vector<uint64_t> seeds(n);
+    const std::string id = tp.tool->name + "/" + fmt(tp.grasp.phi_deg) + "/" + fmt(tp.grasp.delta_cm);
+    for (size_t i = 0; i < n; ++i)
+      seeds[i] = derive_seed(static_cast<uint64_t>(p_.seed),
+                             p_.action + "/" + id + "/" + std::to_string(i / p_.values.size()) +
+                                 "/" + fmt(p_.values[i % p_.values.size()]));
+    parallel_for(n, 1, [&](size_t i) {
+      const double v = p_.values[i % p_.values.size()];
+      results[i] = p_.action == "drag" ? drag(*tp.tool, tp.grasp, v, seeds[i])
+                                       : pull(*tp.tool, tp.grasp, v, seeds[i]);
+    });
+    for (size_t i = 0; i < n; ++i) {
+      const ActionResult& r = results[i];
+      auto rec = std::make_shared<Record>();
+      rec->columns = columns_;
+      rec->values = {tp.tool->name,
+                     tp.tool->family,
+                     tp.grasp.phi_deg,
+                     tp.grasp.delta_cm,
+                     static_cast<int64_t>(i / p_.values.size()),
+                     p_.action,
+                     p_.values[i % p_.values.size()],
+                     static_cast<int64_t>(r.feasible ? 1 : 0),
+                     r.effect_m,
+                     r.dx_m,
+                     r.dy_m,
+                     r.direction_deg,
+                     r.rotation_deg,
+                     static_cast<int64_t>(r.touched ? 1 : 0),
+                     r.object_start.x(),
+                     r.object_start.y(),
+                     std::to_string(seeds[i])};
+      ctx.emit<Record>("trials", std::move(rec), ctx.timestamp() * static_cast<int64_t>(n) +
+                                                     static_cast<int64_t>(i));
+    }
+    return Status::Ok();
+  }
+
+ private:
+  Params p_;
+  std::shared_ptr<const std::vector<std::string>> columns_;
+};
+AFFORDFLOW_REGISTER_NODE(ActionTrials);
+
+}  // namespace
+}  // namespace affordflow::sim

@@ -1,0 +1,29 @@
+// Simulator speed: one drag (simulated time / wall time), and a 640x480 depth frame.
+// Run: build/bin/bench_sim --benchmark_repetitions=5 --benchmark_report_aggregates_only
+#include <benchmark/benchmark.h>
+
+#include "affordflow/sim/world.h"
+
+namespace affordflow::sim {
+namespace {
+
+void BM_Drag(benchmark::State& state) {
+  const auto tools = default_library();
+  double sim_s = 0;
+  size_t i = 0;
+  for (auto _ : state) {
+    const ToolModel& t = tools[(i * 7) % tools.size()];
+    ActionResult r = drag(t, {-90.0 + 90.0 * static_cast<double>(i % 3), 0}, 45.0 * (i % 8), i);
+    sim_s += r.sim_time_s;
+    ++i;
+  }
+  state.counters["sim_s_per_drag"] = benchmark::Counter(sim_s / static_cast<double>(i));
+  state.counters["sim_over_wall"] =
+      benchmark::Counter(sim_s, benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_Drag)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(2.0);
+
+}  // namespace
+}  // namespace affordflow::sim
+
+BENCHMARK_MAIN();
