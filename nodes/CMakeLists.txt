@@ -38,7 +38,7 @@ target_link_libraries(affordflow_all_nodes INTERFACE "$<LINK_LIBRARY:WHOLE_ARCHI
 # Further areas: each nodes/<area>/CMakeLists.txt defines its algorithm library and adds its node
 # adapters to affordflow_nodes with target_sources().
 foreach(area features learning)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/CMakeLists.txt)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/CMakeLists.txt AND NOT area IN_LIST AFFORDFLOW_SKIP_AREAS)
     add_subdirectory(${area})
   endif()
 endforeach()

@@ -3,8 +3,10 @@
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(ODE REQUIRED IMPORTED_TARGET ode)
 find_package(assimp REQUIRED)
+find_package(embree 3 REQUIRED)
 
 add_library(affordflow_sim STATIC
+  src/camera.cpp
   src/grasp.cpp
   src/tool_files.cpp
   src/tool_model.cpp
@@ -14,7 +16,7 @@ add_library(affordflow::sim ALIAS affordflow_sim)
 target_include_directories(affordflow_sim PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 target_link_libraries(affordflow_sim
   PUBLIC affordflow::types
-  PRIVATE PkgConfig::ODE assimp::assimp affordflow_io_algorithms affordflow_warnings)
+  PRIVATE PkgConfig::ODE assimp::assimp embree affordflow_io_algorithms affordflow_warnings)
 
 # Node adapters join the whole-archive node library.
 target_sources(affordflow_nodes PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/nodes/sim_nodes.cpp)

@@ -31,7 +31,7 @@ set_tests_properties(cli_end_to_end PROPERTIES TIMEOUT 300)
 
 # Per-area test suites: tests/unit/<area>/CMakeLists.txt.
 foreach(area features learning sim)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/unit/${area}/CMakeLists.txt)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/unit/${area}/CMakeLists.txt AND NOT area IN_LIST AFFORDFLOW_SKIP_AREAS)
     add_subdirectory(unit/${area})
   endif()
 endforeach()

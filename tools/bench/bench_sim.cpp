@@ -2,6 +2,7 @@
 // Run: build/bin/bench_sim --benchmark_repetitions=5 --benchmark_report_aggregates_only
 #include <benchmark/benchmark.h>
 
+#include "affordflow/sim/camera.h"
 #include "affordflow/sim/world.h"
 
 namespace affordflow::sim {
@@ -22,6 +23,30 @@ void BM_Drag(benchmark::State& state) {
       benchmark::Counter(sim_s, benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_Drag)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(2.0);
+
+// One 640x480 depth + label + colour frame with noise, one core (Embree with threads=1).
+void BM_RenderView(benchmark::State& state) {
+  const ToolModel tool = make_tool("rake", 4);
+  uint64_t seed = 0;
+  View view;  // a camera loop reuses its frame buffers
+  for (auto _ : state) {
+    render_view_into(tool, {0, 0}, 1, ++seed, CameraConfig{}, view);
+    benchmark::DoNotOptimize(view.depth.data.data());
+  }
+}
+BENCHMARK(BM_RenderView)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(1.0);
+
+void BM_RenderViewNoNoise(benchmark::State& state) {
+  const ToolModel tool = make_tool("rake", 4);
+  CameraConfig cfg;
+  cfg.noise = false;
+  View view;
+  for (auto _ : state) {
+    render_view_into(tool, {0, 0}, 1, 1, cfg, view);
+    benchmark::DoNotOptimize(view.depth.data.data());
+  }
+}
+BENCHMARK(BM_RenderViewNoNoise)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(1.0);
 
 }  // namespace
 }  // namespace affordflow::sim

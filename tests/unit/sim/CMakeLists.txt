@@ -1,4 +1,5 @@
 add_executable(sim_tests
+  test_camera.cpp
   test_tools.cpp
   test_physics.cpp
 )
