@@ -1,13 +1,15 @@
 # Algorithm libraries: plain C++ over Eigen/PCL/OpenCV, no engine headers.
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs)
 add_library(affordflow_io_algorithms STATIC
   io/cloud_io.cpp
+  io/image_io.cpp
   io/table_io.cpp
 )
 target_include_directories(affordflow_io_algorithms PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>)
 target_include_directories(affordflow_io_algorithms SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
 target_link_libraries(affordflow_io_algorithms
   PUBLIC affordflow::types
-  PRIVATE pcl_common pcl_io nlohmann_json::nlohmann_json affordflow_warnings)
+  PRIVATE pcl_common pcl_io ${OpenCV_LIBS} nlohmann_json::nlohmann_json affordflow_warnings)
 
 add_library(affordflow_perception_algorithms STATIC
   perception/cloud_ops.cpp
@@ -21,6 +23,7 @@ add_library(affordflow_nodes STATIC
   core/pass_through.cpp
   core/port_types.cpp
   io/cloud_file_nodes.cpp
+  io/image_nodes.cpp
   io/table_nodes.cpp
   perception/cloud_op_nodes.cpp
 )

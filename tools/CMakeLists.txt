@@ -3,10 +3,12 @@ add_executable(affordflow
   cli/cmd_graph.cpp
   cli/cmd_nodes.cpp
   cli/cmd_run.cpp
+  cli/cmd_sim.cpp
 )
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs)
 target_include_directories(affordflow PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(affordflow PRIVATE affordflow::engine affordflow::all_nodes CLI11::CLI11
                                          nlohmann_json::nlohmann_json spdlog::spdlog
-                                         affordflow_warnings)
+                                         affordflow::sim ${OpenCV_LIBS} affordflow_warnings)
 target_compile_definitions(affordflow PRIVATE AFFORDFLOW_VERSION="${PROJECT_VERSION}")
 install(TARGETS affordflow RUNTIME DESTINATION bin)

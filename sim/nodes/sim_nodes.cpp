@@ -4,6 +4,7 @@
 #include <memory>
 
 #include "affordflow/engine/registry.h"
+#include "affordflow/sim/camera.h"
 #include "affordflow/sim/parallel.h"
 #include "affordflow/sim/tool_pose.h"
 #include "affordflow/sim/world.h"
@@ -13,6 +14,8 @@ namespace affordflow::sim {
 
 AFFORDFLOW_REGISTER_PORT_TYPE(ToolPose, "ToolPose",
                               "a tool (geometry, canonical cloud, tooltip) held in a grasp");
+AFFORDFLOW_REGISTER_PORT_TYPE(View, "CameraView",
+                              "a depth/label/colour frame with intrinsics, camera and hand poses");
 
 namespace {
 
@@ -211,6 +214,63 @@ class ActionTrials : public Node {
   std::shared_ptr<const std::vector<std::string>> columns_;
 };
 AFFORDFLOW_REGISTER_NODE(ActionTrials);
+
+struct ViewsParams {
+  std::vector<double> views{0, 1, 2, 3, 4};
+  int64_t seed = 1;
+  bool noise = true;
+  template <class V>
+  void visit(V& v) {
+    v("views", views, "exploration views to render (0..4: wrist rotations (0,0), (-40,-20), "
+                      "(30,-20), (0,-20), (0,30) deg)",
+      [] {
+        Constraint c = range(0, 4);
+        c.min_size = 1;
+        return c;
+      }());
+    v("seed", seed, "base seed of the depth noise");
+    v("noise", noise, "stereo noise and holes (false: exact depth)");
+  }
+};
+
+/// Renders the exploration views of each tool-pose with the simulated depth camera.
+class CameraViews : public Node {
+ public:
+  static constexpr const char* kType = "sim_camera_views";
+  using Params = ViewsParams;
+  static void declare(NodeDecl& d) {
+    d.category("sim").doc(
+        "Renders each tool-pose held in front of the robot's eyes from the exploration views: a "
+        "640x480 depth frame (metres) with stereo noise, a label and a colour image, the "
+        "intrinsics and the camera and hand poses (the kinematics seg2cloud needs). View k of "
+        "tool-pose i has timestamp i * 16 + k.");
+    d.input("pose", "ToolPose", "the tool-pose to show");
+    d.output("view", "CameraView", "frame + intrinsics + T_robot_camera + T_robot_hand");
+    d.output("depth", "Image", "depth, float metres, camera frame").frame("camera");
+    d.output("color", "Image", "shaded colour image, RGB").frame("camera");
+  }
+  explicit CameraViews(const Params& p) : p_(p) { cfg_.noise = p.noise; }
+  Status process(ProcessContext& ctx) override {
+    const ToolPose& tp = ctx.get<ToolPose>("pose");
+    for (double vk : p_.views) {
+      const int k = static_cast<int>(vk);
+      const uint64_t seed = derive_seed(static_cast<uint64_t>(p_.seed),
+                                        "view/" + tp.tool->name + "/" + fmt(tp.grasp.phi_deg) + "/" +
+                                            fmt(tp.grasp.delta_cm) + "/" + std::to_string(k));
+      auto view = std::make_shared<View>(render_view(*tp.tool, tp.grasp, k, seed, cfg_));
+      const int64_t ts = ctx.timestamp() * 16 + k;
+      ctx.emit<Image>("depth", std::make_shared<const Image>(view->depth), ts);
+      ctx.emit<Image>("color", std::make_shared<const Image>(view->color), ts);
+      ctx.emit<View>("view", std::move(view), ts);
+    }
+    return Status::Ok();
+  }
+
+ private:
+  Params p_;
+  CameraConfig cfg_;
+};
+AFFORDFLOW_REGISTER_NODE(CameraViews);
 
 }  // namespace
 }  // namespace affordflow::sim

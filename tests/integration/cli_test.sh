@@ -94,5 +94,24 @@ else
   check "SIGINT flushed the table" test -s "$TMP/run-sigint/ticks.csv"
 fi
 
+# The simulator from the command line: same arguments, same bytes.
+"$AF" sim drag --tool rake2 --phi 0 --theta 270 --seed 4 --json >"$TMP/d1"
+"$AF" sim drag --tool rake2 --phi 0 --theta 270 --seed 4 --json >"$TMP/d2"
+check "sim drag is repeatable" cmp -s "$TMP/d1" "$TMP/d2"
+check "sim drag moves the cube" grep -q '"feasible": true' "$TMP/d1"
+check "sim drag of an unknown tool exits 1" test "$(exit_code "$AF" sim drag --tool spoon1 --phi 0 --theta 0)" = 1
+check "sim pull" test "$(exit_code "$AF" sim pull --tool hook3 --phi 90 --alpha 2)" = 0
+check "sim tools lists 50" test "$("$AF" sim tools | wc -l)" = 50
+check "sim export" test "$(exit_code "$AF" sim export --tool hoe1 --out "$TMP/hoe1.obj")" = 0
+check "sim render" test "$(exit_code "$AF" sim render --tool hoe1 --phi 90 --view 2 --out "$TMP/render")" = 0
+check "sim render wrote a 16-bit depth PNG" test -s "$TMP/render/hoe1_view2_depth_mm.png"
+
+# The gather graph writes byte-identical datasets with 1 and 2 threads (one trial per
+# tool-pose and direction here, 1200 drags, to keep the test short).
+"$AF" run graphs/experiments/gather_drag.yaml --set trials=1 --threads 1 --out "$TMP/gather1" --quiet
+"$AF" run graphs/experiments/gather_drag.yaml --set trials=1 --threads 2 --out "$TMP/gather2" --quiet
+check "gather wrote 1200 drags" test "$(($(wc -l <"$TMP/gather1/drag_trials.csv") - 1))" = 1200
+check "gather: 1 and 2 threads give identical bytes" cmp -s "$TMP/gather1/drag_trials.csv" "$TMP/gather2/drag_trials.csv"
+
 echo "$pass passed, $fail failed"
 test "$fail" = 0

@@ -15,6 +15,7 @@ int main(int argc, char** argv) {
   affordflow::cli::add_validate_command(app, &exit_code);
   affordflow::cli::add_graph_command(app, &exit_code);
   affordflow::cli::add_nodes_command(app, &exit_code);
+  affordflow::cli::add_sim_command(app, &exit_code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -1,0 +1,203 @@
+// `affordflow sim ...`: the simulator from the command line.
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+
+#include "affordflow/sim/camera.h"
+#include "affordflow/sim/world.h"
+#include "cli/commands.h"
+
+namespace affordflow::cli {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+sim::ToolModel load_tool(const std::string& name) {
+  if (name.find('/') != std::string::npos || fs::path(name).has_extension())
+    return sim::load_tool_file(name);
+  return sim::tool_by_name(name);
+}
+
+nlohmann::json result_json(const sim::ActionResult& r) {
+  nlohmann::json j{{"feasible", r.feasible},
+                   {"effect_m", r.effect_m},
+                   {"dx_m", r.dx_m},
+                   {"dy_m", r.dy_m},
+                   {"direction_deg", r.direction_deg},
+                   {"rotation_deg", r.rotation_deg},
+                   {"touched", r.touched},
+                   {"object_start_m", {r.object_start.x(), r.object_start.y(), r.object_start.z()}},
+                   {"object_end_m", {r.object_end.x(), r.object_end.y(), r.object_end.z()}},
+                   {"sim_time_s", r.sim_time_s},
+                   {"steps", r.steps}};
+  if (!r.feasible) j["reason"] = r.reason;
+  return j;
+}
+
+void print_result(const sim::ActionResult& r, bool json) {
+  if (json) {
+    std::cout << result_json(r).dump(2) << "\n";
+    return;
+  }
+  if (!r.feasible) {
+    std::cout << "infeasible: " << r.reason << "\n";
+    return;
+  }
+  char line[256];
+  std::snprintf(line, sizeof line,
+                "effect %.4f m (dx %.4f, dy %.4f; direction %.1f deg, rotation %.1f deg)%s\n"
+                "object (%.4f, %.4f) -> (%.4f, %.4f) m; %.2f s simulated in %d steps\n",
+                r.effect_m, r.dx_m, r.dy_m, r.direction_deg, r.rotation_deg,
+                r.touched ? "" : "; the tool never touched the object", r.object_start.x(),
+                r.object_start.y(), r.object_end.x(), r.object_end.y(), r.sim_time_s, r.steps);
+  std::cout << line;
+}
+
+template <class F>
+void guarded(int* exit_code, F&& f) {
+  try {
+    f();
+    *exit_code = 0;
+  } catch (const std::exception& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    *exit_code = 1;
+  }
+}
+
+}  // namespace
+
+void add_sim_command(CLI::App& app, int* exit_code) {
+  auto* sim = app.add_subcommand("sim", "the ODE simulator: tools, actions, camera views");
+  sim->require_subcommand(1);
+
+  {
+    auto* cmd = sim->add_subcommand("tools", "list the built-in tool library");
+    auto json = std::make_shared<bool>(false);
+    cmd->add_flag("--json", *json, "machine-readable output");
+    cmd->callback([=]() {
+      guarded(exit_code, [&] {
+        nlohmann::json arr = nlohmann::json::array();
+        for (const auto& t : sim::default_library()) {
+          if (*json) {
+            arr.push_back({{"name", t.name},
+                           {"family", t.family},
+                           {"points", t.cloud.size()},
+                           {"boxes", t.boxes.size()},
+                           {"tooltip_m", {t.tooltip.x(), t.tooltip.y(), t.tooltip.z()}},
+                           {"shape", t.shape}});
+          } else {
+            char line[200];
+            std::snprintf(line, sizeof line, "%-8s %-7s %5zu points, tooltip (%.3f, %.3f, %.3f) m",
+                          t.name.c_str(), t.family.c_str(), t.cloud.size(), t.tooltip.x(),
+                          t.tooltip.y(), t.tooltip.z());
+            std::cout << line << "\n";
+          }
+        }
+        if (*json) std::cout << arr.dump(2) << "\n";
+      });
+    });
+  }
+
+  struct ActionArgs {
+    std::string tool;
+    double phi = 0, delta = 0, theta = 0, alpha = 0;
+    uint64_t seed = 1;
+    bool json = false;
+  };
+  for (const char* action : {"drag", "pull"}) {
+    const bool is_drag = std::string(action) == "drag";
+    auto* cmd = sim->add_subcommand(
+        action, is_drag ? "drag the cube 15 cm in direction theta and print the effect"
+                        : "pull the cube 20 cm towards the robot with lateral offset alpha");
+    auto a = std::make_shared<ActionArgs>();
+    cmd->add_option("--tool", a->tool, "built-in tool name (rake0 ...) or a tool file")->required();
+    cmd->add_option("--phi", a->phi, "grasp orientation, degrees (-90 right, 0 front, 90 left)")
+        ->required()
+        ->check(CLI::Range(-180.0, 180.0));
+    cmd->add_option("--delta", a->delta, "grasp displacement along the handle, cm")
+        ->check(CLI::Range(-10.0, 10.0));
+    if (is_drag)
+      cmd->add_option("--theta", a->theta, "direction, degrees (0 right, 90 away, 270 towards)")
+          ->required();
+    else
+      cmd->add_option("--alpha", a->alpha, "lateral offset, cm (-5..5 in the thesis)")
+          ->required()
+          ->check(CLI::Range(-20.0, 20.0));
+    cmd->add_option("--seed", a->seed, "seed of the object's start position");
+    cmd->add_flag("--json", a->json, "machine-readable output");
+    cmd->callback([=]() {
+      guarded(exit_code, [&] {
+        const sim::ToolModel tool = load_tool(a->tool);
+        const sim::Grasp g{a->phi, a->delta};
+        print_result(is_drag ? sim::drag(tool, g, a->theta, a->seed) : sim::pull(tool, g, a->alpha, a->seed),
+                     a->json);
+      });
+    });
+  }
+
+  {
+    auto* cmd = sim->add_subcommand("render", "render a depth/colour/label view of a held tool");
+    auto a = std::make_shared<ActionArgs>();
+    auto view = std::make_shared<int>(0);
+    auto out = std::make_shared<std::string>();
+    cmd->add_option("--tool", a->tool, "built-in tool name or a tool file")->required();
+    cmd->add_option("--phi", a->phi, "grasp orientation, degrees")->required();
+    cmd->add_option("--delta", a->delta, "grasp displacement, cm");
+    cmd->add_option("--view", *view, "exploration view 0..4")->check(CLI::Range(0, 4));
+    cmd->add_option("--seed", a->seed, "noise seed");
+    cmd->add_option("--out", *out, "output directory")->required();
+    cmd->callback([=]() {
+      guarded(exit_code, [&] {
+        const sim::ToolModel tool = load_tool(a->tool);
+        const sim::View v = sim::render_view(tool, {a->phi, a->delta}, *view, a->seed);
+        fs::create_directories(*out);
+        Image mm = sim::depth_to_mm16(v.depth);
+        cv::Mat depth(mm.height, mm.width, CV_16UC1, mm.data.data());
+        cv::Mat rgb(v.color.height, v.color.width, CV_8UC3, const_cast<uint8_t*>(v.color.data.data()));
+        cv::Mat bgr;
+        cv::cvtColor(rgb, bgr, cv::COLOR_RGB2BGR);
+        cv::Mat label(v.label.height, v.label.width, CV_16UC1,
+                      const_cast<uint8_t*>(v.label.data.data()));
+        const std::string stem = (fs::path(*out) / (tool.name + "_view" + std::to_string(*view))).string();
+        if (!cv::imwrite(stem + "_depth_mm.png", depth) || !cv::imwrite(stem + "_color.png", bgr) ||
+            !cv::imwrite(stem + "_label.png", label))
+          throw std::runtime_error("cannot write PNG files under " + *out);
+        const auto& in = v.intrinsics;
+        nlohmann::json meta{{"intrinsics", {{"width", in.width}, {"height", in.height}, {"fx", in.fx},
+                                            {"fy", in.fy}, {"cx", in.cx}, {"cy", in.cy}}},
+                            {"depth_png", "uint16 millimetres, 0 = no measurement"},
+                            {"label_png", "uint16: 0 background, 1 tool, 2 hand, 3 table"}};
+        auto mat = [](const Eigen::Isometry3d& t) {
+          nlohmann::json m = nlohmann::json::array();
+          for (int r = 0; r < 4; ++r) m.push_back({t(r, 0), t(r, 1), t(r, 2), t(r, 3)});
+          return m;
+        };
+        meta["T_robot_camera"] = mat(v.T_robot_camera);
+        meta["T_robot_hand"] = mat(v.T_robot_hand);
+        std::ofstream(stem + ".json") << meta.dump(2) << "\n";
+        std::cout << "wrote " << stem << "_{depth_mm,color,label}.png and " << stem << ".json\n";
+      });
+    });
+  }
+
+  {
+    auto* cmd = sim->add_subcommand("export", "write a tool's mesh (.obj .ply .stl) or cloud (.pcd)");
+    auto tool = std::make_shared<std::string>();
+    auto out = std::make_shared<std::string>();
+    cmd->add_option("--tool", *tool, "built-in tool name or a tool file")->required();
+    cmd->add_option("--out", *out, "output file")->required();
+    cmd->callback([=]() {
+      guarded(exit_code, [&] {
+        sim::export_tool(load_tool(*tool), *out);
+        std::cout << "wrote " << *out << "\n";
+      });
+    });
+  }
+}
+
+}  // namespace affordflow::cli
