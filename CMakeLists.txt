@@ -23,6 +23,11 @@ set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
 add_library(affordflow_warnings INTERFACE)
 target_compile_options(affordflow_warnings INTERFACE -Wall -Wextra -Wshadow -Wnon-virtual-dtor
                                                      -Wpedantic)
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
+  # GCC 12 reports -Wrestrict inside libstdc++'s std::string concatenation (GCC bug 105329),
+  # a false positive in code that is not ours.
+  target_compile_options(affordflow_warnings INTERFACE -Wno-restrict)
+endif()
 if(AFFORDFLOW_WERROR)
   target_compile_options(affordflow_warnings INTERFACE -Werror)
 endif()
