@@ -290,6 +290,10 @@ void render_view_into(const ToolModel& tool, const Grasp& g, int k, uint64_t see
   }
 
   // Colours: tool by family hue, hand skin, table grey; shaded.
+  if (!cfg.color) {
+    shape(view.color, 0, 0, PixelFormat::kRgb8);
+    return;
+  }
   for (int v = 0; v < H; ++v) {
     const uint16_t* label = view.label.row<uint16_t>(v);
     uint8_t* rgb = view.color.row<uint8_t>(v);

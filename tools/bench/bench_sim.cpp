@@ -36,6 +36,20 @@ void BM_RenderView(benchmark::State& state) {
 }
 BENCHMARK(BM_RenderView)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(1.0);
 
+// The depth frame alone (with noise and labels, no colour image).
+void BM_RenderDepthFrame(benchmark::State& state) {
+  const ToolModel tool = make_tool("rake", 4);
+  CameraConfig cfg;
+  cfg.color = false;
+  uint64_t seed = 0;
+  View view;
+  for (auto _ : state) {
+    render_view_into(tool, {0, 0}, 1, ++seed, cfg, view);
+    benchmark::DoNotOptimize(view.depth.data.data());
+  }
+}
+BENCHMARK(BM_RenderDepthFrame)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(1.0);
+
 void BM_RenderViewNoNoise(benchmark::State& state) {
   const ToolModel tool = make_tool("rake", 4);
   CameraConfig cfg;

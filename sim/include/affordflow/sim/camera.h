@@ -25,6 +25,7 @@ struct CameraConfig {
   double edge_dropout = 0.5;                         ///< chance to lose a pixel at a depth edge
   double grazing_cos = 0.12;                         ///< surfaces seen more edge-on are holes
   bool noise = true;
+  bool color = true;  ///< also render the shaded colour image (false: depth and labels only)
 };
 
 /// The exploration views (wrist rotations about hand Y and X, degrees): the thesis's five
