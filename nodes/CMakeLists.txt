@@ -11,11 +11,20 @@ target_link_libraries(affordflow_io_algorithms
   PUBLIC affordflow::types
   PRIVATE pcl_common pcl_io ${OpenCV_LIBS} nlohmann_json::nlohmann_json affordflow_warnings)
 
+find_package(nanoflann REQUIRED)
 add_library(affordflow_perception_algorithms STATIC
   perception/cloud_ops.cpp
+  perception/cloud_filters.cpp
+  perception/icp.cpp
+  perception/incorporation.cpp
+  perception/kdtree.cpp
+  perception/segmentation.cpp
+  perception/tool_frame.cpp
 )
 target_include_directories(affordflow_perception_algorithms PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>)
-target_link_libraries(affordflow_perception_algorithms PUBLIC affordflow::types PRIVATE affordflow_warnings)
+target_include_directories(affordflow_perception_algorithms SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+target_link_libraries(affordflow_perception_algorithms PUBLIC affordflow::types
+                      PRIVATE nanoflann::nanoflann ${OpenCV_LIBS} affordflow_warnings)
 
 # Node adapters: thin classes that declare ports and parameters and call the algorithms.
 add_library(affordflow_nodes STATIC
@@ -26,6 +35,7 @@ add_library(affordflow_nodes STATIC
   io/image_nodes.cpp
   io/table_nodes.cpp
   perception/cloud_op_nodes.cpp
+  perception/incorporation_nodes.cpp
 )
 target_include_directories(affordflow_nodes PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>)
 target_link_libraries(affordflow_nodes

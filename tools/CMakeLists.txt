@@ -1,14 +1,20 @@
 add_executable(affordflow
   cli/main.cpp
   cli/cmd_graph.cpp
+  cli/cmd_learn.cpp
   cli/cmd_nodes.cpp
   cli/cmd_run.cpp
   cli/cmd_sim.cpp
+  cli/cmd_features.cpp
+  cli/cmd_topics.cpp
+  cli/cmd_incorporate.cpp
 )
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs)
 target_include_directories(affordflow PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(affordflow PRIVATE affordflow::engine affordflow::all_nodes CLI11::CLI11
+target_link_libraries(affordflow PRIVATE affordflow::engine affordflow::all_nodes
+                                         affordflow_learning_algorithms CLI11::CLI11
                                          nlohmann_json::nlohmann_json spdlog::spdlog
-                                         affordflow::sim ${OpenCV_LIBS} affordflow_warnings)
+                                         affordflow::sim ${OpenCV_LIBS} affordflow_features_algorithms
+                                         affordflow_warnings)
 target_compile_definitions(affordflow PRIVATE AFFORDFLOW_VERSION="${PROJECT_VERSION}")
 install(TARGETS affordflow RUNTIME DESTINATION bin)

@@ -1,6 +1,7 @@
 // Port types of the core node library: the plain data types that travel between nodes.
 #include "affordflow/engine/port_types.h"
 
+#include "affordflow/types/affordance_dataset.h"
 #include "affordflow/types/feature_vector.h"
 #include "affordflow/types/image.h"
 #include "affordflow/types/point_cloud.h"
@@ -16,5 +17,7 @@ AFFORDFLOW_REGISTER_PORT_TYPE(Image, "Image",
                               "pixels: gray/rgb 8-bit, depth (16-bit mm or float m), labels");
 AFFORDFLOW_REGISTER_PORT_TYPE(FeatureVector, "FeatureVector",
                               "a named descriptor of one tool-pose (e.g. OMS-EGI BALAN)");
+AFFORDFLOW_REGISTER_PORT_TYPE(AffordanceDataset, "Dataset",
+                              "trials of a tool-use experiment: tool-pose, effects (m), features");
 
 }  // namespace affordflow

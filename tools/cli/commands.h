@@ -14,7 +14,11 @@ void add_run_command(CLI::App& app, int* exit_code);
 void add_validate_command(CLI::App& app, int* exit_code);
 void add_graph_command(CLI::App& app, int* exit_code);
 void add_nodes_command(CLI::App& app, int* exit_code);
+void add_features_command(CLI::App& app, int* exit_code);
 void add_sim_command(CLI::App& app, int* exit_code);
+void add_learn_command(CLI::App& app, int* exit_code);
+void add_topics_command(CLI::App& app, int* exit_code);
+void add_incorporate_command(CLI::App& app, int* exit_code);
 
 /// Problems in the registered node declarations (printed and fatal: a build bug).
 bool check_registry_or_report();

@@ -15,7 +15,11 @@ int main(int argc, char** argv) {
   affordflow::cli::add_validate_command(app, &exit_code);
   affordflow::cli::add_graph_command(app, &exit_code);
   affordflow::cli::add_nodes_command(app, &exit_code);
+  affordflow::cli::add_features_command(app, &exit_code);
   affordflow::cli::add_sim_command(app, &exit_code);
+  affordflow::cli::add_learn_command(app, &exit_code);
+  affordflow::cli::add_topics_command(app, &exit_code);
+  affordflow::cli::add_incorporate_command(app, &exit_code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -1,0 +1,67 @@
+#DDS streaming(issue 6) : message schemas(schemas/*.idl, C++ generated at build time by
+# fastddsgen), codecs between engine port types and messages, participants with a local-only
+# default profile, and the dds_publish / dds_subscribe node types.
+find_package(fastcdr REQUIRED)
+find_package(fastrtps REQUIRED)
+find_program(FASTDDSGEN fastddsgen REQUIRED)
+
+# One custom command generates every IDL file: fastddsgen also writes the types of the files an
+# IDL includes into the output directory, so separate commands would race on those files.
+# -cs: IDL is case-insensitive by default, which rejects ROS 2's own definitions (a member
+# `transform` of type Transform); -typeros2: ROS 2 DDS type names (sensor_msgs::msg::dds_::PointCloud2_).
+set(AFFORDFLOW_SCHEMA_DIR ${PROJECT_SOURCE_DIR}/schemas)
+set(AFFORDFLOW_DDS_GENERATED ${CMAKE_CURRENT_BINARY_DIR}/generated)
+set(schema_stems builtin_interfaces std_msgs sensor_msgs geometry_msgs affordflow_msgs)
+set(schema_files)
+set(generated_sources)
+set(generated_outputs)
+foreach(stem ${schema_stems})
+  list(APPEND schema_files ${AFFORDFLOW_SCHEMA_DIR}/${stem}.idl)
+  list(APPEND generated_sources ${AFFORDFLOW_DDS_GENERATED}/${stem}.cxx
+                                ${AFFORDFLOW_DDS_GENERATED}/${stem}PubSubTypes.cxx)
+  list(APPEND generated_outputs ${AFFORDFLOW_DDS_GENERATED}/${stem}.h
+                                ${AFFORDFLOW_DDS_GENERATED}/${stem}PubSubTypes.h)
+endforeach()
+add_custom_command(
+  OUTPUT ${generated_sources} ${generated_outputs}
+  COMMAND ${CMAKE_COMMAND} -E make_directory ${AFFORDFLOW_DDS_GENERATED}
+  COMMAND ${FASTDDSGEN} -cs -replace -typeros2 -I ${AFFORDFLOW_SCHEMA_DIR} -d ${AFFORDFLOW_DDS_GENERATED}
+          ${schema_files}
+  DEPENDS ${schema_files}
+  COMMENT "fastddsgen schemas/*.idl"
+  VERBATIM)
+
+add_library(affordflow_dds_types STATIC ${generated_sources})
+# Generated code is not ours: no warnings from it, and its headers are SYSTEM for our code.
+set_source_files_properties(${generated_sources} PROPERTIES COMPILE_OPTIONS "-w")
+target_include_directories(affordflow_dds_types SYSTEM PUBLIC $<BUILD_INTERFACE:${AFFORDFLOW_DDS_GENERATED}>)
+target_link_libraries(affordflow_dds_types PUBLIC fastrtps fastcdr)
+set_target_properties(affordflow_dds_types PROPERTIES POSITION_INDEPENDENT_CODE ON)
+
+add_library(affordflow_dds STATIC
+  src/codecs.cpp
+  src/participant.cpp
+  src/topic_names.cpp
+)
+add_library(affordflow::dds ALIAS affordflow_dds)
+target_include_directories(affordflow_dds PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
+target_link_libraries(affordflow_dds
+  PUBLIC affordflow::engine affordflow_dds_types nlohmann_json::nlohmann_json
+  PRIVATE spdlog::spdlog affordflow_warnings)
+
+# Node adapters join the whole-archive node library.
+target_sources(affordflow_nodes PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/nodes/dds_nodes.cpp)
+target_link_libraries(affordflow_nodes PUBLIC affordflow_dds PRIVATE spdlog::spdlog)
+
+install(FILES ${AFFORDFLOW_SCHEMA_DIR}/builtin_interfaces.idl ${AFFORDFLOW_SCHEMA_DIR}/std_msgs.idl
+              ${AFFORDFLOW_SCHEMA_DIR}/sensor_msgs.idl ${AFFORDFLOW_SCHEMA_DIR}/geometry_msgs.idl
+              ${AFFORDFLOW_SCHEMA_DIR}/affordflow_msgs.idl
+        DESTINATION share/affordflow/schemas)
+install(FILES profiles/local_only.xml profiles/discovery_client.xml DESTINATION share/affordflow/dds)
+
+# tools/bench/bench_dds: two-process latency and throughput (a plain executable, not Google
+# Benchmark: it spawns its own subscriber process).
+if(AFFORDFLOW_BUILD_BENCH)
+  add_executable(bench_dds ${PROJECT_SOURCE_DIR}/tools/bench/bench_dds.cpp)
+  target_link_libraries(bench_dds PRIVATE affordflow::dds affordflow_warnings)
+endif()

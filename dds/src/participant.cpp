@@ -1,0 +1,321 @@
+#include "affordflow/dds/participant.h"
+
+#include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
+#include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
+#include <spdlog/spdlog.h>
+#include <unistd.h>
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/domain/DomainParticipantListener.hpp>
+
+#include <charconv>
+#include <cstdlib>
+#include <fstream>
+#include <regex>
+#include <sstream>
+
+#include "affordflow/dds/topic_names.h"
+
+namespace affordflow::dds {
+
+namespace {
+
+std::string guid_text(const eprosima::fastrtps::rtps::GUID_t& guid) {
+  std::ostringstream s;
+  s << guid;
+  return s.str();
+}
+
+std::string prefix_text(const eprosima::fastrtps::rtps::GuidPrefix_t& prefix) {
+  std::ostringstream s;
+  s << prefix;
+  return s.str();
+}
+
+/// The participant profile to use from an XML file: NAME in "file.xml#NAME", else the one marked
+/// is_default_profile="true", else the first.
+Status xml_profile_name(const std::string& spec, std::string* file, std::string* name) {
+  const auto hash = spec.find('#');
+  *file = spec.substr(0, hash);
+  if (hash != std::string::npos) {
+    *name = spec.substr(hash + 1);
+    return Status::Ok();
+  }
+  std::ifstream in(*file);
+  if (!in) return Status::Error("cannot read DDS profile file '" + *file + "'");
+  std::stringstream text;
+  text << in.rdbuf();
+  const std::string xml = text.str();
+  std::smatch m;
+  static const std::regex kDefault(
+      R"re(<participant[^>]*profile_name="([^"]+)"[^>]*is_default_profile="true")re");
+  static const std::regex kDefault2(
+      R"re(<participant[^>]*is_default_profile="true"[^>]*profile_name="([^"]+)")re");
+  static const std::regex kFirst(R"re(<participant[^>]*profile_name="([^"]+)")re");
+  if (std::regex_search(xml, m, kDefault) || std::regex_search(xml, m, kDefault2) ||
+      std::regex_search(xml, m, kFirst)) {
+    *name = m[1];
+    return Status::Ok();
+  }
+  return Status::Error("DDS profile file '" + *file + "' has no <participant profile_name=...>");
+}
+
+}  // namespace
+
+Status resolve_domain(int requested, int* domain) {
+  int d = requested;
+  if (d < 0) {
+    d = 0;
+    if (const char* env = std::getenv("AFFORDFLOW_DDS_DOMAIN"); env && *env) {
+      const char* end = env + std::char_traits<char>::length(env);
+      auto r = std::from_chars(env, end, d);
+      if (r.ec != std::errc() || r.ptr != end)
+        return Status::Error(std::string("AFFORDFLOW_DDS_DOMAIN='") + env + "' is not a number");
+    }
+  }
+  if (d < 0 || d > 232)
+    return Status::Error("DDS domain id " + std::to_string(d) + " is outside 0..232");
+  *domain = d;
+  return Status::Ok();
+}
+
+std::string resolve_profile(const std::string& requested) {
+  if (!requested.empty()) return requested;
+  if (const char* env = std::getenv("AFFORDFLOW_DDS_PROFILE"); env && *env) return env;
+  return "local";
+}
+
+fdds::DomainParticipantQos local_only_qos() {
+  using namespace eprosima::fastdds::rtps;
+  fdds::DomainParticipantQos qos = fdds::PARTICIPANT_QOS_DEFAULT;
+  qos.name("affordflow/" + std::to_string(::getpid()));
+  qos.transport().use_builtin_transports = false;
+  qos.transport().user_transports.clear();
+  auto shm = std::make_shared<SharedMemTransportDescriptor>();
+  shm->segment_size(2 * 1024 * 1024);  // room for a few 5k-point clouds or one VGA depth frame
+  qos.transport().user_transports.push_back(shm);
+  auto udp = std::make_shared<UDPv4TransportDescriptor>();
+  udp->interfaceWhiteList.emplace_back("127.0.0.1");
+  qos.transport().user_transports.push_back(udp);
+  return qos;
+}
+
+Status participant_qos(const std::string& profile, fdds::DomainParticipantQos* qos) {
+  if (profile == "local") {
+    *qos = local_only_qos();
+    return Status::Ok();
+  }
+  auto* factory = fdds::DomainParticipantFactory::get_instance();
+  if (profile == "network") {
+    *qos = fdds::PARTICIPANT_QOS_DEFAULT;
+    qos->name("affordflow/" + std::to_string(::getpid()));
+    return Status::Ok();
+  }
+  std::string file, name;
+  Status s = xml_profile_name(profile, &file, &name);
+  if (!s.ok()) return s;
+  if (factory->load_XML_profiles_file(file) != ReturnCode_t::RETCODE_OK)
+    return Status::Error("DDS profile '" + profile +
+                         "': not 'local', 'network' or a loadable Fast DDS XML profiles file");
+  if (factory->get_participant_qos_from_profile(name, *qos) != ReturnCode_t::RETCODE_OK)
+    return Status::Error("DDS profile file '" + file + "' has no participant profile '" + name +
+                         "'");
+  return Status::Ok();
+}
+
+class Participant::Listener : public fdds::DomainParticipantListener {
+ public:
+  explicit Listener(Participant* owner) : owner_(owner) {}
+  void on_publisher_discovery(fdds::DomainParticipant*,
+                              eprosima::fastrtps::rtps::WriterDiscoveryInfo&& info) override {
+    using S = eprosima::fastrtps::rtps::WriterDiscoveryInfo;
+    RemoteEndpoint e;
+    e.topic = info.info.topicName().to_string();
+    e.type = info.info.typeName().to_string();
+    e.writer = true;
+    e.reliable = info.info.m_qos.m_reliability.kind == fdds::RELIABLE_RELIABILITY_QOS;
+    e.transient_local = info.info.m_qos.m_durability.kind != fdds::VOLATILE_DURABILITY_QOS;
+    e.guid = guid_text(info.info.guid());
+    owner_->on_endpoint(std::move(e), info.status == S::REMOVED_WRITER);
+  }
+  void on_subscriber_discovery(fdds::DomainParticipant*,
+                               eprosima::fastrtps::rtps::ReaderDiscoveryInfo&& info) override {
+    using S = eprosima::fastrtps::rtps::ReaderDiscoveryInfo;
+    RemoteEndpoint e;
+    e.topic = info.info.topicName().to_string();
+    e.type = info.info.typeName().to_string();
+    e.writer = false;
+    e.reliable = info.info.m_qos.m_reliability.kind == fdds::RELIABLE_RELIABILITY_QOS;
+    e.transient_local = info.info.m_qos.m_durability.kind != fdds::VOLATILE_DURABILITY_QOS;
+    e.guid = guid_text(info.info.guid());
+    owner_->on_endpoint(std::move(e), info.status == S::REMOVED_READER);
+  }
+  void on_participant_discovery(
+      fdds::DomainParticipant*,
+      eprosima::fastrtps::rtps::ParticipantDiscoveryInfo&& info) override {
+    using S = eprosima::fastrtps::rtps::ParticipantDiscoveryInfo;
+    const bool gone =
+        info.status == S::REMOVED_PARTICIPANT || info.status == S::DROPPED_PARTICIPANT;
+    owner_->on_participant(prefix_text(info.info.m_guid.guidPrefix), gone);
+  }
+
+ private:
+  Participant* owner_;
+};
+
+std::shared_ptr<Participant> Participant::create(const ParticipantOptions& options,
+                                                 Status* status) {
+  *status = Status::Ok();
+  int domain = 0;
+  Status s = resolve_domain(options.domain, &domain);
+  if (!s.ok()) {
+    *status = s;
+    return nullptr;
+  }
+  const std::string profile = resolve_profile(options.profile);
+  fdds::DomainParticipantQos qos;
+  s = participant_qos(profile, &qos);
+  if (!s.ok()) {
+    *status = s;
+    return nullptr;
+  }
+  std::shared_ptr<Participant> p(new Participant());
+  p->domain_ = domain;
+  p->profile_ = profile;
+  p->listener_ = std::make_unique<Listener>(p.get());
+  p->participant_ = fdds::DomainParticipantFactory::get_instance()->create_participant(
+      static_cast<fdds::DomainId_t>(domain), qos, p->listener_.get(), fdds::StatusMask::none());
+  if (!p->participant_) {
+    *status = Status::Error("cannot create a DDS participant on domain " + std::to_string(domain) +
+                            " with profile '" + profile + "'");
+    return nullptr;
+  }
+  p->publisher_ = p->participant_->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
+  p->subscriber_ = p->participant_->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
+  if (!p->publisher_ || !p->subscriber_) {
+    *status = Status::Error("cannot create a DDS publisher/subscriber");
+    return nullptr;
+  }
+  spdlog::debug("dds: participant on domain {} (profile {})", domain, profile);
+  return p;
+}
+
+std::shared_ptr<Participant> Participant::shared(const ParticipantOptions& options,
+                                                 Status* status) {
+  static std::mutex mutex;
+  static std::map<std::pair<int, std::string>, std::weak_ptr<Participant>> cache;
+  int domain = 0;
+  Status s = resolve_domain(options.domain, &domain);
+  if (!s.ok()) {
+    *status = s;
+    return nullptr;
+  }
+  const auto key = std::make_pair(domain, resolve_profile(options.profile));
+  std::lock_guard<std::mutex> lock(mutex);
+  if (auto p = cache[key].lock()) {
+    *status = Status::Ok();
+    return p;
+  }
+  ParticipantOptions resolved{domain, key.second};
+  auto p = create(resolved, status);
+  if (p) cache[key] = p;
+  return p;
+}
+
+Participant::~Participant() {
+  if (participant_) {
+    participant_->set_listener(nullptr);
+    participant_->delete_contained_entities();
+    fdds::DomainParticipantFactory::get_instance()->delete_participant(participant_);
+  }
+}
+
+fdds::Topic* Participant::topic(const std::string& dds_name, const TopicCodec& codec,
+                                Status* status) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  *status = Status::Ok();
+  if (auto it = topics_.find(dds_name); it != topics_.end()) {
+    if (it->second->get_type_name() != codec.dds_type()) {
+      *status = Status::Error("topic '" + dds_name + "' is used in this process with type " +
+                              it->second->get_type_name() + ", not " + codec.dds_type());
+      return nullptr;
+    }
+    return it->second;
+  }
+  if (!failures_.count(codec.dds_type())) {
+    auto counter = std::make_shared<std::atomic<uint64_t>>(0);
+    fdds::TypeSupport ts = codec.make_type_support(counter);
+    if (ts.register_type(participant_) != ReturnCode_t::RETCODE_OK) {
+      *status = Status::Error("cannot register DDS type " + codec.dds_type());
+      return nullptr;
+    }
+    failures_[codec.dds_type()] = counter;
+  }
+  fdds::Topic* t = participant_->create_topic(dds_name, codec.dds_type(), fdds::TOPIC_QOS_DEFAULT);
+  if (!t) {
+    *status = Status::Error("cannot create DDS topic '" + dds_name + "'");
+    return nullptr;
+  }
+  topics_[dds_name] = t;
+  return t;
+}
+
+uint64_t Participant::undecodable(const std::string& dds_type) const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  auto it = failures_.find(dds_type);
+  return it == failures_.end() ? 0 : it->second->load();
+}
+
+void Participant::expect(const std::string& dds_topic, const std::string& dds_type) {
+  std::vector<RemoteEndpoint> seen;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    expected_[dds_topic] = dds_type;
+    for (const auto& [guid, e] : endpoints_) seen.push_back(e);
+  }
+  for (auto& e : seen) on_endpoint(e, false);  // endpoints discovered before this one existed
+}
+
+uint64_t Participant::type_mismatches(const std::string& dds_topic) const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  auto it = mismatches_.find(dds_topic);
+  return it == mismatches_.end() ? 0 : it->second;
+}
+
+void Participant::on_endpoint(RemoteEndpoint e, bool removed) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (removed) {
+    endpoints_.erase(e.guid);
+    return;
+  }
+  endpoints_.insert_or_assign(e.guid, e);
+  auto it = expected_.find(e.topic);
+  if (it == expected_.end() || it->second == e.type) return;
+  if (!reported_.insert(e.guid).second) return;  // one report per remote endpoint
+  ++mismatches_[e.topic];
+  spdlog::error(
+      "dds: type mismatch on topic '{}': a remote {} uses type {}, this graph uses {}; they will "
+      "not communicate",
+      to_ros_topic(e.topic), e.writer ? "publisher" : "subscriber", e.type, it->second);
+}
+
+void Participant::on_participant(const std::string& guid_prefix, bool removed) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (removed)
+    participants_.erase(guid_prefix);
+  else
+    participants_[guid_prefix] = 1;
+}
+
+std::vector<RemoteEndpoint> Participant::remote_endpoints() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  std::vector<RemoteEndpoint> out;
+  for (const auto& [guid, e] : endpoints_) out.push_back(e);
+  return out;
+}
+
+size_t Participant::remote_participants() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return participants_.size();
+}
+
+}  // namespace affordflow::dds

@@ -1,0 +1,379 @@
+// Learning nodes over the plain algorithms of nodes/learning:
+//
+//   dataset_source      -> dataset (Dataset)            reads a dataset directory or trials CSV
+//   dataset_sink        dataset (Dataset) ->            writes trials.csv, augmented.csv,
+//   dataset.json records_to_dataset  trials (Record, collect), augmented (Record, collect,
+//   optional)
+//                       -> dataset (Dataset)            rows with the dataset columns -> a dataset
+//   learn_affordances   dataset (Dataset) -> metrics (Record), action_selection (Record)
+//                       runs an experiment (architecture x presets x splits, baselines, action
+//                       selection) and writes results.json
+#include <cstdint>
+#include <exception>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <string>
+#include <system_error>
+#include <utility>
+#include <vector>
+
+#include "affordflow/engine/node.h"
+#include "affordflow/engine/params.h"
+#include "affordflow/engine/registry.h"
+#include "affordflow/types/affordance_dataset.h"
+#include "affordflow/types/record.h"
+#include "io/table_io.h"
+#include "learning/dataset_io.h"
+#include "learning/experiment.h"
+
+namespace affordflow {
+namespace {
+
+namespace fs = std::filesystem;
+using namespace learning;
+
+struct DatasetSourceParams {
+  std::string path;
+  template <class V>
+  void visit(V& v) {
+    v("path", path,
+      "dataset directory (trials.csv, optional augmented.csv and dataset.json) or a trials CSV "
+      "file (relative to the graph file)",
+      non_empty());
+  }
+};
+
+class DatasetSource : public Node {
+ public:
+  static constexpr const char* kType = "dataset_source";
+  using Params = DatasetSourceParams;
+
+  static void declare(NodeDecl& d) {
+    d.category("learning");
+    d.doc(
+        "Reads an affordance dataset (per trial: tool, family, phi deg, delta cm, trial, "
+        "eff_0.. in metres, feature presets P_0..) and emits it once.");
+    d.output("dataset", "Dataset", "the whole dataset, one packet");
+  }
+
+  explicit DatasetSource(const Params& p) : p_(p) {}
+
+  Status open(const NodeEnvironment& env) override {
+    DatasetReadResult r = read_dataset(env.read_path(p_.path));
+    if (!r.error.empty()) return Status::Error(r.error);
+    dataset_ = std::make_shared<const AffordanceDataset>(std::move(r.dataset));
+    return Status::Ok();
+  }
+
+  Status process(ProcessContext& ctx) override {
+    if (dataset_ && !ctx.stop_requested()) ctx.emit<AffordanceDataset>("dataset", dataset_, 0);
+    dataset_.reset();
+    ctx.end_of_stream();
+    return Status::Ok();
+  }
+
+ private:
+  Params p_;
+  std::shared_ptr<const AffordanceDataset> dataset_;
+};
+
+struct DatasetSinkParams {
+  std::string path = "dataset";
+  template <class V>
+  void visit(V& v) {
+    v("path", path, "directory to write (relative to the run directory)", non_empty());
+  }
+};
+
+class DatasetSink : public Node {
+ public:
+  static constexpr const char* kType = "dataset_sink";
+  using Params = DatasetSinkParams;
+
+  static void declare(NodeDecl& d) {
+    d.category("learning");
+    d.doc(
+        "Writes every dataset it receives as trials.csv (+ augmented.csv) and dataset.json in "
+        "a directory; a later dataset overwrites an earlier one.");
+    d.input("dataset", "Dataset", "dataset to write");
+  }
+
+  explicit DatasetSink(const Params& p) : p_(p) {}
+
+  Status open(const NodeEnvironment& env) override {
+    dir_ = env.write_path(p_.path);
+    return Status::Ok();
+  }
+
+  Status process(ProcessContext& ctx) override {
+    if (!ctx.has("dataset")) return Status::Ok();
+    const std::string e = write_dataset(ctx.get<AffordanceDataset>("dataset"), dir_);
+    return e.empty() ? Status::Ok() : Status::Error(e);
+  }
+
+ private:
+  Params p_;
+  std::string dir_;
+};
+
+struct RecordsToDatasetParams {
+  std::string action = "drag";
+  std::vector<double> action_values;
+  template <class V>
+  void visit(V& v) {
+    v("action", action, "name of the action the effect columns belong to", non_empty());
+    v("action_values", action_values,
+      "the action parameter of each effect column eff_k (drag: theta in degrees); empty = K "
+      "directions evenly spaced from 0");
+  }
+};
+
+/// Gathers Records (rows with the dataset CSV's columns) into a table.
+std::string table_of(const std::vector<Packet>& packets, const char* port, TableReadResult& t) {
+  for (const Packet& p : packets) {
+    const Record& r = p.get<Record>();
+    if (std::string e = check_record_columns(t.columns, r); !e.empty()) {
+      return std::string(port) + ": " + e;
+    }
+    if (!t.columns) t.columns = r.columns;
+    t.rows.push_back(r.values);
+  }
+  if (!t.columns) t.columns = std::make_shared<const std::vector<std::string>>();
+  return "";
+}
+
+class RecordsToDataset : public Node {
+ public:
+  static constexpr const char* kType = "records_to_dataset";
+  using Params = RecordsToDatasetParams;
+
+  static void declare(NodeDecl& d) {
+    d.category("learning");
+    d.doc(
+        "Collects trial records (columns tool, family, phi, delta, trial, eff_0.., P_0..) and "
+        "optional augmented feature records (tool, family, phi, delta, sample, P_0..) into one "
+        "dataset at the end of the streams.");
+    d.input("trials", "Record", "one record per trial").make_collect();
+    d.input("augmented", "Record", "augmented feature vectors (tool-pose SOM only)")
+        .make_collect()
+        .make_optional();
+    d.output("dataset", "Dataset", "the collected dataset");
+  }
+
+  explicit RecordsToDataset(const Params& p) : p_(p) {}
+
+  Status process(ProcessContext& ctx) override {
+    TableReadResult trials;
+    if (std::string e = table_of(ctx.collected("trials"), "trials", trials); !e.empty()) {
+      return Status::Error(e);
+    }
+    TableReadResult augmented;
+    const std::vector<Packet>& aug = ctx.collected("augmented");
+    if (std::string e = table_of(aug, "augmented", augmented); !e.empty()) {
+      return Status::Error(e);
+    }
+    DatasetReadResult r = dataset_from_tables(trials, aug.empty() ? nullptr : &augmented, "trials",
+                                              "augmented", p_.action, p_.action_values);
+    if (!r.error.empty()) return Status::Error(r.error);
+    ctx.emit<AffordanceDataset>("dataset",
+                                std::make_shared<const AffordanceDataset>(std::move(r.dataset)));
+    return Status::Ok();
+  }
+
+ private:
+  Params p_;
+};
+
+struct LearnParams {
+  std::string method = "som-grnn";
+  std::vector<std::string> features = {"BALAN"};
+  std::vector<std::string> splits = {"RAND", "1OUT"};
+  int runs = 50;
+  int folds = 4;
+  int tool_runs = 0;
+  int seed = 1;
+  int som_rows = 15;
+  int som_cols = 20;
+  std::string lattice = "hexagonal";
+  int epochs = 100;
+  bool augmentation = true;
+  std::string variant = "oriented";
+  bool action_selection = true;
+  std::string action_features;
+  int executions = 2;
+  std::string executor = "replay";
+  std::string results = "results.json";
+  int threads = 1;
+
+  template <class V>
+  void visit(V& v) {
+    v("method", method, "architecture: som-grnn (6.4), multi-model (6.3), effect-categories (6.2)",
+      one_of({"som-grnn", "multi-model", "effect-categories"}));
+    v("features", features, "feature presets to evaluate (column prefixes, e.g. BALAN, EGI, OCCUP)",
+      non_empty());
+    v("splits", splits, "RAND (k-fold over trials) and/or 1OUT (leave one tool out)", non_empty());
+    v("runs", runs, "RAND splits (partition / fold pairs)", at_least(1));
+    v("folds", folds, "RAND folds", range(2, 100));
+    v("tool_runs", tool_runs, "1OUT: 0 = every tool once, else a seeded choice of that many tools",
+      at_least(0));
+    v("seed", seed, "seed of every random draw", at_least(0));
+    v("som_rows", som_rows, "SOM lattice rows (som-grnn: both SOMs; multi-model: its SOM)",
+      range(1, 1000));
+    v("som_cols", som_cols, "SOM lattice columns", range(1, 1000));
+    v("lattice", lattice, "SOM lattice", one_of({"hexagonal", "rectangular"}));
+    v("epochs", epochs, "batch SOM epochs", range(1, 100000));
+    v("augmentation", augmentation, "som-grnn: train the tool-pose SOM on augmented vectors too");
+    v("variant", variant, "multi-model: oriented features, or canonical features + grasp",
+      one_of({"oriented", "canonical"}));
+    v("action_selection", action_selection, "run action selection with the 1OUT models");
+    v("action_features", action_features, "preset for action selection; empty = the first");
+    v("executions", executions, "action-selection executions per tool-pose", range(1, 1000));
+    v("executor", executor,
+      "who executes selected actions: replay (recorded effects) or one a "
+      "simulator registered");
+    v("results", results, "results JSON file (relative to the run directory); empty = none");
+    v("threads", threads, "splits evaluated in parallel (0 = all cores)", range(0, 256));
+  }
+
+  std::string validate() const {
+    for (const auto& s : splits) {
+      SplitKind k;
+      if (!parse_split(s, k)) return "splits: unknown split '" + s + "' (known: RAND, 1OUT)";
+    }
+    if (!find_action_executor(executor)) {
+      std::string known;
+      for (const auto& n : action_executor_names()) known += (known.empty() ? "" : ", ") + n;
+      return "executor: unknown executor '" + executor + "' (known: " + known + ")";
+    }
+    return "";
+  }
+};
+
+class LearnAffordances : public Node {
+ public:
+  static constexpr const char* kType = "learn_affordances";
+  using Params = LearnParams;
+
+  static void declare(NodeDecl& d) {
+    d.category("learning");
+    d.doc(
+        "Trains and evaluates an affordance architecture on a dataset: every model beside its "
+        "shuffled-pairing baseline over RAND / 1OUT splits, then action selection (S, G) with "
+        "the 1OUT models; writes results.json.");
+    d.input("dataset", "Dataset", "the gathered dataset");
+    d.output("metrics", "Record",
+             "one per split and preset: split, features, mae_cm, mae_bl_cm, pi_pct, runs");
+    d.output("action_selection", "Record",
+             "one per family and a total: family, S_pct, G_pct, S_bl_pct, G_bl_pct, trials");
+  }
+
+  explicit LearnAffordances(const Params& p) : p_(p) {}
+
+  Status open(const NodeEnvironment& env) override {
+    results_path_ = p_.results.empty() ? std::string() : env.write_path(p_.results);
+    return Status::Ok();
+  }
+
+  Status process(ProcessContext& ctx) override {
+    if (!ctx.has("dataset")) return Status::Ok();
+    const AffordanceDataset& ds = ctx.get<AffordanceDataset>("dataset");
+    ExperimentOptions o = options();
+    if (auto factory = find_action_executor(p_.executor)) {
+      o.executor = factory(ds);
+      o.executor_name = p_.executor;
+    }
+    ExperimentResults r;
+    try {
+      r = run_experiment(ds, o);
+    } catch (const std::exception& e) {
+      return Status::Error(e.what());
+    }
+    if (!results_path_.empty()) {
+      const fs::path parent = fs::path(results_path_).parent_path();
+      std::error_code ec;
+      if (!parent.empty()) fs::create_directories(parent, ec);
+      std::ofstream out(results_path_, std::ios::binary | std::ios::trunc);
+      out << results_json(r);
+      if (!out) return Status::Error(results_path_ + ": write failed");
+    }
+    emit_records(ctx, r);
+    return Status::Ok();
+  }
+
+ private:
+  ExperimentOptions options() const {
+    ExperimentOptions o;
+    parse_method(p_.method, o.method);
+    o.features = p_.features;
+    o.splits.clear();
+    for (const auto& s : p_.splits) {
+      SplitKind k;
+      if (parse_split(s, k)) o.splits.push_back(k);
+    }
+    o.runs = p_.runs;
+    o.folds = p_.folds;
+    o.tool_runs = p_.tool_runs;
+    o.seed = static_cast<uint64_t>(p_.seed);
+    Lattice lattice = Lattice::kHexagonal;
+    parse_lattice(p_.lattice, lattice);
+    const SomShape shape{p_.som_rows, p_.som_cols, lattice};
+    o.som_grnn.tool_pose_som = shape;
+    o.som_grnn.affordance_som = shape;
+    o.som_grnn.som_training.epochs = p_.epochs;
+    o.som_grnn.use_augmentation = p_.augmentation;
+    o.multi_model.som = shape;
+    o.multi_model.som_training.epochs = p_.epochs;
+    o.multi_model.variant =
+        p_.variant == "canonical" ? MultiModelVariant::kCanonical : MultiModelVariant::kOriented;
+    o.action_selection = p_.action_selection;
+    o.action_features = p_.action_features;
+    o.executions = p_.executions;
+    o.threads = p_.threads;
+    o.keep_predictions = false;
+    return o;
+  }
+
+  void emit_records(ProcessContext& ctx, const ExperimentResults& r) {
+    auto metric_columns = std::make_shared<const std::vector<std::string>>(
+        std::vector<std::string>{"split", "features", "mae_cm", "mae_bl_cm", "pi_pct", "runs"});
+    int64_t ts = 0;
+    for (const char* split : {"RAND", "1OUT"}) {
+      if (!r.splits.count(split)) continue;
+      for (const auto& [preset, m] : r.splits.at(split)) {
+        auto rec = std::make_shared<Record>();
+        rec->columns = metric_columns;
+        rec->values = {std::string(split), preset,   m.mae_cm,
+                       m.mae_bl_cm,        m.pi_pct, int64_t{m.runs}};
+        ctx.emit<Record>("metrics", std::move(rec), ts++);
+      }
+    }
+    if (!r.action_selection) return;
+    auto as_columns = std::make_shared<const std::vector<std::string>>(
+        std::vector<std::string>{"family", "S_pct", "G_pct", "S_bl_pct", "G_bl_pct", "trials"});
+    const ActionSelectionResults& a = *r.action_selection;
+    ts = 0;
+    auto emit_row = [&](const std::string& family, const ActionSelectionScore& s,
+                        const ActionSelectionScore& bl) {
+      auto rec = std::make_shared<Record>();
+      rec->columns = as_columns;
+      rec->values = {family, s.s_pct, s.g_pct, bl.s_pct, bl.g_pct, int64_t{s.trials}};
+      ctx.emit<Record>("action_selection", std::move(rec), ts++);
+    };
+    for (const auto& [family, s] : a.per_family)
+      emit_row(family, s, a.per_family_baseline.at(family));
+    emit_row("total", a.total, a.baseline);
+  }
+
+  Params p_;
+  std::string results_path_;
+};
+
+}  // namespace
+
+AFFORDFLOW_REGISTER_NODE(DatasetSource);
+AFFORDFLOW_REGISTER_NODE(DatasetSink);
+AFFORDFLOW_REGISTER_NODE(RecordsToDataset);
+AFFORDFLOW_REGISTER_NODE(LearnAffordances);
+
+}  // namespace affordflow

@@ -1,0 +1,408 @@
+// Tool incorporation nodes (methods.md 1.2-1.5) over the algorithms of incorporation.h:
+// depth_to_hand_cloud, reconstruct_tool, tool_frame, estimate_pose, tool_canonical_cloud.
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "affordflow/engine/node.h"
+#include "affordflow/engine/params.h"
+#include "affordflow/engine/registry.h"
+#include "affordflow/sim/camera.h"
+#include "affordflow/sim/tool_pose.h"
+#include "affordflow/types/image.h"
+#include "affordflow/types/point_cloud.h"
+#include "affordflow/types/record.h"
+#include "io/cloud_io.h"
+#include "perception/incorporation.h"
+#include "perception/tool_frame.h"
+
+namespace affordflow {
+namespace {
+
+DepthFrame to_frame(const sim::View& v) {
+  DepthFrame f;
+  f.depth = v.depth;
+  f.intrinsics = v.intrinsics;
+  f.T_robot_camera = v.T_robot_camera;
+  f.T_robot_hand = v.T_robot_hand;
+  return f;
+}
+
+std::shared_ptr<const std::vector<std::string>> columns(std::vector<std::string> c) {
+  return std::make_shared<const std::vector<std::string>>(std::move(c));
+}
+
+/// Filter parameters shared by the nodes that turn views into hand-frame clouds.
+struct ViewFilterParams {
+  std::vector<double> crop_min{-0.20, -0.45, -0.20};
+  std::vector<double> crop_max{0.20, 0.0, 0.20};
+  double hand_radius = 0.0;
+  double near_range = 0.20;
+
+  template <class V>
+  void visit_filters(V& v) {
+    v("crop_min", crop_min, "hand-frame crop box corner [x, y, z], metres", list_size(3, 3));
+    v("crop_max", crop_max, "hand-frame crop box corner [x, y, z], metres", list_size(3, 3));
+    v("hand_radius", hand_radius,
+      "points within this radius of the hand origin are removed (metres; 0 = off: the "
+      "simulator's palm lies above y = 0, outside the crop box)",
+      range(0, 0.3));
+    v("near_range", near_range, "segmentation: depths kept behind the closest one, metres",
+      range(0.01, 2.0));
+  }
+  ViewCloudParams view_params() const {
+    ViewCloudParams p;
+    p.crop_min = Eigen::Vector3f(static_cast<float>(crop_min[0]), static_cast<float>(crop_min[1]),
+                                 static_cast<float>(crop_min[2]));
+    p.crop_max = Eigen::Vector3f(static_cast<float>(crop_max[0]), static_cast<float>(crop_max[1]),
+                                 static_cast<float>(crop_max[2]));
+    p.hand_radius_m = static_cast<float>(hand_radius);
+    p.segment.near_range_m = near_range;
+    return p;
+  }
+  std::string validate() const {
+    for (size_t i = 0; i < 3; ++i)
+      if (!(crop_min[i] < crop_max[i])) return "crop_min must be below crop_max on every axis";
+    return "";
+  }
+};
+
+struct DepthCloudParams : ViewFilterParams {
+  template <class V>
+  void visit(V& v) {
+    visit_filters(v);
+  }
+};
+
+class DepthToHandCloud : public Node {
+ public:
+  static constexpr const char* kType = "depth_to_hand_cloud";
+  using Params = DepthCloudParams;
+  static void declare(NodeDecl& d) {
+    d.category("perception")
+        .doc(
+            "Segments the closest blob of a depth view, back-projects it (seg2cloud) into the hand "
+            "frame and filters it (crop box, hand sphere, 2 mm voxel grid, statistical outliers). "
+            "A view without a usable tool is an error naming the cause.");
+    d.input("view", "CameraView", "depth frame + intrinsics + camera and hand poses");
+    d.output("cloud", "PointCloud", "the tool's points, metres, hand frame").frame("hand");
+    d.output("mask", "Image", "segmentation mask (255 = blob)").frame("camera");
+  }
+  explicit DepthToHandCloud(const Params& p) : p_(p.view_params()) {}
+  Status process(ProcessContext& ctx) override {
+    if (!ctx.has("view")) return Status::Ok();
+    const ViewCloud vc = view_to_cloud(to_frame(ctx.get<sim::View>("view")), p_);
+    if (!vc.error.empty()) return Status::Error(vc.error);
+    ctx.emit<PointCloud>("cloud", std::make_shared<const PointCloud>(vc.cloud));
+    ctx.emit<Image>("mask", std::make_shared<const Image>(vc.segment.mask));
+    return Status::Ok();
+  }
+
+ private:
+  ViewCloudParams p_;
+};
+
+struct ReconstructNodeParams : ViewFilterParams {
+  int64_t views_per_pose = 5;
+  template <class V>
+  void visit(V& v) {
+    visit_filters(v);
+    v("views_per_pose", views_per_pose,
+      "views of one tool-pose (timestamps pose * 16 + k, as sim_camera_views emits them); the "
+      "model is emitted when they have all arrived (or at the end of the stream)",
+      range(1, 16));
+  }
+};
+
+class ReconstructTool : public Node {
+ public:
+  static constexpr const char* kType = "reconstruct_tool";
+  using Params = ReconstructNodeParams;
+  static void declare(NodeDecl& d) {
+    d.category("perception")
+        .doc(
+            "Merges the exploration views of each held tool into an oriented model (methods.md "
+            "1.2): per view seg2cloud + filters, ICP to the model so far with the plausibility "
+            "limits (10 cm, 30 deg) and scale retries, 2 mm voxel grid, final outlier filters. "
+            "Rejected views are counted in the report. Emits at timestamp = tool-pose index.");
+    d.input("view", "CameraView", "exploration views, grouped by timestamp / 16");
+    d.output("model", "PointCloud", "oriented model, metres, hand frame").frame("hand");
+    d.output("report", "Record",
+             "columns pose, views, accepted, rejected, points, reasons (rejected views)");
+  }
+  explicit ReconstructTool(const Params& p) : per_pose_(static_cast<size_t>(p.views_per_pose)) {
+    params_.view = p.view_params();
+    columns_ = columns({"pose", "views", "accepted", "rejected", "points", "reasons"});
+  }
+  Status process(ProcessContext& ctx) override {
+    if (!ctx.has("view")) return Status::Ok();
+    const int64_t pose = ctx.timestamp() / 16;
+    if (!frames_.empty() && pose != pose_) flush(ctx);
+    pose_ = pose;
+    frames_.push_back(to_frame(ctx.get<sim::View>("view")));
+    if (frames_.size() >= per_pose_) flush(ctx);
+    return Status::Ok();
+  }
+  Status finish(ProcessContext& ctx) override {
+    if (!frames_.empty()) flush(ctx);
+    return Status::Ok();
+  }
+
+ private:
+  void flush(ProcessContext& ctx) {
+    const Reconstruction rec = reconstruct(frames_, params_);
+    std::string reasons;
+    for (size_t i = 0; i < rec.views.size(); ++i)
+      if (!rec.views[i].accepted)
+        reasons += (reasons.empty() ? "" : "; ") + ("view " + std::to_string(i) + ": ") +
+                   rec.views[i].reason;
+    auto r = std::make_shared<Record>();
+    r->columns = columns_;
+    r->values = {pose_,
+                 static_cast<int64_t>(frames_.size()),
+                 static_cast<int64_t>(rec.accepted),
+                 static_cast<int64_t>(rec.rejected),
+                 static_cast<int64_t>(rec.model.size()),
+                 reasons};
+    ctx.emit<Record>("report", std::move(r), pose_);
+    if (rec.error.empty())
+      ctx.emit<PointCloud>("model", std::make_shared<const PointCloud>(rec.model), pose_);
+    frames_.clear();
+  }
+  size_t per_pose_;
+  ReconstructParams params_;
+  std::vector<DepthFrame> frames_;
+  int64_t pose_ = 0;
+  std::shared_ptr<const std::vector<std::string>> columns_;
+};
+
+std::vector<std::string> frame_columns() {
+  return {"points",    "stick",     "origin_x", "origin_y", "origin_z", "eff_x",
+          "eff_y",     "eff_z",     "han_x",    "han_y",    "han_z",    "sym_x",
+          "sym_y",     "sym_z",     "base_x",   "base_y",   "base_z",   "tooltip_x",
+          "tooltip_y", "tooltip_z", "phi_deg",  "delta_cm", "tilt_deg", "roll_deg"};
+}
+
+class ToolFrameNode : public Node {
+ public:
+  static constexpr const char* kType = "tool_frame";
+  using Params = NoParams;
+  static void declare(NodeDecl& d) {
+    d.category("perception")
+        .doc(
+            "Tool frame f (PCA axes, symmetry plane by mirrored distances, handle/effector sign "
+            "rules), base frame b, tooltip and canonization of an oriented model (methods.md "
+            "1.3-1.4). The frame record's phi/delta/tilt/roll are those of the pose P = b.");
+    d.input("in", "PointCloud", "oriented model, hand frame").frame("hand");
+    d.output("frame", "Record",
+             "columns points, stick, origin_*, eff_*, han_*, sym_* (axes), base_* (base "
+             "origin), tooltip_* (hand frame, metres), phi_deg, delta_cm, tilt_deg, roll_deg");
+    d.output("canonical", "PointCloud", "the model in its base frame").frame("tool");
+  }
+  explicit ToolFrameNode(const Params&) : columns_(columns(frame_columns())) {}
+  Status process(ProcessContext& ctx) override {
+    if (!ctx.has("in")) return Status::Ok();
+    const PointCloud& cloud = ctx.get<PointCloud>("in");
+    const ToolFrame f = estimate_tool_frame(cloud);
+    if (!f.ok) return Status::Error(f.error);
+    const GraspAngles g = grasp_angles(f.base);
+    auto r = std::make_shared<Record>();
+    r->columns = columns_;
+    r->values = {static_cast<int64_t>(cloud.size()), static_cast<int64_t>(f.stick ? 1 : 0)};
+    for (const Eigen::Vector3d& v :
+         {f.centroid, Eigen::Vector3d(f.axes.col(0)), Eigen::Vector3d(f.axes.col(1)),
+          Eigen::Vector3d(f.axes.col(2)), Eigen::Vector3d(f.base.translation()), f.tooltip})
+      for (int k = 0; k < 3; ++k) r->values.emplace_back(v[k]);
+    for (double v : {g.phi_deg, g.delta_cm, g.tilt_deg, g.roll_deg}) r->values.emplace_back(v);
+    ctx.emit<Record>("frame", std::move(r));
+    ctx.emit<PointCloud>("canonical", std::make_shared<const PointCloud>(canonize(cloud, f)));
+    return Status::Ok();
+  }
+
+ private:
+  std::shared_ptr<const std::vector<std::string>> columns_;
+};
+
+struct EstimatePoseParams : ViewFilterParams {
+  std::string model;
+  int64_t views_per_pose = 1;
+  template <class V>
+  void visit(V& v) {
+    visit_filters(v);
+    v("model", model,
+      "canonical model file (.pcd/.ply, relative to the graph file); empty = take models from "
+      "the 'model' input (timestamp = tool-pose index)");
+    v("views_per_pose", views_per_pose,
+      "retry budget: views of one tool-pose tried in turn before reporting failure", range(1, 16));
+  }
+};
+
+std::vector<std::string> pose_columns() {
+  return {"pose",
+          "ok",
+          "error",
+          "phi_deg",
+          "delta_cm",
+          "tilt_deg",
+          "roll_deg",
+          "tooltip_x",
+          "tooltip_y",
+          "tooltip_z",
+          "rmse_mm",
+          "inlier_pct",
+          "free_space_pct",
+          "scale",
+          "views_tried",
+          "p00",
+          "p01",
+          "p02",
+          "p03",
+          "p10",
+          "p11",
+          "p12",
+          "p13",
+          "p20",
+          "p21",
+          "p22",
+          "p23"};
+}
+
+class EstimatePose : public Node {
+ public:
+  static constexpr const char* kType = "estimate_pose";
+  using Params = EstimatePoseParams;
+  static void declare(NodeDecl& d) {
+    d.category("perception")
+        .sync(SyncPolicy::kLatest)
+        .doc(
+            "Pose of a known tool in the hand by aligning its canonical model to a view "
+            "(methods.md "
+            "1.5): multi-start ICP, feasibility checks (translation, tilt, roll, fit, free space "
+            "seen by the camera), scale retries and further views up to the retry budget. Emits "
+            "one record per tool-pose (ok 0 with the reason on failure) and the oriented model.");
+    d.input("view", "CameraView", "views; tool-pose = timestamp / 16");
+    d.input("model", "PointCloud", "canonical models; timestamp = tool-pose index")
+        .make_optional()
+        .frame("tool");
+    d.output("pose", "Record", "P (p00..p23), phi_deg, delta_cm, tilt_deg, tooltip ...");
+    d.output("oriented", "PointCloud", "the model as held, hand frame").frame("hand");
+  }
+  explicit EstimatePose(const Params& p) : p_(p), columns_(columns(pose_columns())) {
+    params_.view = p.view_params();
+    params_.max_views = static_cast<int>(p.views_per_pose);
+  }
+  Status open(const NodeEnvironment& env) override {
+    if (p_.model.empty()) return Status::Ok();
+    CloudReadResult r = read_cloud_file(env.read_path(p_.model), true);
+    if (!r.error.empty()) return Status::Error(r.error);
+    try {
+      fixed_ = std::make_shared<PoseEstimator>(std::move(r.cloud), params_);
+    } catch (const std::exception& e) {
+      return Status::Error(p_.model + ": " + e.what());
+    }
+    return Status::Ok();
+  }
+  Status process(ProcessContext& ctx) override {
+    if (ctx.has("model") && ctx.input("model").timestamp_ns != last_model_ts_) {
+      last_model_ts_ = ctx.input("model").timestamp_ns;
+      try {
+        models_[last_model_ts_] =
+            std::make_shared<PoseEstimator>(ctx.get<PointCloud>("model"), params_);
+      } catch (const std::exception& e) {
+        return Status::Error("model of tool-pose " + std::to_string(last_model_ts_) + ": " +
+                             e.what());
+      }
+    }
+    if (ctx.has("view") && ctx.input("view").timestamp_ns != last_view_ts_) {
+      last_view_ts_ = ctx.input("view").timestamp_ns;
+      views_[last_view_ts_ / 16].push_back(to_frame(ctx.get<sim::View>("view")));
+    }
+    return drain(ctx, false);
+  }
+  Status finish(ProcessContext& ctx) override { return drain(ctx, true); }
+
+ private:
+  Status drain(ProcessContext& ctx, bool all) {
+    for (auto it = views_.begin(); it != views_.end();) {
+      const int64_t pose = it->first;
+      std::shared_ptr<PoseEstimator> est = fixed_;
+      if (!est) {
+        auto m = models_.find(pose);
+        if (m != models_.end()) est = m->second;
+      }
+      const bool complete = it->second.size() >= static_cast<size_t>(p_.views_per_pose);
+      if (!est || (!complete && !all)) {
+        if (all && !est)
+          return Status::Error("no canonical model for tool-pose " + std::to_string(pose));
+        ++it;
+        continue;
+      }
+      const PoseEstimate e = est->estimate(it->second);
+      auto r = std::make_shared<Record>();
+      r->columns = columns_;
+      r->values = {pose,
+                   static_cast<int64_t>(e.ok ? 1 : 0),
+                   e.error,
+                   e.grasp.phi_deg,
+                   e.grasp.delta_cm,
+                   e.grasp.tilt_deg,
+                   e.grasp.roll_deg,
+                   e.tooltip.x(),
+                   e.tooltip.y(),
+                   e.tooltip.z(),
+                   e.rmse_m * 1000,
+                   e.inlier_fraction * 100,
+                   e.free_space_fraction * 100,
+                   e.scale,
+                   static_cast<int64_t>(e.views_tried)};
+      for (int i = 0; i < 3; ++i)
+        for (int j = 0; j < 4; ++j) r->values.emplace_back(e.P.matrix()(i, j));
+      ctx.emit<Record>("pose", std::move(r), pose);
+      if (e.ok)
+        ctx.emit<PointCloud>("oriented", std::make_shared<const PointCloud>(e.oriented), pose);
+      models_.erase(pose);
+      it = views_.erase(it);
+    }
+    return Status::Ok();
+  }
+  Params p_;
+  PoseParams params_;
+  std::shared_ptr<const std::vector<std::string>> columns_;
+  std::shared_ptr<PoseEstimator> fixed_;
+  std::map<int64_t, std::shared_ptr<PoseEstimator>> models_;
+  std::map<int64_t, std::vector<DepthFrame>> views_;
+  int64_t last_model_ts_ = -1, last_view_ts_ = -1;
+};
+
+class ToolCanonicalCloud : public Node {
+ public:
+  static constexpr const char* kType = "tool_canonical_cloud";
+  using Params = NoParams;
+  static void declare(NodeDecl& d) {
+    d.category("perception")
+        .doc(
+            "The canonical model (cloud with normals, tool frame) of each tool-pose's tool, at the "
+            "tool-pose's timestamp: the known-tool input of estimate_pose.");
+    d.input("pose", "ToolPose", "tool-poses");
+    d.output("model", "PointCloud", "canonical cloud, metres").frame("tool").fields({"normals"});
+  }
+  explicit ToolCanonicalCloud(const Params&) {}
+  Status process(ProcessContext& ctx) override {
+    const sim::ToolPose& tp = ctx.get<sim::ToolPose>("pose");
+    auto c = std::make_shared<PointCloud>(tp.tool->cloud);
+    c->frame = "tool";
+    ctx.emit<PointCloud>("model", std::move(c));
+    return Status::Ok();
+  }
+};
+
+}  // namespace
+
+AFFORDFLOW_REGISTER_NODE(DepthToHandCloud);
+AFFORDFLOW_REGISTER_NODE(ReconstructTool);
+AFFORDFLOW_REGISTER_NODE(ToolFrameNode);
+AFFORDFLOW_REGISTER_NODE(EstimatePose);
+AFFORDFLOW_REGISTER_NODE(ToolCanonicalCloud);
+
+}  // namespace affordflow

@@ -1,0 +1,213 @@
+#include "perception/tool_frame.h"
+
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+#include "perception/cloud_filters.h"
+#include "perception/kdtree.h"
+
+namespace affordflow {
+
+namespace {
+
+constexpr double kRadToDeg = 57.29577951308232;
+
+double quantile(std::vector<double> v, double q) {
+  if (v.empty()) return 0;
+  const size_t i = std::min(v.size() - 1, static_cast<size_t>(q * static_cast<double>(v.size())));
+  std::nth_element(v.begin(), v.begin() + static_cast<long>(i), v.end());
+  return v[i];
+}
+
+/// Mean distance from the mirror images (plane through o, normal n) of sample points to the
+/// cloud.
+double mirror_distance(const KdTree& tree, const std::vector<Eigen::Vector3f>& sample,
+                       const Eigen::Vector3d& o, const Eigen::Vector3d& n) {
+  double sum = 0;
+  for (const auto& pf : sample) {
+    const Eigen::Vector3d p = pf.cast<double>();
+    const Eigen::Vector3d m = p - 2.0 * (p - o).dot(n) * n;
+    uint32_t idx;
+    float d2;
+    tree.nearest(m.cast<float>(), idx, d2);
+    sum += std::sqrt(static_cast<double>(d2));
+  }
+  return sample.empty() ? 0 : sum / static_cast<double>(sample.size());
+}
+
+}  // namespace
+
+ToolFrame estimate_tool_frame(const PointCloud& cloud, const ToolFrameParams& params) {
+  ToolFrame f;
+  std::vector<Eigen::Vector3f> pts;
+  pts.reserve(cloud.size());
+  for (const auto& p : cloud.points)
+    if (p.allFinite()) pts.push_back(p);
+  if (pts.size() < 50) {
+    f.error = "tool frame: the cloud has " + std::to_string(pts.size()) +
+              " finite points (at least 50 needed)";
+    return f;
+  }
+  // 1. Covariance: centroid and candidate axes.
+  Eigen::Vector3d o = Eigen::Vector3d::Zero();
+  for (const auto& p : pts) o += p.cast<double>();
+  o /= static_cast<double>(pts.size());
+  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+  for (const auto& p : pts) {
+    const Eigen::Vector3d d = p.cast<double>() - o;
+    cov += d * d.transpose();
+  }
+  cov /= static_cast<double>(pts.size());
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(cov);
+  // 2. Handle axis: largest eigenvalue. 5. Positive towards the hand origin.
+  Eigen::Vector3d han = es.eigenvectors().col(2);
+  if ((-o).dot(han) < 0) han = -han;
+  // Refinement (not in the thesis): a large effector tilts the first principal axis away from
+  // the handle, so the axis is re-estimated from the handle half alone (a straight bar), twice.
+  for (int iter = 0; iter < 2; ++iter) {
+    double lo = 1e9, hi = -1e9;
+    for (const auto& p : pts) {
+      const double y = (p.cast<double>() - o).dot(han);
+      lo = std::min(lo, y);
+      hi = std::max(hi, y);
+    }
+    const double mid = 0.5 * (lo + hi);
+    Eigen::Vector3d m = Eigen::Vector3d::Zero();
+    size_t count = 0;
+    for (const auto& p : pts)
+      if ((p.cast<double>() - o).dot(han) >= mid) {
+        m += p.cast<double>();
+        ++count;
+      }
+    if (count < 20) break;
+    m /= static_cast<double>(count);
+    Eigen::Matrix3d hc = Eigen::Matrix3d::Zero();
+    for (const auto& p : pts)
+      if ((p.cast<double>() - o).dot(han) >= mid) {
+        const Eigen::Vector3d d = p.cast<double>() - m;
+        hc += d * d.transpose();
+      }
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> hs(hc);
+    Eigen::Vector3d a = hs.eigenvectors().col(2);
+    if (a.dot(han) < 0) a = -a;
+    han = a.normalized();
+  }
+  // Candidate effector/symmetry axes: principal axes of the cloud across the handle.
+  const Eigen::Matrix3d across = Eigen::Matrix3d::Identity() - han * han.transpose();
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> ps(across * cov * across);
+  // 3. Symmetry plane: the candidate with the smaller mirrored distance.
+  const KdTree tree(pts);
+  const std::vector<Eigen::Vector3f> sample =
+      subsample(pts, static_cast<size_t>(std::max(params.mirror_samples, 10)));
+  const Eigen::Vector3d c0 = ps.eigenvectors().col(1), c1 = ps.eigenvectors().col(2);
+  const double m0 = mirror_distance(tree, sample, o, c0);
+  const double m1 = mirror_distance(tree, sample, o, c1);
+  Eigen::Vector3d sym = m0 <= m1 ? c0 : c1;
+  Eigen::Vector3d eff = m0 <= m1 ? c1 : c0;
+  f.symmetry_mirror_m = std::min(m0, m1);
+  f.other_mirror_m = std::max(m0, m1);
+  // 6. Sign of f_eff: the side of the handle axis the effector half reaches further towards
+  // (the thesis's "furthest point" rule, made robust to very wide rakes by comparing the
+  // 1st/99th percentiles of the effector half against the handle half's axis).
+  std::vector<double> eff_half, han_half_x, han_half_width;
+  double ymin = 1e9, ymax = -1e9;
+  for (const auto& p : pts) {
+    const double y = (p.cast<double>() - o).dot(han);
+    ymin = std::min(ymin, y);
+    ymax = std::max(ymax, y);
+  }
+  const double ymid = 0.5 * (ymin + ymax);
+  for (const auto& p : pts) {
+    const Eigen::Vector3d d = p.cast<double>() - o;
+    if (d.dot(han) < ymid)
+      eff_half.push_back(d.dot(eff));
+    else
+      han_half_x.push_back(d.dot(eff));
+  }
+  const double axis_x = quantile(han_half_x, 0.5);
+  for (double x : han_half_x) han_half_width.push_back(std::abs(x - axis_x));
+  const double half_width = std::max(quantile(han_half_width, 0.95), 0.002);
+  const double reach_pos = quantile(eff_half, 0.995) - axis_x;
+  const double reach_neg = axis_x - quantile(eff_half, 0.005);
+  if (reach_neg > reach_pos) eff = -eff;
+  // 7. f_sym = f_eff x f_han... the frame must be right-handed with Z = X x Y.
+  sym = eff.cross(han);
+  f.centroid = o;
+  f.axes.col(0) = eff;
+  f.axes.col(1) = han;
+  f.axes.col(2) = sym;
+  f.eigenvalues = Eigen::Vector3d(eff.dot(cov * eff), han.dot(cov * han), sym.dot(cov * sym));
+  f.stick = std::max(reach_pos, reach_neg) < params.stick_ratio * half_width;
+
+  // Frame coordinates relative to o.
+  std::vector<Eigen::Vector3d> c(pts.size());
+  for (size_t i = 0; i < pts.size(); ++i) c[i] = f.axes.transpose() * (pts[i].cast<double>() - o);
+  const double axis_z = [&] {
+    std::vector<double> z;
+    for (const auto& v : c)
+      if (v.y() >= ymid) z.push_back(v.z());
+    return quantile(z, 0.5);
+  }();
+  // Base frame b: orientation of f, origin on the handle axis at its most positive point.
+  f.base.linear() = f.axes;
+  f.base.translation() = o + f.axes * Eigen::Vector3d(axis_x, ymax, axis_z);
+
+  // Tooltip in base coordinates (the rule of tooltip_by_rule on the canonical cloud).
+  const Eigen::Vector3d base_o = f.base.translation();
+  double cx = 0;
+  for (const auto& v : c) cx += v.x();
+  cx /= static_cast<double>(c.size());
+  if (f.stick) {
+    // The handle's end: lowest handle coordinate among dense points, on the axis.
+    std::vector<double> ys;
+    for (const auto& v : c) ys.push_back(v.y());
+    const double yend = quantile(ys, 0.002);
+    f.tooltip = o + f.axes * Eigen::Vector3d(axis_x, yend, 0.0);
+  } else {
+    std::vector<std::pair<double, size_t>> cand;
+    for (size_t i = 0; i < c.size(); ++i) {
+      if (c[i].y() > ymid) continue;
+      const Eigen::Vector3d b = f.axes * c[i] + o - base_o;  // relative to the base origin
+      cand.push_back({0.8 * (c[i].x() - cx) + 0.2 * b.norm(), i});
+    }
+    std::sort(cand.begin(), cand.end(), [](const auto& a, const auto& b) {
+      return a.first != b.first ? a.first > b.first : a.second < b.second;
+    });
+    size_t chosen = cand.empty() ? 0 : cand.front().second;
+    for (const auto& [score, i] : cand) {
+      if (tree.radius_count(pts[i], static_cast<float>(params.tip_density_radius_m)) >=
+          static_cast<size_t>(params.tip_min_neighbors) + 1) {
+        chosen = i;
+        break;
+      }
+    }
+    Eigen::Vector3d tip = c[chosen];
+    tip.z() = 0.0;  // onto the symmetry plane (through o)
+    f.tooltip = o + f.axes * tip;
+  }
+  f.ok = true;
+  return f;
+}
+
+PointCloud canonize(const PointCloud& cloud, const ToolFrame& frame) {
+  return transform_cloud(cloud, frame.base.inverse(), "tool");
+}
+
+GraspAngles grasp_angles(const Eigen::Isometry3d& P) {
+  GraspAngles g;
+  const Eigen::Matrix3d R = P.linear();
+  const Eigen::Vector3d x = R.col(0), y = R.col(1);
+  g.phi_deg = std::atan2(x.z(), x.x()) * kRadToDeg;
+  g.tilt_deg = std::atan2(-y.x(), y.y()) * kRadToDeg;
+  // Roll (about the effector axis): how far the handle leaves the plane spanned by the hand's
+  // Y axis and the effector axis.
+  const Eigen::Vector3d side = x.cross(Eigen::Vector3d::UnitY());
+  const double sn = side.norm();
+  g.roll_deg = sn > 1e-9 ? std::asin(std::clamp(y.dot(side / sn), -1.0, 1.0)) * kRadToDeg : 90.0;
+  g.delta_cm = -P.translation().y() * 100.0;
+  return g;
+}
+
+}  // namespace affordflow

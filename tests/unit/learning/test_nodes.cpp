@@ -1,0 +1,118 @@
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <memory>
+#include <random>
+#include <string>
+#include <system_error>
+#include <vector>
+
+#include "affordflow/engine/registry.h"
+#include "affordflow/engine/testing.h"
+#include "affordflow/types/affordance_dataset.h"
+#include "affordflow/types/record.h"
+#include "learning/dataset_io.h"
+
+namespace affordflow {
+namespace {
+
+namespace fs = std::filesystem;
+
+TEST(LearningNodes, RegisteredAndConsistent) {
+  for (const char* type :
+       {"dataset_source", "dataset_sink", "records_to_dataset", "learn_affordances"}) {
+    EXPECT_NE(NodeRegistry::instance().find(type), nullptr) << type;
+  }
+  EXPECT_TRUE(NodeRegistry::instance().check().empty());
+}
+
+TEST(LearningNodes, SourceToLearnerToRecords) {
+  NodeEnvironment env;
+  env.graph_dir = ".";
+  std::random_device rd;
+  const fs::path run = fs::temp_directory_path() / ("affordflow_nodes_" + std::to_string(rd()));
+  env.run_dir = run.string();
+  NodeHarness source("dataset_source", {{"path", std::string("tests/data/learning/small")}}, env);
+  ASSERT_TRUE(source.open().ok());
+  ASSERT_TRUE(source.run_source().ok());
+  ASSERT_EQ(source.outputs("dataset").size(), 1u);
+  const Packet dataset = source.outputs("dataset").front();
+  EXPECT_EQ(dataset.get<AffordanceDataset>().size(), 12u);
+
+  NodeHarness learn("learn_affordances",
+                    {{"features", std::vector<std::string>{"F"}},
+                     {"runs", int64_t{2}},
+                     {"som_rows", int64_t{2}},
+                     {"som_cols", int64_t{3}},
+                     {"epochs", int64_t{10}},
+                     {"results", std::string("out/results.json")}},
+                    env);
+  ASSERT_TRUE(learn.open().ok());
+  const Status s = learn.fire({{"dataset", dataset}});
+  ASSERT_TRUE(s.ok()) << s.message();
+  const auto& metrics = learn.outputs("metrics");
+  ASSERT_EQ(metrics.size(), 2u);  // RAND and 1OUT for F
+  const Record& m = metrics.back().get<Record>();
+  EXPECT_EQ(std::get<std::string>(m.values[m.column_index("split")]), "1OUT");
+  EXPECT_EQ(std::get<int64_t>(m.values[m.column_index("runs")]), 3);  // one per tool
+  const Record& first = metrics.front().get<Record>();
+  EXPECT_EQ(std::get<std::string>(first.values[first.column_index("split")]), "RAND");
+  EXPECT_EQ(std::get<int64_t>(first.values[first.column_index("runs")]), 2);
+  const auto& as = learn.outputs("action_selection");
+  ASSERT_EQ(as.size(), 4u);  // hook, rake, stick, total
+  EXPECT_EQ(std::get<std::string>(as.back().get<Record>().values[0]), "total");
+  EXPECT_TRUE(fs::exists(run / "out" / "results.json"));
+
+  NodeHarness sink("dataset_sink", {{"path", std::string("copy")}}, env);
+  ASSERT_TRUE(sink.open().ok());
+  ASSERT_TRUE(sink.fire({{"dataset", dataset}}).ok());
+  EXPECT_TRUE(fs::exists(run / "copy" / "trials.csv"));
+  EXPECT_EQ(learning::read_dataset((run / "copy").string()).dataset.size(), 12u);
+  std::error_code ec;
+  fs::remove_all(run, ec);
+}
+
+TEST(LearningNodes, RecordsToDatasetAndItsErrors) {
+  auto columns = std::make_shared<const std::vector<std::string>>(std::vector<std::string>{
+      "tool", "family", "phi", "delta", "trial", "eff_0", "eff_1", "BALAN_0"});
+  std::vector<Packet> rows;
+  for (int i = 0; i < 4; ++i) {
+    Record r;
+    r.columns = columns;
+    r.values = {std::string(i < 2 ? "rake0" : "hook0"),
+                std::string(i < 2 ? "rake" : "hook"),
+                0.0,
+                0.0,
+                int64_t{i % 2},
+                0.01 * i,
+                0.02,
+                0.5 * i};
+    rows.push_back(make_packet(std::move(r), i));
+  }
+  NodeHarness node("records_to_dataset", {{"action_values", std::vector<double>{0, 180}}});
+  ASSERT_TRUE(node.open().ok());
+  ASSERT_TRUE(node.fire_collected({{"trials", rows}}).ok());
+  ASSERT_EQ(node.outputs("dataset").size(), 1u);
+  const auto& ds = node.outputs("dataset").front().get<AffordanceDataset>();
+  EXPECT_EQ(ds.size(), 4u);
+  EXPECT_EQ(ds.action_values, (std::vector<double>{0, 180}));
+  EXPECT_DOUBLE_EQ(ds.features.at("BALAN")(3, 0), 1.5);
+
+  NodeHarness bad("records_to_dataset", {{"action_values", std::vector<double>{0, 90, 180}}});
+  ASSERT_TRUE(bad.open().ok());
+  const Status s = bad.fire_collected({{"trials", rows}});
+  EXPECT_FALSE(s.ok());
+  EXPECT_NE(s.message().find("2 effect columns (eff_0 .. eff_1) but 3 action_values"),
+            std::string::npos)
+      << s.message();
+}
+
+TEST(LearningNodes, LearnerRejectsUnknownSplitsAndExecutors) {
+  EXPECT_THROW(NodeHarness("learn_affordances", {{"splits", std::vector<std::string>{"HALF"}}}),
+               std::invalid_argument);
+  EXPECT_THROW(NodeHarness("learn_affordances", {{"executor", std::string("nope")}}),
+               std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace affordflow

@@ -1,0 +1,195 @@
+// Speed of the functional features on one core: OMS-EGI with normals given, normal estimation
+// (k = 20) with the grid and the k-d tree backends, and PCL's NormalEstimation on the same
+// cloud in the same run; plus the thesis's 5 cm radius setting and the 2D shape features.
+// The cloud: 5000 points spread by area over a tool-like surface (a 20 cm handle, a 10 x 2 x
+// 4 cm head), seeded. With ../shared/data/thesis-tools present, hoe0.pcd (4733 points) too.
+// Run: bench_features --benchmark_repetitions=5 --benchmark_report_aggregates_only
+#include <benchmark/benchmark.h>
+
+#include <Eigen/Core>
+#include <cmath>
+#include <cstdint>
+#include <filesystem>
+#include <opencv2/imgproc.hpp>
+#include <random>
+#include <vector>
+
+#include "features/normals.h"
+#include "features/omsegi.h"
+#include "features/shape2d.h"
+#include "io/cloud_io.h"
+
+// PCL's headers trip -Wshadow and friends; they are not ours to fix.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wshadow"
+#pragma GCC diagnostic ignored "-Wpedantic"
+#pragma GCC diagnostic ignored "-Wunused-parameter"
+#include <pcl/features/normal_3d.h>
+#include <pcl/point_cloud.h>
+#include <pcl/point_types.h>
+#include <pcl/search/kdtree.h>
+#pragma GCC diagnostic pop
+
+namespace affordflow {
+namespace {
+
+PointCloud tool_cloud(size_t n) {
+  std::mt19937 rng(2024);
+  std::uniform_real_distribution<float> u(0.0f, 1.0f);
+  const float pi = 3.14159265f, r = 0.01f, handle = 0.2f;
+  const Eigen::Vector3f half(0.05f, 0.01f, 0.02f);
+  const Eigen::Vector3f centre(0.04f, -0.21f, 0.0f);
+  const float faces[3] = {4 * half.y() * half.z(), 4 * half.x() * half.z(),
+                          4 * half.x() * half.y()};
+  const float handle_area = 2 * pi * r * handle, head_area = 2 * (faces[0] + faces[1] + faces[2]);
+  PointCloud c;
+  c.frame = "hand";
+  while (c.size() < n) {
+    if (u(rng) * (handle_area + head_area) < handle_area) {
+      const float a = 2 * pi * u(rng);
+      c.points.emplace_back(r * std::cos(a), -handle * u(rng), r * std::sin(a));
+      c.normals.emplace_back(std::cos(a), 0.0f, std::sin(a));
+      continue;
+    }
+    float pick = u(rng) * head_area / 2;
+    int axis = 0;
+    while (axis < 2 && pick > faces[axis]) pick -= faces[axis++];
+    const float sign = u(rng) < 0.5f ? -1.0f : 1.0f;
+    Eigen::Vector3f p;
+    for (int k = 0; k < 3; ++k) p[k] = (2 * u(rng) - 1) * half[k];
+    p[axis] = sign * half[axis];
+    Eigen::Vector3f normal = Eigen::Vector3f::Zero();
+    normal[axis] = sign;
+    c.points.push_back(centre + p);
+    c.normals.push_back(normal);
+  }
+  return c;
+}
+
+const PointCloud& cloud_5k() {
+  static const PointCloud c = tool_cloud(5000);
+  return c;
+}
+
+const PointCloud* thesis_hoe() {
+  static const PointCloud* c = [] {
+    const char* path = "../shared/data/thesis-tools/clouds/hoe0.pcd";
+    if (!std::filesystem::exists(path)) return static_cast<PointCloud*>(nullptr);
+    CloudReadResult r = read_cloud_file(path, true);
+    if (!r.error.empty()) return static_cast<PointCloud*>(nullptr);
+    return new PointCloud(std::move(r.cloud));
+  }();
+  return c;
+}
+
+void BM_OmsEgi_NormalsGiven_5k(benchmark::State& state, OmsEgiSpec spec) {
+  const PointCloud& c = cloud_5k();
+  for (auto _ : state) {
+    OmsEgiResult r = compute_omsegi(c, spec, "hand", NormalOptions{});
+    benchmark::DoNotOptimize(r.values.data());
+  }
+  state.SetItemsProcessed(state.iterations() * static_cast<int64_t>(c.size()));
+}
+BENCHMARK_CAPTURE(BM_OmsEgi_NormalsGiven_5k, BALAN, OmsEgiSpec{2, 2})
+    ->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_OmsEgi_NormalsGiven_5k, OCCUP, OmsEgiSpec{3, 1})
+    ->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_OmsEgi_NormalsGiven_5k, EGI, OmsEgiSpec{0, 6})->Unit(benchmark::kMicrosecond);
+
+void run_normals(benchmark::State& state, const PointCloud& c, NormalOptions o) {
+  std::vector<Eigen::Vector3f> normals;
+  for (auto _ : state) {
+    estimate_normals(c.points, o, normals);
+    benchmark::DoNotOptimize(normals.data());
+  }
+  state.SetItemsProcessed(state.iterations() * static_cast<int64_t>(c.size()));
+}
+
+void BM_Normals_Knn20_Grid_5k(benchmark::State& state) {
+  run_normals(state, cloud_5k(), {});
+}
+BENCHMARK(BM_Normals_Knn20_Grid_5k)->Unit(benchmark::kMillisecond);
+
+void BM_Normals_Knn20_KdTree_5k(benchmark::State& state) {
+  NormalOptions o;
+  o.backend = NeighbourBackend::kKdTree;
+  run_normals(state, cloud_5k(), o);
+}
+BENCHMARK(BM_Normals_Knn20_KdTree_5k)->Unit(benchmark::kMillisecond);
+
+void run_pcl(benchmark::State& state, const PointCloud& c, int k, double radius) {
+  pcl::PointCloud<pcl::PointXYZ>::Ptr in(new pcl::PointCloud<pcl::PointXYZ>);
+  for (const Eigen::Vector3f& p : c.points) in->push_back(pcl::PointXYZ(p.x(), p.y(), p.z()));
+  pcl::PointCloud<pcl::Normal> out;
+  for (auto _ : state) {
+    // A new tree per run, as ours builds its grid per run.
+    pcl::NormalEstimation<pcl::PointXYZ, pcl::Normal> ne;
+    ne.setInputCloud(in);
+    ne.setSearchMethod(
+        pcl::search::KdTree<pcl::PointXYZ>::Ptr(new pcl::search::KdTree<pcl::PointXYZ>));
+    if (radius > 0) {
+      ne.setRadiusSearch(radius);
+    } else {
+      ne.setKSearch(k);
+    }
+    ne.setViewPoint(0.0f, 0.0f, 0.0f);
+    ne.compute(out);
+    benchmark::DoNotOptimize(out.points.data());
+  }
+  state.SetItemsProcessed(state.iterations() * static_cast<int64_t>(c.size()));
+}
+
+void BM_Normals_Knn20_PCL_5k(benchmark::State& state) {
+  run_pcl(state, cloud_5k(), 20, 0.0);
+}
+BENCHMARK(BM_Normals_Knn20_PCL_5k)->Unit(benchmark::kMillisecond);
+
+void BM_Normals_Radius5cm_Grid_5k(benchmark::State& state) {
+  NormalOptions o;
+  o.neighbours.kind = NeighbourQuery::Kind::kRadius;
+  o.neighbours.radius = 0.05f;
+  run_normals(state, cloud_5k(), o);
+}
+BENCHMARK(BM_Normals_Radius5cm_Grid_5k)->Unit(benchmark::kMillisecond);
+
+void BM_Normals_Radius5cm_PCL_5k(benchmark::State& state) {
+  run_pcl(state, cloud_5k(), 0, 0.05);
+}
+BENCHMARK(BM_Normals_Radius5cm_PCL_5k)->Unit(benchmark::kMillisecond);
+
+void BM_Normals_Knn20_Grid_ThesisHoe0(benchmark::State& state) {
+  const PointCloud* c = thesis_hoe();
+  if (!c) {
+    state.SkipWithError("../shared/data/thesis-tools/clouds/hoe0.pcd not found");
+    return;
+  }
+  run_normals(state, *c, {});
+}
+BENCHMARK(BM_Normals_Knn20_Grid_ThesisHoe0)->Unit(benchmark::kMillisecond);
+
+void BM_Normals_Knn20_PCL_ThesisHoe0(benchmark::State& state) {
+  const PointCloud* c = thesis_hoe();
+  if (!c) {
+    state.SkipWithError("../shared/data/thesis-tools/clouds/hoe0.pcd not found");
+    return;
+  }
+  run_pcl(state, *c, 20, 0.0);
+}
+BENCHMARK(BM_Normals_Knn20_PCL_ThesisHoe0)->Unit(benchmark::kMillisecond);
+
+void BM_Shape2d_256(benchmark::State& state) {
+  Image m(256, 256, PixelFormat::kGray8);
+  cv::Mat view(256, 256, CV_8UC1, m.data.data());
+  cv::rectangle(view, cv::Point(110, 20), cv::Point(140, 235), cv::Scalar(255), cv::FILLED);
+  cv::rectangle(view, cv::Point(60, 20), cv::Point(200, 50), cv::Scalar(255), cv::FILLED);
+  for (auto _ : state) {
+    Shape2dResult r = compute_shape2d(m, {});
+    benchmark::DoNotOptimize(r.values.data());
+  }
+}
+BENCHMARK(BM_Shape2d_256)->Unit(benchmark::kMillisecond);
+
+}  // namespace
+}  // namespace affordflow
+
+BENCHMARK_MAIN();

@@ -1,0 +1,397 @@
+// `affordflow incorporate frame|pose|accuracy`: tool incorporation from the command line.
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <map>
+
+#include "affordflow/sim/camera.h"
+#include "affordflow/sim/grasp.h"
+#include "affordflow/sim/parallel.h"
+#include "affordflow/sim/tool_model.h"
+#include "affordflow/sim/world.h"
+#include "cli/commands.h"
+#include "io/cloud_io.h"
+#include "perception/incorporation.h"
+#include "perception/kdtree.h"
+#include "perception/tool_frame.h"
+
+namespace affordflow::cli {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+nlohmann::json vec(const Eigen::Vector3d& v) {
+  return {v.x(), v.y(), v.z()};
+}
+
+bool read_or_report(const std::string& path, PointCloud& out) {
+  CloudReadResult r = read_cloud_file(path, true);
+  if (!r.error.empty()) {
+    std::cerr << "error: " << r.error << "\n";
+    return false;
+  }
+  out = std::move(r.cloud);
+  return true;
+}
+
+int run_frame(const std::string& path, bool json) {
+  PointCloud cloud;
+  if (!read_or_report(path, cloud)) return 1;
+  const ToolFrame f = estimate_tool_frame(cloud);
+  if (!f.ok) {
+    std::cerr << "error: " << path << ": " << f.error << "\n";
+    return 1;
+  }
+  const GraspAngles g = grasp_angles(f.base);
+  nlohmann::json j{
+      {"points", cloud.size()},
+      {"origin", vec(f.centroid)},
+      {"axes",
+       {{"eff", vec(f.axes.col(0))}, {"han", vec(f.axes.col(1))}, {"sym", vec(f.axes.col(2))}}},
+      {"base_origin", vec(f.base.translation())},
+      {"tooltip", vec(f.tooltip)},
+      {"stick", f.stick},
+      {"phi_deg", g.phi_deg},
+      {"delta_cm", g.delta_cm},
+      {"tilt_deg", g.tilt_deg}};
+  if (json) {
+    std::cout << j.dump(2) << "\n";
+  } else {
+    std::printf("origin   %.4f %.4f %.4f\n", f.centroid.x(), f.centroid.y(), f.centroid.z());
+    for (int k = 0; k < 3; ++k)
+      std::printf("%s  %.4f %.4f %.4f\n",
+                  k == 0   ? "f_eff"
+                  : k == 1 ? "f_han"
+                           : "f_sym",
+                  f.axes(0, k), f.axes(1, k), f.axes(2, k));
+    const Eigen::Vector3d b = f.base.translation();
+    std::printf("base     %.4f %.4f %.4f\ntooltip  %.4f %.4f %.4f%s\n", b.x(), b.y(), b.z(),
+                f.tooltip.x(), f.tooltip.y(), f.tooltip.z(), f.stick ? " (stick: handle end)" : "");
+    std::printf("pose of b: phi %.1f deg, delta %.2f cm, tilt %.1f deg\n", g.phi_deg, g.delta_cm,
+                g.tilt_deg);
+  }
+  return 0;
+}
+
+int run_pose(const std::string& model_path, const std::string& view_path, bool json) {
+  PointCloud model, view;
+  if (!read_or_report(model_path, model) || !read_or_report(view_path, view)) return 1;
+  std::unique_ptr<PoseEstimator> est;
+  try {
+    est = std::make_unique<PoseEstimator>(model);
+  } catch (const std::exception& e) {
+    std::cerr << "error: " << model_path << ": " << e.what() << "\n";
+    return 1;
+  }
+  const PoseEstimate e = est->estimate_cloud(view, nullptr);
+  if (!e.ok) {
+    if (json) std::cout << nlohmann::json{{"ok", false}, {"error", e.error}}.dump(2) << "\n";
+    std::cerr << "error: pose estimation failed: " << e.error << "\n";
+    return 1;
+  }
+  nlohmann::json P = nlohmann::json::array();
+  for (int i = 0; i < 4; ++i)
+    P.push_back({e.P.matrix()(i, 0), e.P.matrix()(i, 1), e.P.matrix()(i, 2), e.P.matrix()(i, 3)});
+  if (json) {
+    std::cout << nlohmann::json{{"ok", true},
+                                {"P", P},
+                                {"phi_deg", e.grasp.phi_deg},
+                                {"delta_cm", e.grasp.delta_cm},
+                                {"tilt_deg", e.grasp.tilt_deg},
+                                {"tooltip", vec(e.tooltip)},
+                                {"fitness_rmse_mm", e.rmse_m * 1000},
+                                {"inlier_pct", e.inlier_fraction * 100}}
+                     .dump(2)
+              << "\n";
+  } else {
+    for (int i = 0; i < 4; ++i)
+      std::printf("P  %8.4f %8.4f %8.4f %8.4f\n", e.P.matrix()(i, 0), e.P.matrix()(i, 1),
+                  e.P.matrix()(i, 2), e.P.matrix()(i, 3));
+    std::printf(
+        "phi %.1f deg, delta %.2f cm, tilt %.1f deg\ntooltip %.4f %.4f %.4f\n"
+        "fitness: rmse %.2f mm, %.1f%% of the view fits\n",
+        e.grasp.phi_deg, e.grasp.delta_cm, e.grasp.tilt_deg, e.tooltip.x(), e.tooltip.y(),
+        e.tooltip.z(), e.rmse_m * 1000, e.inlier_fraction * 100);
+  }
+  return 0;
+}
+
+double wrap180(double a) {
+  a = std::fmod(a + 180.0, 360.0);
+  if (a < 0) a += 360.0;
+  return a - 180.0;
+}
+
+/// Mean distance between a canonical cloud and itself turned about the handle axis (Y).
+double turn_mismatch(const PointCloud& full, double deg, bool halves) {
+  // Even samples against odd samples, so that a zero turn measures the sampling spacing.
+  PointCloud c, ref;
+  for (size_t i = 0; i < full.size(); ++i)
+    (halves && i % 2 ? ref : c).points.push_back(full.points[i]);
+  if (!halves) ref = c;
+  const KdTree tree(ref.points);
+  const Eigen::Matrix3f r =
+      Eigen::AngleAxisf(static_cast<float>(deg * M_PI / 180), Eigen::Vector3f::UnitY())
+          .toRotationMatrix();
+  double s = 0;
+  for (const auto& p : c.points) {
+    uint32_t i;
+    float d2;
+    tree.nearest(r * p, i, d2);
+    s += std::sqrt(d2);
+  }
+  return s / static_cast<double>(c.size());
+}
+
+double box_distance(const sim::ToolModel& tool, const sim::Grasp& g, const Eigen::Vector3d& p,
+                    const KdTree* fallback) {
+  if (tool.boxes.empty()) {
+    uint32_t i;
+    float d2;
+    fallback->nearest(p.cast<float>(), i, d2);
+    return std::sqrt(d2);
+  }
+  const Eigen::Vector3d c = sim::grasp_transform(g).inverse() * p;
+  double best = 1e9;
+  for (const auto& b : tool.boxes) {
+    const Eigen::Vector3d q = (b.rotation.transpose() * (c - b.center)).cwiseAbs() - b.half;
+    best = std::min(best, std::abs(q.cwiseMax(0.0).norm() + std::min(q.maxCoeff(), 0.0)));
+  }
+  return best;
+}
+
+double pct(const std::vector<double>& v, double q) {
+  if (v.empty()) return 0;
+  std::vector<double> s(v);
+  std::sort(s.begin(), s.end());
+  return s[std::min(s.size() - 1,
+                    static_cast<size_t>(q * static_cast<double>(s.size() - 1) + 0.5))];
+}
+
+struct Row {
+  std::string tool, family;
+  double phi = 0;
+  double nn_mm = -1, rec_tip_mm = -1, rec_phi_err = -1;
+  int rec_rejected = 0;
+  bool pose_ok = false;
+  double pose_tip_mm = -1, pose_phi_err = -1, pose_ms = 0, rec_ms = 0;
+  std::string symmetry, error;
+};
+
+int run_accuracy(const std::string& out_path, const std::string& tools_dir, int threads,
+                 int limit) {
+  std::vector<sim::ToolModel> tools;
+  if (tools_dir.empty()) {
+    tools = sim::default_library();
+  } else {
+    std::vector<std::string> files;
+    for (const auto& e : fs::directory_iterator(tools_dir))
+      if (e.is_regular_file()) files.push_back(e.path().string());
+    std::sort(files.begin(), files.end());
+    for (const auto& f : files) tools.push_back(sim::load_tool_file(f));
+  }
+  if (limit > 0 && static_cast<size_t>(limit) < tools.size())
+    tools.resize(static_cast<size_t>(limit));
+  const std::vector<double> phis{-90, 0, 90};
+  std::vector<Row> rows(tools.size() * phis.size());
+  sim::parallel_for(rows.size(), threads, [&](size_t i) {
+    const sim::ToolModel& tool = tools[i / phis.size()];
+    const sim::Grasp g{phis[i % phis.size()], 0};
+    Row& r = rows[i];
+    r.tool = tool.name;
+    r.family = tool.family;
+    r.phi = g.phi_deg;
+    // Truly symmetric tools: turning the canonical cloud about the handle maps it onto itself
+    // as well as the cloud's own sampling allows (mismatch within 1.5x the mismatch of a
+    // zero-degree turn of an independent half of the samples, plus 0.3 mm).
+    const double m0 = turn_mismatch(tool.cloud, 0.0, true);
+    const double lim = 1.5 * m0 + 0.0003;
+    const double m90 = turn_mismatch(tool.cloud, 90, true),
+                 m180 = turn_mismatch(tool.cloud, 180, true);
+    const int period = m90 < lim ? 90 : (m180 < lim ? 180 : 360);
+    r.symmetry = period == 360 ? "none" : std::to_string(period) + "deg";
+    auto phi_err = [&](double est) {
+      double e = std::abs(wrap180(est - g.phi_deg));
+      if (period < 360) e = std::min(std::fmod(e, period), period - std::fmod(e, period));
+      return e;
+    };
+    std::vector<DepthFrame> views;
+    for (int k = 0; k < 5; ++k) {
+      const sim::View v =
+          sim::render_view(tool, g, k,
+                           sim::derive_seed(1, "accuracy/" + tool.name + "/" + std::to_string(i) +
+                                                   "/" + std::to_string(k)));
+      views.push_back({v.depth, v.intrinsics, v.T_robot_camera, v.T_robot_hand});
+    }
+    const Eigen::Vector3d tip = sim::tooltip_in_hand(tool, g);
+    const PointCloud truth = sim::oriented_cloud(tool, g);
+    const KdTree truth_tree(truth.points);
+    auto t0 = std::chrono::steady_clock::now();
+    const Reconstruction rec = reconstruct(views, ReconstructParams{});
+    auto t1 = std::chrono::steady_clock::now();
+    r.rec_ms = std::chrono::duration<double, std::milli>(t1 - t0).count();
+    r.rec_rejected = rec.rejected;
+    if (rec.error.empty()) {
+      double s = 0;
+      for (const auto& p : rec.model.points)
+        s += box_distance(tool, g, p.cast<double>(), &truth_tree);
+      r.nn_mm = 1000 * s / static_cast<double>(rec.model.size());
+      const ToolFrame f = estimate_tool_frame(rec.model);
+      if (f.ok) {
+        r.rec_tip_mm = 1000 * (f.tooltip - tip).norm();
+        r.rec_phi_err = phi_err(grasp_angles(f.base).phi_deg);
+      }
+    } else {
+      r.error = rec.error;
+    }
+    try {
+      const PoseEstimator est(tool.cloud);
+      t0 = std::chrono::steady_clock::now();
+      const PoseEstimate e = est.estimate(views);
+      t1 = std::chrono::steady_clock::now();
+      r.pose_ms = std::chrono::duration<double, std::milli>(t1 - t0).count();
+      r.pose_ok = e.ok;
+      if (e.ok) {
+        r.pose_tip_mm = 1000 * (e.tooltip - tip).norm();
+        r.pose_phi_err = phi_err(e.grasp.phi_deg);
+      } else {
+        r.error += (r.error.empty() ? "" : "; ") + e.error;
+      }
+    } catch (const std::exception& ex) {
+      r.error += std::string("; ") + ex.what();
+    }
+  });
+  auto summarize = [&](const std::vector<const Row*>& rs) {
+    std::vector<double> nn, ptip, pphi, rtip, rphi, pms, rms;
+    size_t ok = 0, rejected = 0;
+    for (const Row* r : rs) {
+      if (r->nn_mm >= 0) nn.push_back(r->nn_mm);
+      if (r->rec_tip_mm >= 0) rtip.push_back(r->rec_tip_mm);
+      if (r->rec_phi_err >= 0) rphi.push_back(r->rec_phi_err);
+      rejected += static_cast<size_t>(r->rec_rejected);
+      rms.push_back(r->rec_ms);
+      pms.push_back(r->pose_ms);
+      if (r->pose_ok) {
+        ++ok;
+        ptip.push_back(r->pose_tip_mm);
+        pphi.push_back(r->pose_phi_err);
+      }
+    }
+    const double n = static_cast<double>(rs.size());
+    auto within = [&](const std::vector<double>& v, double lim) {
+      return 100.0 *
+             static_cast<double>(
+                 std::count_if(v.begin(), v.end(), [&](double x) { return x <= lim; })) /
+             n;
+    };
+    // Failures count as errors: percentages are over all tool-poses.
+    return nlohmann::json{
+        {"tool_poses", rs.size()},
+        {"reconstruction_nn_mm", {{"median", pct(nn, 0.5)}, {"p90", pct(nn, 0.9)}}},
+        {"tooltip_error_mm",
+         {{"median", pct(ptip, 0.5)},
+          {"p90", pct(ptip, 0.9)},
+          {"within_10mm_pct", within(ptip, 10)}}},
+        {"phi_error_deg", {{"median", pct(pphi, 0.5)}, {"within_10deg_pct", within(pphi, 10)}}},
+        {"pose_success_pct", 100.0 * static_cast<double>(ok) / n},
+        {"pose_ms", {{"median", pct(pms, 0.5)}}},
+        {"reconstruction",
+         {{"ms_median", pct(rms, 0.5)},
+          {"rejected_views", rejected},
+          {"tooltip_error_mm",
+           {{"median", pct(rtip, 0.5)},
+            {"p90", pct(rtip, 0.9)},
+            {"within_10mm_pct", within(rtip, 10)}}},
+          {"phi_error_deg",
+           {{"median", pct(rphi, 0.5)}, {"within_10deg_pct", within(rphi, 10)}}}}}};
+  };
+  std::vector<const Row*> all;
+  std::map<std::string, std::vector<const Row*>> fam;
+  for (const Row& r : rows) {
+    all.push_back(&r);
+    fam[r.family].push_back(&r);
+  }
+  nlohmann::json j = summarize(all);
+  for (const auto& [f, rs] : fam) j["per_family"][f] = summarize(rs);
+  nlohmann::json detail = nlohmann::json::array();
+  for (const Row& r : rows)
+    detail.push_back({{"tool", r.tool},
+                      {"phi_deg", r.phi},
+                      {"symmetry", r.symmetry},
+                      {"nn_mm", r.nn_mm},
+                      {"rec_tooltip_mm", r.rec_tip_mm},
+                      {"rec_phi_err_deg", r.rec_phi_err},
+                      {"rejected_views", r.rec_rejected},
+                      {"pose_ok", r.pose_ok},
+                      {"pose_tooltip_mm", r.pose_tip_mm},
+                      {"pose_phi_err_deg", r.pose_phi_err},
+                      {"pose_ms", r.pose_ms},
+                      {"error", r.error}});
+  j["tool_pose_rows"] = detail;
+  std::ofstream(out_path) << j.dump(2) << "\n";
+  std::printf("%-8s %6s %8s %9s %9s %8s %9s %9s\n", "family", "poses", "nn_mm", "tip_med",
+              "tip<=1cm", "phi<=10", "pose_ok", "rec_tip");
+  auto line = [&](const std::string& name, const nlohmann::json& s) {
+    std::printf("%-8s %6d %8.2f %9.2f %8.1f%% %7.1f%% %8.1f%% %9.2f\n", name.c_str(),
+                s["tool_poses"].get<int>(), s["reconstruction_nn_mm"]["median"].get<double>(),
+                s["tooltip_error_mm"]["median"].get<double>(),
+                s["tooltip_error_mm"]["within_10mm_pct"].get<double>(),
+                s["phi_error_deg"]["within_10deg_pct"].get<double>(),
+                s["pose_success_pct"].get<double>(),
+                s["reconstruction"]["tooltip_error_mm"]["median"].get<double>());
+  };
+  for (const auto& [f, s] : j["per_family"].items()) line(f, s);
+  line("all", j);
+  std::cout << "written " << out_path << "\n";
+  return 0;
+}
+
+}  // namespace
+
+void add_incorporate_command(CLI::App& app, int* exit_code) {
+  auto* inc = app.add_subcommand("incorporate", "tool incorporation: frame, tooltip, pose")
+                  ->require_subcommand(1);
+  auto* frame = inc->add_subcommand("frame", "tool frame, base frame and tooltip of a cloud");
+  auto cloud = std::make_shared<std::string>();
+  auto json = std::make_shared<bool>(false);
+  frame->add_option("cloud", *cloud, "tool cloud (.pcd/.ply), hand frame")->required();
+  frame->add_flag("--json", *json, "JSON output");
+  frame->callback([=] { *exit_code = run_frame(*cloud, *json); });
+
+  auto* pose = inc->add_subcommand("pose", "pose of a known tool from one view cloud");
+  auto model = std::make_shared<std::string>();
+  auto view = std::make_shared<std::string>();
+  auto pjson = std::make_shared<bool>(false);
+  pose->add_option("--model", *model, "canonical model (.pcd/.ply)")->required();
+  pose->add_option("--view", *view, "view cloud in the hand frame (.pcd/.ply)")->required();
+  pose->add_flag("--json", *pjson, "JSON output");
+  pose->callback([=] { *exit_code = run_pose(*model, *view, *pjson); });
+
+  auto* acc = inc->add_subcommand("accuracy",
+                                  "reconstruction and pose estimation over tools x 3 grasps "
+                                  "against the simulator's ground truth; writes accuracy.json");
+  auto out = std::make_shared<std::string>("accuracy.json");
+  auto dir = std::make_shared<std::string>();
+  auto threads = std::make_shared<int>(1);
+  auto limit = std::make_shared<int>(0);
+  acc->add_option("--out", *out, "output JSON file");
+  acc->add_option("--tools-dir", *dir, "tool meshes to use instead of the built-in 50");
+  acc->add_option("--threads", *threads, "worker threads");
+  acc->add_option("--limit", *limit, "only the first N tools (0 = all)");
+  acc->callback([=] {
+    try {
+      *exit_code = run_accuracy(*out, *dir, *threads, *limit);
+    } catch (const std::exception& e) {
+      std::cerr << "error: " << e.what() << "\n";
+      *exit_code = 1;
+    }
+  });
+}
+
+}  // namespace affordflow::cli
