@@ -1,10 +1,11 @@
-name : reconstruct_tool description : > Tool incorporation without a model(methods.md 1.2 - 1.4)
-    : each tool - pose is shown to the simulated depth camera from the five exploration views;
-the views are segmented, back - projected into the hand frame,
-    filtered and merged by ICP into an oriented model;
-its tool frame,
-    base frame and tooltip are estimated and the canonical model is saved as PCD.Writes frames.csv,
-    reconstruction.csv, oriented/*.pcd and canonical/*.pcd into the run directory.
+name: reconstruct_tool
+description: >
+  Tool incorporation without a model (methods.md 1.2-1.4): each tool-pose is shown to the
+  simulated depth camera from the five exploration views; the views are segmented,
+  back-projected into the hand frame, filtered and merged by ICP into an oriented model; its
+  tool frame, base frame and tooltip are estimated and the canonical model is saved as PCD.
+  Writes frames.csv, reconstruction.csv, oriented/*.pcd and canonical/*.pcd into the run
+  directory.
 params:
   tools: {default: [rake2, hoe3, hook5, shovel1, stick4], doc: built-in tool names}
   phis: {default: [-90, 0, 90], doc: "grasp orientations, degrees"}

@@ -1,21 +1,28 @@
-#Functional features(issue 4) : normals, OMS - EGI, augmentation, 2D shape features, scaling.
-find_package(nanoflann REQUIRED) find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs)
+# Functional features (issue 4): normals, OMS-EGI, augmentation, 2D shape features, scaling.
+find_package(nanoflann REQUIRED)
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs)
 
-#Algorithms : plain C++ over Eigen, nanoflann and OpenCV; no engine headers.Included as
-#"features/<name>.h"(the include root is nodes /).
-    add_library(affordflow_features_algorithms STATIC augment.cpp feature_scaler
-                    .cpp neighbour_search.cpp normals.cpp omsegi.cpp shape2d.cpp)
-        target_include_directories(affordflow_features_algorithms PUBLIC
-                                       $<BUILD_INTERFACE : ${CMAKE_CURRENT_SOURCE_DIR} /..>)
-            target_include_directories(affordflow_features_algorithms SYSTEM PRIVATE ${
-                OpenCV_INCLUDE_DIRS})
-                target_link_libraries(
-                    affordflow_features_algorithms PUBLIC affordflow::types Eigen3::Eigen PRIVATE
-                        nanoflann::nanoflann ${OpenCV_LIBS} affordflow_warnings)
+# Algorithms: plain C++ over Eigen, nanoflann and OpenCV; no engine headers. Included as
+# "features/<name>.h" (the include root is nodes/).
+add_library(affordflow_features_algorithms STATIC
+  augment.cpp
+  feature_scaler.cpp
+  neighbour_search.cpp
+  normals.cpp
+  omsegi.cpp
+  shape2d.cpp
+)
+target_include_directories(affordflow_features_algorithms PUBLIC
+                           $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/..>)
+target_include_directories(affordflow_features_algorithms SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+target_link_libraries(affordflow_features_algorithms
+  PUBLIC affordflow::types Eigen3::Eigen
+  PRIVATE nanoflann::nanoflann ${OpenCV_LIBS} affordflow_warnings)
 
-#Node adapters, linked whole into affordflow_nodes with the other areas.
-                    target_sources(affordflow_nodes PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} /
-                                   feature_nodes.cpp ${CMAKE_CURRENT_SOURCE_DIR} /
-                                   omsegi_nodes.cpp ${CMAKE_CURRENT_SOURCE_DIR} / shape2d_nodes.cpp)
-                        target_link_libraries(
-                            affordflow_nodes PUBLIC affordflow_features_algorithms)
+# Node adapters, linked whole into affordflow_nodes with the other areas.
+target_sources(affordflow_nodes PRIVATE
+  ${CMAKE_CURRENT_SOURCE_DIR}/feature_nodes.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/omsegi_nodes.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/shape2d_nodes.cpp
+)
+target_link_libraries(affordflow_nodes PUBLIC affordflow_features_algorithms)

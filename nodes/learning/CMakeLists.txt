@@ -1,20 +1,26 @@
-#Affordance learning : plain algorithms over Eigen(+OpenCV ml for the SVMs), no engine headers.
+# Affordance learning: plain algorithms over Eigen (+ OpenCV ml for the SVMs), no engine headers.
 find_package(OpenCV 4 REQUIRED COMPONENTS core ml)
 
-    add_library(affordflow_learning_algorithms STATIC
-                    architectures.cpp dataset_io.cpp evaluation.cpp experiment.cpp grnn.cpp kmeans
-                        .cpp random.cpp simd_matmul.cpp som.cpp som_kmeans.cpp svm.cpp)
-        target_include_directories(affordflow_learning_algorithms PUBLIC
-                                       $<BUILD_INTERFACE : ${CMAKE_CURRENT_SOURCE_DIR} /..>)
-            target_include_directories(affordflow_learning_algorithms SYSTEM PRIVATE ${
-                OpenCV_INCLUDE_DIRS})
-                target_link_libraries(
-                    affordflow_learning_algorithms PUBLIC affordflow::types affordflow_io_algorithms
-                        Threads::Threads PRIVATE ${
-                            OpenCV_LIBS} nlohmann_json::nlohmann_json affordflow_warnings)
+add_library(affordflow_learning_algorithms STATIC
+  architectures.cpp
+  dataset_io.cpp
+  evaluation.cpp
+  experiment.cpp
+  grnn.cpp
+  kmeans.cpp
+  random.cpp
+  simd_matmul.cpp
+  som.cpp
+  som_kmeans.cpp
+  svm.cpp
+)
+target_include_directories(affordflow_learning_algorithms PUBLIC
+                           $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/..>)
+target_include_directories(affordflow_learning_algorithms SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+target_link_libraries(affordflow_learning_algorithms
+  PUBLIC affordflow::types affordflow_io_algorithms Threads::Threads
+  PRIVATE ${OpenCV_LIBS} nlohmann_json::nlohmann_json affordflow_warnings)
 
-#Node adapters join the whole - archive node library.
-                    target_sources(affordflow_nodes PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} /
-                                   learning_nodes.cpp)
-                        target_link_libraries(
-                            affordflow_nodes PUBLIC affordflow_learning_algorithms)
+# Node adapters join the whole-archive node library.
+target_sources(affordflow_nodes PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/learning_nodes.cpp)
+target_link_libraries(affordflow_nodes PUBLIC affordflow_learning_algorithms)

@@ -1,50 +1,44 @@
-#DDS streaming tests(issue 6).Multi - process tests run inside a private network namespace
-#(`unshare - n` + `ip link set lo up`) when the tests run as root : nothing can leave loopback.
+# DDS streaming tests (issue 6). Multi-process tests run inside a private network namespace
+# (`unshare -n` + `ip link set lo up`) when the tests run as root: nothing can leave loopback.
 
-#The plain ROS 2 subscriber : its own copy of ROS 2's message definitions, generated in ROS 2's
-#package layout(pkg / msg / Name.idl->pkg / msg / Name.h), nothing from affordflow.
-set(ros2_idl_dir ${CMAKE_CURRENT_SOURCE_DIR} /
-    ros2_idl) set(ros2_gen_dir ${CMAKE_CURRENT_BINARY_DIR} /
-                  ros2_generated) set(ros2_msgs builtin_interfaces / msg / Time std_msgs / msg /
-                                      Header sensor_msgs / msg / PointField sensor_msgs / msg /
-                                      PointCloud2) set(ros2_commands) set(ros2_sources)
-    set(ros2_idls) foreach (msg ${ros2_msgs}) get_filename_component(pkg_dir ${
-        msg} DIRECTORY) list(APPEND ros2_idls ${ros2_idl_dir} /
-                             ${msg}.idl) list(APPEND ros2_sources ${ros2_gen_dir} /
-                                              ${msg}.cxx ${ros2_gen_dir} / ${msg} PubSubTypes.cxx)
-        list(APPEND ros2_commands COMMAND ${CMAKE_COMMAND} -
-             E make_directory ${ros2_gen_dir} / ${pkg_dir} COMMAND ${FASTDDSGEN} - cs - replace -
-             typeros2 - I ${ros2_idl_dir} -
-             d ${ros2_gen_dir} / ${pkg_dir} ${ros2_idl_dir} / ${msg}.idl) endforeach()
-#One command, run in order : fastddsgen rewrites included types into each output directory.
-            add_custom_command(OUTPUT ${ros2_sources} ${ros2_commands} DEPENDS ${ros2_idls} COMMENT
-                               "fastddsgen ROS 2 PointCloud2 (test copy)" VERBATIM)
-                add_executable(ros2_pointcloud2_subscriber ros2_pointcloud2_subscriber.cpp ${
-                    ros2_sources}) set_source_files_properties(${
-                    ros2_sources} PROPERTIES COMPILE_OPTIONS "-w")
-                    target_include_directories(ros2_pointcloud2_subscriber SYSTEM PRIVATE ${
-                        ros2_gen_dir}) target_link_libraries(ros2_pointcloud2_subscriber PRIVATE
-                                                                 fastrtps fastcdr
-                                                                     affordflow_warnings)
+# The plain ROS 2 subscriber: its own copy of ROS 2's message definitions, generated in ROS 2's
+# package layout (pkg/msg/Name.idl -> pkg/msg/Name.h), nothing from affordflow.
+set(ros2_idl_dir ${CMAKE_CURRENT_SOURCE_DIR}/ros2_idl)
+set(ros2_gen_dir ${CMAKE_CURRENT_BINARY_DIR}/ros2_generated)
+set(ros2_msgs builtin_interfaces/msg/Time std_msgs/msg/Header sensor_msgs/msg/PointField
+              sensor_msgs/msg/PointCloud2)
+set(ros2_commands)
+set(ros2_sources)
+set(ros2_idls)
+foreach(msg ${ros2_msgs})
+  get_filename_component(pkg_dir ${msg} DIRECTORY)
+  list(APPEND ros2_idls ${ros2_idl_dir}/${msg}.idl)
+  list(APPEND ros2_sources ${ros2_gen_dir}/${msg}.cxx ${ros2_gen_dir}/${msg}PubSubTypes.cxx)
+  list(APPEND ros2_commands
+       COMMAND ${CMAKE_COMMAND} -E make_directory ${ros2_gen_dir}/${pkg_dir}
+       COMMAND ${FASTDDSGEN} -cs -replace -typeros2 -I ${ros2_idl_dir} -d ${ros2_gen_dir}/${pkg_dir}
+               ${ros2_idl_dir}/${msg}.idl)
+endforeach()
+# One command, run in order: fastddsgen rewrites included types into each output directory.
+add_custom_command(OUTPUT ${ros2_sources} ${ros2_commands} DEPENDS ${ros2_idls}
+                   COMMENT "fastddsgen ROS 2 PointCloud2 (test copy)" VERBATIM)
+add_executable(ros2_pointcloud2_subscriber ros2_pointcloud2_subscriber.cpp ${ros2_sources})
+set_source_files_properties(${ros2_sources} PROPERTIES COMPILE_OPTIONS "-w")
+target_include_directories(ros2_pointcloud2_subscriber SYSTEM PRIVATE ${ros2_gen_dir})
+target_link_libraries(ros2_pointcloud2_subscriber PRIVATE fastrtps fastcdr affordflow_warnings)
 
-                        add_executable(dds_tests test_codecs.cpp test_pubsub.cpp test_processes.cpp)
-                            target_link_libraries(
-                                dds_tests PRIVATE affordflow::dds affordflow::all_nodes
-                                    GTest::gtest_main affordflow_warnings)
-                                add_dependencies(dds_tests ros2_pointcloud2_subscriber)
-#The multi - process tests drive the affordflow CLI(skipped when it is not built : the CLI links
-#the features and learning areas).
-                                    if (NOT "features" IN_LIST AFFORDFLOW_SKIP_AREAS AND NOT
-                                            "learning" IN_LIST AFFORDFLOW_SKIP_AREAS)
-                                        add_dependencies(dds_tests affordflow) endif()
-                                            target_compile_definitions(
-                                                dds_tests PRIVATE AFFORDFLOW_CLI =
-                                                    "$<TARGET_FILE:affordflow>" ROS2_SUBSCRIBER =
-                                                        "$<TARGET_FILE:ros2_pointcloud2_"
-                                                        "subscriber>" LOCAL_PROFILE_XML =
-                                                            "${PROJECT_SOURCE_DIR}/dds/profiles/"
-                                                            "local_only.xml")
-                                                gtest_discover_tests(
-                                                    dds_tests WORKING_DIRECTORY ${
-                                                        PROJECT_SOURCE_DIR} PROPERTIES
-                                                        TIMEOUT 120 DISCOVERY_TIMEOUT 60)
+add_executable(dds_tests test_codecs.cpp test_pubsub.cpp test_processes.cpp)
+target_link_libraries(dds_tests PRIVATE affordflow::dds affordflow::all_nodes GTest::gtest_main
+                                        affordflow_warnings)
+add_dependencies(dds_tests ros2_pointcloud2_subscriber)
+# The multi-process tests drive the affordflow CLI (skipped when it is not built: the CLI links
+# the features and learning areas).
+if(NOT "features" IN_LIST AFFORDFLOW_SKIP_AREAS AND NOT "learning" IN_LIST AFFORDFLOW_SKIP_AREAS)
+  add_dependencies(dds_tests affordflow)
+endif()
+target_compile_definitions(dds_tests PRIVATE
+  AFFORDFLOW_CLI="$<TARGET_FILE:affordflow>"
+  ROS2_SUBSCRIBER="$<TARGET_FILE:ros2_pointcloud2_subscriber>"
+  LOCAL_PROFILE_XML="${PROJECT_SOURCE_DIR}/dds/profiles/local_only.xml")
+gtest_discover_tests(dds_tests WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
+                     PROPERTIES TIMEOUT 120 DISCOVERY_TIMEOUT 60)

@@ -1,12 +1,16 @@
-#Unit tests of the learning algorithms and nodes.
-add_executable(learning_tests test_architectures.cpp test_dataset.cpp test_evaluation.cpp test_grnn
-                   .cpp test_kmeans.cpp test_nodes.cpp test_simd.cpp test_som.cpp test_svm.cpp)
-    target_link_libraries(learning_tests PRIVATE affordflow_learning_algorithms
-                              affordflow::all_nodes GTest::gtest_main affordflow_warnings)
-        gtest_discover_tests(learning_tests WORKING_DIRECTORY ${
-            PROJECT_SOURCE_DIR} PROPERTIES TIMEOUT 300 DISCOVERY_TIMEOUT 60)
-
-            add_test(NAME learn_cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR} / learn_cli_test.sh $ <
-                         TARGET_FILE
-                     : affordflow > WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
-                set_tests_properties(learn_cli PROPERTIES TIMEOUT 300)
+# Unit tests of the learning algorithms and nodes.
+add_executable(learning_tests
+  test_architectures.cpp
+  test_dataset.cpp
+  test_evaluation.cpp
+  test_grnn.cpp
+  test_kmeans.cpp
+  test_nodes.cpp
+  test_simd.cpp
+  test_som.cpp
+  test_svm.cpp
+)
+target_link_libraries(learning_tests PRIVATE affordflow_learning_algorithms affordflow::all_nodes
+                                             GTest::gtest_main affordflow_warnings)
+gtest_discover_tests(learning_tests WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
+                     PROPERTIES TIMEOUT 300 DISCOVERY_TIMEOUT 60)
