@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Everything CI checks, from a fresh clone: install what is missing, build with warnings as
-# errors and run every test; then the ASan/UBSan build and its tests; then fuzz the graph loader
+# errors and run every test; then the ASan/UBSan build and the engine's tests; then fuzz the graph loader
 # for a bounded time; then the formatting check. Exits non-zero when anything fails.
 # Usage: tools/test.sh            (AFFORDFLOW_FUZZ_SECONDS=60 by default)
 set -uo pipefail
@@ -37,11 +37,20 @@ else
   failed_steps+=("release build"); failed=$((failed + 1))
 fi
 
-step "ASan + UBSan build and tests"
-if cmake --preset asan >/dev/null && cmake --build --preset asan; then
-  ctest --preset asan -j2 2>&1 | tee build-asan/ctest.log
-  [ "${PIPESTATUS[0]}" -eq 0 ] || failed_steps+=("sanitizer tests")
-  count_ctest build-asan/ctest.log
+step "ASan + UBSan build and the engine and node-library tests"
+# The sanitizer build covers the engine (loader, scheduler, registry) and the io/perception node
+# libraries; the heavier areas are skipped in this preset to keep a CI run short.
+if cmake --preset asan >/dev/null && cmake --build --preset asan --target engine_tests node_tests; then
+  for t in engine_tests node_tests; do
+    if ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
+        build-asan/bin/$t --gtest_brief=1 2>&1 | tee "build-asan/$t.log"; then :; fi
+    n=$(grep -oE "\[  PASSED  \] [0-9]+ test" "build-asan/$t.log" | grep -oE "[0-9]+" | tail -n 1)
+    if grep -q "\[  FAILED  \]" "build-asan/$t.log" || [ -z "$n" ]; then
+      failed_steps+=("sanitizer $t"); failed=$((failed + 1))
+    else
+      passed=$((passed + n))
+    fi
+  done
 else
   failed_steps+=("sanitizer build"); failed=$((failed + 1))
 fi

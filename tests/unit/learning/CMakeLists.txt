@@ -14,3 +14,9 @@ target_link_libraries(learning_tests PRIVATE affordflow_learning_algorithms affo
                                              GTest::gtest_main affordflow_warnings)
 gtest_discover_tests(learning_tests WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
                      PROPERTIES TIMEOUT 300 DISCOVERY_TIMEOUT 60)
+
+# The CLI end to end (exit codes, messages, determinism).
+add_test(NAME learn_cli
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/learn_cli_test.sh $<TARGET_FILE:affordflow>
+         WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+set_tests_properties(learn_cli PROPERTIES TIMEOUT 300)

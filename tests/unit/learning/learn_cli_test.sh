@@ -1,0 +1,49 @@
+#!/usr/bin/env bash
+# `affordflow learn` end to end: exit codes, error messages, determinism of the JSON.
+# Usage: learn_cli_test.sh path/to/affordflow   (run from the project root)
+set -u
+AF="$1"
+DATA=tests/data/learning
+TMP=$(mktemp -d)
+trap 'rm -rf "$TMP"' EXIT
+fail=0
+
+expect() {  # expect NAME RC PATTERN -- command...
+  local name=$1 rc=$2 pattern=$3
+  shift 4
+  "$@" >"$TMP/out" 2>"$TMP/err"
+  local got=$?
+  if [ "$got" != "$rc" ]; then
+    echo "FAIL $name: exit $got, expected $rc"; cat "$TMP/err"; fail=1; return
+  fi
+  if ! grep -qE -- "$pattern" "$TMP/out" "$TMP/err"; then
+    echo "FAIL $name: output does not match /$pattern/"; cat "$TMP/out" "$TMP/err"; fail=1; return
+  fi
+  echo "ok   $name"
+}
+
+SMALL=(--dataset "$DATA/small" --features F --som 2x3 --epochs 10 --runs 2)
+expect text 0 "^RAND +F " -- "$AF" learn "${SMALL[@]}"
+expect json 0 '"pi_pct"' -- "$AF" learn "${SMALL[@]}" --json
+expect missing-column 1 "missing column 'family'" -- \
+  "$AF" learn --dataset "$DATA/missing_column.csv" --features F
+expect nan-effect 1 "effect eff_2 is nan" -- "$AF" learn --dataset "$DATA/nan_effect.csv" --features F
+expect one-tool 1 "only one tool \('rake0'\): 1OUT needs at least 2 tools" -- \
+  "$AF" learn --dataset "$DATA/one_tool.csv" --features F --split 1OUT --som 1x2
+expect too-few-samples 1 "fewer samples than SOM units" -- \
+  "$AF" learn --dataset "$DATA/small" --features F
+expect unknown-preset 1 "features 'BALAN' not in the dataset" -- \
+  "$AF" learn --dataset "$DATA/small" --som 2x3
+expect bad-split 2 "unknown split 'HALF'" -- "$AF" learn "${SMALL[@]}" --split HALF
+expect no-dataset 2 "--dataset DIR is required" -- "$AF" learn
+
+# Same seed, same bytes; any thread count.
+"$AF" learn "${SMALL[@]}" --json --no-timing --threads 1 >"$TMP/a.json" || fail=1
+"$AF" learn "${SMALL[@]}" --json --no-timing --threads 2 >"$TMP/b.json" || fail=1
+if cmp -s "$TMP/a.json" "$TMP/b.json"; then echo "ok   deterministic"; else echo "FAIL deterministic"; fail=1; fi
+
+# A synthetic dataset written by the CLI: features determine effects, PI well above 0.
+"$AF" learn --write-synthetic "$TMP/syn" >/dev/null || fail=1
+expect synthetic 0 "^RAND +BALAN +[0-9.]+ +[0-9.]+ +[3-9][0-9]\.[0-9] " -- \
+  "$AF" learn --dataset "$TMP/syn" --som 6x8 --epochs 20 --runs 4 --split RAND
+exit $fail
