@@ -16,12 +16,16 @@ std::string write_image_file(const Image& im, const std::string& path) {
   cv::Mat mat;
   auto* data = const_cast<uint8_t*>(im.data.data());
   switch (im.format) {
-    case PixelFormat::kGray8: mat = cv::Mat(im.height, im.width, CV_8UC1, data); break;
+    case PixelFormat::kGray8:
+      mat = cv::Mat(im.height, im.width, CV_8UC1, data);
+      break;
     case PixelFormat::kRgb8:
       cv::cvtColor(cv::Mat(im.height, im.width, CV_8UC3, data), mat, cv::COLOR_RGB2BGR);
       break;
     case PixelFormat::kDepth16Mm:
-    case PixelFormat::kLabel16: mat = cv::Mat(im.height, im.width, CV_16UC1, data); break;
+    case PixelFormat::kLabel16:
+      mat = cv::Mat(im.height, im.width, CV_16UC1, data);
+      break;
     case PixelFormat::kDepth32F: {
       mat = cv::Mat(im.height, im.width, CV_16UC1);
       for (int y = 0; y < im.height; ++y) {
@@ -63,8 +67,7 @@ std::string read_image_file(const std::string& path, Image& out) {
   } else {
     return path + ": unsupported pixel format (8-bit gray/colour or 16-bit gray)";
   }
-  for (int y = 0; y < mat.rows; ++y)
-    std::memcpy(out.row<uint8_t>(y), mat.ptr(y), out.stride());
+  for (int y = 0; y < mat.rows; ++y) std::memcpy(out.row<uint8_t>(y), mat.ptr(y), out.stride());
   return "";
 }
 

@@ -34,8 +34,9 @@ struct ToolPosesParams {
   std::vector<double> deltas{0.0};
   template <class V>
   void visit(V& v) {
-    v("tools", tools, "built-in tool names (rake0, hoe3 ...); empty with no tool_files = the "
-                      "default library of 50 tools");
+    v("tools", tools,
+      "built-in tool names (rake0, hoe3 ...); empty with no tool_files = the "
+      "default library of 50 tools");
     v("tool_files", tool_files,
       "tool files or directories (meshes .x .obj .ply .stl, clouds .pcd) in the canonical hand "
       "frame, relative to the graph file");
@@ -84,7 +85,8 @@ class ToolPoses : public Node {
         }
       }
       if (p_.tools.empty() && p_.tool_files.empty())
-        for (auto& t : default_library()) tools_.push_back(std::make_shared<const ToolModel>(std::move(t)));
+        for (auto& t : default_library())
+          tools_.push_back(std::make_shared<const ToolModel>(std::move(t)));
     } catch (const std::exception& e) {
       return Status::Error(e.what());
     }
@@ -99,7 +101,8 @@ class ToolPoses : public Node {
     const size_t i = next_++;
     auto pose = std::make_shared<ToolPose>();
     pose->tool = tools_[i / per_tool];
-    pose->grasp = Grasp{p_.phis[(i % per_tool) / p_.deltas.size()], p_.deltas[i % p_.deltas.size()]};
+    pose->grasp =
+        Grasp{p_.phis[(i % per_tool) / p_.deltas.size()], p_.deltas[i % p_.deltas.size()]};
     pose->index = static_cast<int>(i);
     auto cloud = std::make_shared<PointCloud>(oriented_cloud(*pose->tool, pose->grasp));
     const auto ts = static_cast<int64_t>(i);
@@ -117,9 +120,9 @@ AFFORDFLOW_REGISTER_NODE(ToolPoses);
 
 const std::vector<std::string>& trial_columns() {
   static const std::vector<std::string> c = {
-      "tool",     "family",   "phi_deg",      "delta_cm",      "trial",        "action",
-      "param",    "feasible", "effect_m",     "dx_m",          "dy_m",         "direction_deg",
-      "rotation_deg", "touched", "object_x_m", "object_y_m", "seed"};
+      "tool",         "family",   "phi_deg",    "delta_cm",   "trial", "action",
+      "param",        "feasible", "effect_m",   "dx_m",       "dy_m",  "direction_deg",
+      "rotation_deg", "touched",  "object_x_m", "object_y_m", "seed"};
   return c;
 }
 
@@ -172,7 +175,8 @@ class ActionTrials : public Node {
     const size_t n = static_cast<size_t>(p_.trials) * p_.values.size();
     std::vector<ActionResult> results(n);
     std::vector<uint64_t> seeds(n);
-    const std::string id = tp.tool->name + "/" + fmt(tp.grasp.phi_deg) + "/" + fmt(tp.grasp.delta_cm);
+    const std::string id =
+        tp.tool->name + "/" + fmt(tp.grasp.phi_deg) + "/" + fmt(tp.grasp.delta_cm);
     for (size_t i = 0; i < n; ++i)
       seeds[i] = derive_seed(static_cast<uint64_t>(p_.seed),
                              p_.action + "/" + id + "/" + std::to_string(i / p_.values.size()) +
@@ -203,8 +207,8 @@ class ActionTrials : public Node {
                      r.object_start.x(),
                      r.object_start.y(),
                      std::to_string(seeds[i])};
-      ctx.emit<Record>("trials", std::move(rec), ctx.timestamp() * static_cast<int64_t>(n) +
-                                                     static_cast<int64_t>(i));
+      ctx.emit<Record>("trials", std::move(rec),
+                       ctx.timestamp() * static_cast<int64_t>(n) + static_cast<int64_t>(i));
     }
     return Status::Ok();
   }
@@ -221,8 +225,9 @@ struct ViewsParams {
   bool noise = true;
   template <class V>
   void visit(V& v) {
-    v("views", views, "exploration views to render (0..4: wrist rotations (0,0), (-40,-20), "
-                      "(30,-20), (0,-20), (0,30) deg)",
+    v("views", views,
+      "exploration views to render (0..4: wrist rotations (0,0), (-40,-20), "
+      "(30,-20), (0,-20), (0,30) deg)",
       [] {
         Constraint c = range(0, 4);
         c.min_size = 1;
@@ -255,8 +260,8 @@ class CameraViews : public Node {
     for (double vk : p_.views) {
       const int k = static_cast<int>(vk);
       const uint64_t seed = derive_seed(static_cast<uint64_t>(p_.seed),
-                                        "view/" + tp.tool->name + "/" + fmt(tp.grasp.phi_deg) + "/" +
-                                            fmt(tp.grasp.delta_cm) + "/" + std::to_string(k));
+                                        "view/" + tp.tool->name + "/" + fmt(tp.grasp.phi_deg) +
+                                            "/" + fmt(tp.grasp.delta_cm) + "/" + std::to_string(k));
       auto view = std::make_shared<View>(render_view(*tp.tool, tp.grasp, k, seed, cfg_));
       const int64_t ts = ctx.timestamp() * 16 + k;
       ctx.emit<Image>("depth", std::make_shared<const Image>(view->depth), ts);

@@ -32,14 +32,12 @@ RTCDevice device() {
 void add_mesh(RTCScene scene, const std::vector<Eigen::Vector3f>& v,
               const std::vector<Eigen::Vector3i>& t, unsigned id) {
   RTCGeometry g = rtcNewGeometry(device(), RTC_GEOMETRY_TYPE_TRIANGLE);
-  auto* vb = static_cast<float*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0,
-                                                         RTC_FORMAT_FLOAT3, 3 * sizeof(float),
-                                                         v.size()));
+  auto* vb = static_cast<float*>(rtcSetNewGeometryBuffer(
+      g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 3 * sizeof(float), v.size()));
   for (size_t i = 0; i < v.size(); ++i)
     for (int k = 0; k < 3; ++k) vb[3 * i + k] = v[i][k];
-  auto* ib = static_cast<unsigned*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_INDEX, 0,
-                                                            RTC_FORMAT_UINT3, 3 * sizeof(unsigned),
-                                                            t.size()));
+  auto* ib = static_cast<unsigned*>(rtcSetNewGeometryBuffer(
+      g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(unsigned), t.size()));
   for (size_t i = 0; i < t.size(); ++i)
     for (int k = 0; k < 3; ++k) ib[3 * i + k] = static_cast<unsigned>(t[i][k]);
   rtcCommitGeometry(g);
@@ -98,7 +96,9 @@ Image depth_to_mm16(const Image& d) {
     uint16_t* dst = out.row<uint16_t>(y);
     for (int x = 0; x < d.width; ++x) {
       float m = src[x];
-      dst[x] = (std::isfinite(m) && m > 0) ? static_cast<uint16_t>(std::min(65535.0f, std::round(m * 1000.0f))) : 0;
+      dst[x] = (std::isfinite(m) && m > 0)
+                   ? static_cast<uint16_t>(std::min(65535.0f, std::round(m * 1000.0f)))
+                   : 0;
     }
   }
   return out;
@@ -228,7 +228,7 @@ void render_view_into(const ToolModel& tool, const Grasp& g, int k, uint64_t see
       for (int i = 0; i < 8; ++i) {
         const int u = ub + i;
         if (!valid[i] || rh.hit.geomID[i] == RTC_INVALID_GEOMETRY_ID) continue;
-        const double t = rh.ray.tfar[i];  // the ray has z = 1, so t is the depth
+        const double t = rh.ray.tfar[i];              // the ray has z = 1, so t is the depth
         if (label[u] == 3 && depth[u] < t) continue;  // the table is in front
         const Eigen::Vector3d dir(ray_x[u], ray_y[v], 1.0);
         Eigen::Vector3d ng(rh.hit.Ng_x[i], rh.hit.Ng_y[i], rh.hit.Ng_z[i]);
@@ -236,7 +236,8 @@ void render_view_into(const ToolModel& tool, const Grasp& g, int k, uint64_t see
         const double c = std::abs(ng.dot(dir)) / dir.norm();
         depth[u] = (c < cfg.grazing_cos && cfg.noise) ? 0.f : static_cast<float>(t);
         label[u] = static_cast<uint16_t>(rh.hit.geomID[i]);
-        shade[static_cast<size_t>(v) * W + u] = static_cast<float>(0.25 + 0.75 * std::abs(ng.dot(light)));
+        shade[static_cast<size_t>(v) * W + u] =
+            static_cast<float>(0.25 + 0.75 * std::abs(ng.dot(light)));
       }
     }
   }
@@ -298,7 +299,8 @@ void render_view_into(const ToolModel& tool, const Grasp& g, int k, uint64_t see
     const uint16_t* label = view.label.row<uint16_t>(v);
     uint8_t* rgb = view.color.row<uint8_t>(v);
     for (int u = 0; u < W; ++u) {
-      static const uint8_t palette[4][3] = {{20, 20, 28}, {200, 120, 40}, {225, 185, 160}, {150, 150, 150}};
+      static const uint8_t palette[4][3] = {
+          {20, 20, 28}, {200, 120, 40}, {225, 185, 160}, {150, 150, 150}};
       const float s = shade[static_cast<size_t>(v) * W + u];
       for (int c = 0; c < 3; ++c) rgb[3 * u + c] = static_cast<uint8_t>(palette[label[u]][c] * s);
     }

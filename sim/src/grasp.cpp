@@ -9,7 +9,8 @@ constexpr double kPi = 3.14159265358979323846;
 Eigen::Isometry3d grasp_transform(const Grasp& g) {
   // Rotation about hand Y by -phi takes the effector direction +X to +Z for phi = +90.
   Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
-  t.linear() = Eigen::AngleAxisd(-g.phi_deg * kPi / 180.0, Eigen::Vector3d::UnitY()).toRotationMatrix();
+  t.linear() =
+      Eigen::AngleAxisd(-g.phi_deg * kPi / 180.0, Eigen::Vector3d::UnitY()).toRotationMatrix();
   t.translation() = Eigen::Vector3d(0, -g.delta_cm / 100.0, 0);
   return t;
 }

@@ -64,7 +64,8 @@ void cloud_from_mesh(ToolModel& t, int n) {
 void boxes_from_cloud(ToolModel& t, double voxel = 0.01) {
   std::map<std::tuple<int, int, int>, bool> occupied;
   for (const auto& p : t.cloud.points)
-    occupied[{static_cast<int>(std::floor(p.x() / voxel)), static_cast<int>(std::floor(p.z() / voxel)),
+    occupied[{static_cast<int>(std::floor(p.x() / voxel)),
+              static_cast<int>(std::floor(p.z() / voxel)),
               static_cast<int>(std::floor(p.y() / voxel))}] = true;
   // Keys are ordered (x, z, y): runs of consecutive y within one (x, z) column become one box.
   auto it = occupied.begin();
@@ -72,8 +73,8 @@ void boxes_from_cloud(ToolModel& t, double voxel = 0.01) {
     auto [x, z, y0] = it->first;
     int y1 = y0;
     auto next = std::next(it);
-    while (next != occupied.end() && std::get<0>(next->first) == x && std::get<1>(next->first) == z &&
-           std::get<2>(next->first) == y1 + 1) {
+    while (next != occupied.end() && std::get<0>(next->first) == x &&
+           std::get<1>(next->first) == z && std::get<2>(next->first) == y1 + 1) {
       ++y1;
       ++next;
     }
@@ -162,13 +163,17 @@ void export_tool(const ToolModel& tool, const std::string& path) {
     if (!err.empty()) throw std::runtime_error(err);
     return;
   }
-  const char* format = ext == ".obj" ? "obj" : ext == ".ply" ? "ply" : ext == ".stl" ? "stl" : nullptr;
-  if (!format) throw std::runtime_error(path + ": export as .obj, .ply, .stl (mesh) or .pcd (cloud)");
+  const char* format = ext == ".obj"   ? "obj"
+                       : ext == ".ply" ? "ply"
+                       : ext == ".stl" ? "stl"
+                                       : nullptr;
+  if (!format)
+    throw std::runtime_error(path + ": export as .obj, .ply, .stl (mesh) or .pcd (cloud)");
   aiScene scene;
   scene.mRootNode = new aiNode();
-  scene.mMaterials = new aiMaterial*[1]{new aiMaterial()};
+  scene.mMaterials = new aiMaterial* [1] { new aiMaterial() };
   scene.mNumMaterials = 1;
-  scene.mMeshes = new aiMesh*[1]{new aiMesh()};
+  scene.mMeshes = new aiMesh* [1] { new aiMesh() };
   scene.mNumMeshes = 1;
   scene.mRootNode->mMeshes = new unsigned[1]{0};
   scene.mRootNode->mNumMeshes = 1;
@@ -179,15 +184,16 @@ void export_tool(const ToolModel& tool, const std::string& path) {
   m->mVertices = new aiVector3D[m->mNumVertices];
   for (unsigned i = 0; i < m->mNumVertices; ++i) {
     const auto& v = tool.mesh.vertices[i];
-    m->mVertices[i] = aiVector3D(static_cast<float>(v.x()), static_cast<float>(v.y()),
-                                 static_cast<float>(v.z()));
+    m->mVertices[i] =
+        aiVector3D(static_cast<float>(v.x()), static_cast<float>(v.y()), static_cast<float>(v.z()));
   }
   m->mNumFaces = static_cast<unsigned>(tool.mesh.triangles.size());
   m->mFaces = new aiFace[m->mNumFaces];
   for (unsigned i = 0; i < m->mNumFaces; ++i) {
     m->mFaces[i].mNumIndices = 3;
     m->mFaces[i].mIndices = new unsigned[3];
-    for (int k = 0; k < 3; ++k) m->mFaces[i].mIndices[k] = static_cast<unsigned>(tool.mesh.triangles[i][k]);
+    for (int k = 0; k < 3; ++k)
+      m->mFaces[i].mIndices[k] = static_cast<unsigned>(tool.mesh.triangles[i][k]);
   }
   Assimp::Exporter exporter;
   if (exporter.Export(&scene, format, path) != AI_SUCCESS)

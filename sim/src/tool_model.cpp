@@ -13,7 +13,9 @@ namespace affordflow::sim {
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
-double deg(double d) { return d * kPi / 180.0; }
+double deg(double d) {
+  return d * kPi / 180.0;
+}
 
 /// Fractional part of 0.5 + i * alpha_k (alpha_k = sqrt of the k-th prime): in [0, 1).
 double spread(int i, int k) {
@@ -22,12 +24,15 @@ double spread(int i, int k) {
   double v = 0.5 + i * a;
   return v - std::floor(v);
 }
-double lerp(double lo, double hi, double t) { return lo + (hi - lo) * t; }
+double lerp(double lo, double hi, double t) {
+  return lo + (hi - lo) * t;
+}
 
 Box box(const Eigen::Vector3d& center, const Eigen::Vector3d& half, double rot_z_deg = 0,
         const Eigen::Vector3d& pivot = Eigen::Vector3d::Zero()) {
   Box b;
-  Eigen::Matrix3d r = Eigen::AngleAxisd(deg(rot_z_deg), Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  Eigen::Matrix3d r =
+      Eigen::AngleAxisd(deg(rot_z_deg), Eigen::Vector3d::UnitZ()).toRotationMatrix();
   b.rotation = r;
   b.center = pivot + r * (center - pivot);
   b.half = half;
@@ -184,8 +189,7 @@ ToolModel make_tool(const std::string& family, int index) {
     const double front = bar_depth - b.r;
     for (int k = 0; k < tines; ++k) {
       double z = tines == 1 ? 0 : -width / 2 + 0.003 + k * (width - 0.006) / (tines - 1);
-      b.t.boxes.push_back(
-          box({front + tine / 2, -b.L - bar_h / 2, z}, {tine / 2, 0.003, 0.0025}));
+      b.t.boxes.push_back(box({front + tine / 2, -b.L - bar_h / 2, z}, {tine / 2, 0.003, 0.0025}));
     }
     return finish(b, family, index, {front + tine, -b.L - bar_h / 2, 0});
   }
@@ -199,7 +203,8 @@ ToolModel make_tool(const std::string& family, int index) {
     b.t.shape["arm_angle_deg"] = angle;
     const Eigen::Vector3d pivot(0, -b.L, 0);
     b.t.boxes.push_back(box({reach / 2, -b.L - w, 0}, {reach / 2, w, w}, angle, pivot));
-    b.t.boxes.push_back(box({reach - w, -b.L - 2 * w + barb / 2, 0}, {w, barb / 2, w}, angle, pivot));
+    b.t.boxes.push_back(
+        box({reach - w, -b.L - 2 * w + barb / 2, 0}, {w, barb / 2, w}, angle, pivot));
     Eigen::Vector3d tip = pivot + Eigen::AngleAxisd(deg(angle), Eigen::Vector3d::UnitZ()) *
                                       Eigen::Vector3d(reach, -2 * w, 0);
     return finish(b, family, index, tip);
@@ -214,7 +219,8 @@ ToolModel make_tool(const std::string& family, int index) {
     const Eigen::Vector3d pivot(0, -b.L, 0);
     // Leaning forward: the blade's lower edge moves towards +X (a rotation about -Z... +Z turns
     // -Y towards +X).
-    b.t.boxes.push_back(box({0, -b.L - length / 2, 0}, {0.002, length / 2, width / 2}, lean, pivot));
+    b.t.boxes.push_back(
+        box({0, -b.L - length / 2, 0}, {0.002, length / 2, width / 2}, lean, pivot));
     Eigen::Vector3d tip = pivot + Eigen::AngleAxisd(deg(lean), Eigen::Vector3d::UnitZ()) *
                                       Eigen::Vector3d(0.002, -length, 0);
     return finish(b, family, index, tip);
@@ -237,7 +243,8 @@ ToolModel make_tool(const std::string& family, int index) {
       Box bx;
       bx.rotation = Eigen::AngleAxisd(deg(a), Eigen::Vector3d::UnitY()).toRotationMatrix();
       bx.half = {arm / 2, thick / 2, 0.004};
-      bx.center = bx.rotation * Eigen::Vector3d(arm / 2, 0, 0) + Eigen::Vector3d(0, -b.L - thick / 2, 0);
+      bx.center =
+          bx.rotation * Eigen::Vector3d(arm / 2, 0, 0) + Eigen::Vector3d(0, -b.L - thick / 2, 0);
       b.t.boxes.push_back(bx);
     }
     return finish(b, family, index, {arm, -b.L - thick / 2, 0});

@@ -4,18 +4,19 @@
 // one global random generator, so each simulation keeps its own generator state and steps under
 // a process-wide lock (restoring its state first): results are bit-identical whatever thread
 // runs them and whatever runs beside them. Each world also gets its own threading
-// implementation (ODE's default one is shared and not thread-safe). Contact penetration is corrected at a bounded speed, and the hand stops descending as
-// soon as the tool touches the cube (a guarded move): a rigid tool can never press the cube
-// into the table, the cause of the "jumping" objects the thesis reports.
+// implementation (ODE's default one is shared and not thread-safe). Contact penetration is
+// corrected at a bounded speed, and the hand stops descending as soon as the tool touches the cube
+// (a guarded move): a rigid tool can never press the cube into the table, the cause of the
+// "jumping" objects the thesis reports.
 #include <ode/ode.h>
 
 #include <algorithm>
-#include <cmath>
 #include <atomic>
+#include <cmath>
 #include <mutex>
-#include <thread>
 #include <random>
 #include <stdexcept>
+#include <thread>
 
 #include "affordflow/sim/world.h"
 
@@ -187,7 +188,8 @@ class Simulation {
     if (tool.collide_with_mesh) {
       vertices_.clear();
       indices_.clear();
-      for (const auto& v : tool.mesh.vertices) vertices_.insert(vertices_.end(), {v.x(), v.y(), v.z()});
+      for (const auto& v : tool.mesh.vertices)
+        vertices_.insert(vertices_.end(), {v.x(), v.y(), v.z()});
       for (const auto& t : tool.mesh.triangles) indices_.insert(indices_.end(), {t[0], t[1], t[2]});
       mesh_data_ = dGeomTriMeshDataCreate();
       dGeomTriMeshDataBuildDouble(mesh_data_, vertices_.data(), 3 * sizeof(double),
@@ -272,29 +274,30 @@ ActionResult act(const ToolModel& tool, const Grasp& g, const Eigen::Vector2d& t
   ActionResult r;
   const ToolPlacement pl = place(tool, g);
   const double hand_z_low = cfg.table_z + cfg.clearance - pl.lowest;
-  const Eigen::Vector3d hand_low(tip_start.x() - pl.tip.x(), tip_start.y() - pl.tip.y(), hand_z_low);
+  const Eigen::Vector3d hand_low(tip_start.x() - pl.tip.x(), tip_start.y() - pl.tip.y(),
+                                 hand_z_low);
   const double tip_height = hand_z_low + pl.tip.z() - cfg.table_z;
   r.object_start = {cube_xy.x(), cube_xy.y(), cfg.table_z + cfg.cube_size / 2};
   r.object_end = r.object_start;
   r.min_object_z = r.object_start.z();
   if (tip_height > 0.8 * cfg.cube_size) {
     r.feasible = false;
-    r.reason = "with this grasp the tooltip stays " + std::to_string(tip_height * 100).substr(0, 4) +
-               " cm above the table (another part of the tool is lowest): it cannot reach the object";
+    r.reason =
+        "with this grasp the tooltip stays " + std::to_string(tip_height * 100).substr(0, 4) +
+        " cm above the table (another part of the tool is lowest): it cannot reach the object";
     return r;
   }
   for (const Eigen::Vector3d& h : {hand_low, Eigen::Vector3d(hand_low + motion)}) {
     if (h.head<2>().norm() > cfg.reach || h.x() > -0.05) {
       r.feasible = false;
-      r.reason = "out of reach: the hand would go to (" + std::to_string(h.x()).substr(0, 6) + ", " +
-                 std::to_string(h.y()).substr(0, 6) + ") m";
+      r.reason = "out of reach: the hand would go to (" + std::to_string(h.x()).substr(0, 6) +
+                 ", " + std::to_string(h.y()).substr(0, 6) + ") m";
       return r;
     }
   }
   const Eigen::Vector3d up(0, 0, cfg.lift);
   Simulation sim(cfg, &tool, pl.rotation, hand_low + up, cube_xy);
-  const std::vector<Phase> phases = {
-      {-up, 0.4, true}, {motion, motion_s, false}, {up, 0.3, false}};
+  const std::vector<Phase> phases = {{-up, 0.4, true}, {motion, motion_s, false}, {up, 0.3, false}};
   // The hand is compliant upwards: when the tool presses the cube into the table (its centre
   // sinks below its resting height while touched), the hand yields by that much, as an
   // impedance-controlled arm would, instead of squeezing the cube through the table.

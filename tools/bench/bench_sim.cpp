@@ -19,8 +19,7 @@ void BM_Drag(benchmark::State& state) {
     ++i;
   }
   state.counters["sim_s_per_drag"] = benchmark::Counter(sim_s / static_cast<double>(i));
-  state.counters["sim_over_wall"] =
-      benchmark::Counter(sim_s, benchmark::Counter::kIsRate);
+  state.counters["sim_over_wall"] = benchmark::Counter(sim_s, benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_Drag)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(2.0);
 

@@ -134,8 +134,9 @@ void add_sim_command(CLI::App& app, int* exit_code) {
       guarded(exit_code, [&] {
         const sim::ToolModel tool = load_tool(a->tool);
         const sim::Grasp g{a->phi, a->delta};
-        print_result(is_drag ? sim::drag(tool, g, a->theta, a->seed) : sim::pull(tool, g, a->alpha, a->seed),
-                     a->json);
+        print_result(
+            is_drag ? sim::drag(tool, g, a->theta, a->seed) : sim::pull(tool, g, a->alpha, a->seed),
+            a->json);
       });
     });
   }
@@ -158,18 +159,25 @@ void add_sim_command(CLI::App& app, int* exit_code) {
         fs::create_directories(*out);
         Image mm = sim::depth_to_mm16(v.depth);
         cv::Mat depth(mm.height, mm.width, CV_16UC1, mm.data.data());
-        cv::Mat rgb(v.color.height, v.color.width, CV_8UC3, const_cast<uint8_t*>(v.color.data.data()));
+        cv::Mat rgb(v.color.height, v.color.width, CV_8UC3,
+                    const_cast<uint8_t*>(v.color.data.data()));
         cv::Mat bgr;
         cv::cvtColor(rgb, bgr, cv::COLOR_RGB2BGR);
         cv::Mat label(v.label.height, v.label.width, CV_16UC1,
                       const_cast<uint8_t*>(v.label.data.data()));
-        const std::string stem = (fs::path(*out) / (tool.name + "_view" + std::to_string(*view))).string();
+        const std::string stem =
+            (fs::path(*out) / (tool.name + "_view" + std::to_string(*view))).string();
         if (!cv::imwrite(stem + "_depth_mm.png", depth) || !cv::imwrite(stem + "_color.png", bgr) ||
             !cv::imwrite(stem + "_label.png", label))
           throw std::runtime_error("cannot write PNG files under " + *out);
         const auto& in = v.intrinsics;
-        nlohmann::json meta{{"intrinsics", {{"width", in.width}, {"height", in.height}, {"fx", in.fx},
-                                            {"fy", in.fy}, {"cx", in.cx}, {"cy", in.cy}}},
+        nlohmann::json meta{{"intrinsics",
+                             {{"width", in.width},
+                              {"height", in.height},
+                              {"fx", in.fx},
+                              {"fy", in.fy},
+                              {"cx", in.cx},
+                              {"cy", in.cy}}},
                             {"depth_png", "uint16 millimetres, 0 = no measurement"},
                             {"label_png", "uint16: 0 background, 1 tool, 2 hand, 3 table"}};
         auto mat = [](const Eigen::Isometry3d& t) {
@@ -186,7 +194,8 @@ void add_sim_command(CLI::App& app, int* exit_code) {
   }
 
   {
-    auto* cmd = sim->add_subcommand("export", "write a tool's mesh (.obj .ply .stl) or cloud (.pcd)");
+    auto* cmd =
+        sim->add_subcommand("export", "write a tool's mesh (.obj .ply .stl) or cloud (.pcd)");
     auto tool = std::make_shared<std::string>();
     auto out = std::make_shared<std::string>();
     cmd->add_option("--tool", *tool, "built-in tool name or a tool file")->required();

@@ -44,7 +44,8 @@ TEST(ToolLibrary, FiftyToolsTenPerFamilyWithCloudsInRange) {
 TEST(ToolLibrary, GenerationIsDeterministicAndVariantsDiffer) {
   ToolModel a = make_tool("rake", 3), b = make_tool("rake", 3), c = make_tool("rake", 4);
   ASSERT_EQ(a.cloud.points.size(), b.cloud.points.size());
-  for (size_t i = 0; i < a.cloud.points.size(); ++i) ASSERT_EQ(a.cloud.points[i], b.cloud.points[i]);
+  for (size_t i = 0; i < a.cloud.points.size(); ++i)
+    ASSERT_EQ(a.cloud.points[i], b.cloud.points[i]);
   EXPECT_NE(a.shape, c.shape);
   EXPECT_THROW(make_tool("spoon", 0), std::invalid_argument);
   EXPECT_THROW(tool_by_name("rak0"), std::invalid_argument);
@@ -54,8 +55,8 @@ TEST(ToolLibrary, GenerationIsDeterministicAndVariantsDiffer) {
 TEST(ToolLibrary, TooltipRuleAgreesWithTheGeneratorsTooltip) {
   for (const auto& t : default_library()) {
     Eigen::Vector3d rule = tooltip_by_rule(t.cloud);
-    EXPECT_LT((rule - t.tooltip).norm(), 0.015) << t.name << " rule " << rule.transpose()
-                                                 << " generator " << t.tooltip.transpose();
+    EXPECT_LT((rule - t.tooltip).norm(), 0.015)
+        << t.name << " rule " << rule.transpose() << " generator " << t.tooltip.transpose();
   }
 }
 
@@ -64,7 +65,7 @@ TEST(Grasp, PhiRotatesTheEffectorAboutTheHandleAndDeltaSlidesIt) {
   Eigen::Vector3d front = tooltip_in_hand(t, {0, 0});
   Eigen::Vector3d left = tooltip_in_hand(t, {90, 0});
   Eigen::Vector3d right = tooltip_in_hand(t, {-90, 0});
-  EXPECT_NEAR(left.z(), front.x(), 1e-9);   // +90: effector towards +Z
+  EXPECT_NEAR(left.z(), front.x(), 1e-9);    // +90: effector towards +Z
   EXPECT_NEAR(right.z(), -front.x(), 1e-9);  // -90: towards -Z
   EXPECT_NEAR(left.y(), front.y(), 1e-9);
   Eigen::Vector3d slid = tooltip_in_hand(t, {0, 2});

@@ -14,16 +14,16 @@
 namespace affordflow::sim {
 
 struct CameraConfig {
-  CameraIntrinsics intrinsics;                       ///< default 640x480, fx = fy = 525 px
-  Eigen::Vector3d eye{-0.06, 0.0, 0.34};             ///< camera centre in R
-  Eigen::Vector3d hand{-0.40, 0.10, 0.28};           ///< hand origin in R during exploration
-  double look_below_hand = 0.17;                     ///< the camera aims this far below the hand
-  double baseline_m = 0.068;                         ///< stereo baseline of the noise model
-  double disparity_sigma_px = 0.3;                   ///< disparity noise (1 sigma)
-  double disparity_step_px = 1.0 / 16.0;             ///< disparity quantisation
-  double dropout = 0.02;                             ///< random missing pixels
-  double edge_dropout = 0.5;                         ///< chance to lose a pixel at a depth edge
-  double grazing_cos = 0.12;                         ///< surfaces seen more edge-on are holes
+  CameraIntrinsics intrinsics;              ///< default 640x480, fx = fy = 525 px
+  Eigen::Vector3d eye{-0.06, 0.0, 0.34};    ///< camera centre in R
+  Eigen::Vector3d hand{-0.40, 0.10, 0.28};  ///< hand origin in R during exploration
+  double look_below_hand = 0.17;            ///< the camera aims this far below the hand
+  double baseline_m = 0.068;                ///< stereo baseline of the noise model
+  double disparity_sigma_px = 0.3;          ///< disparity noise (1 sigma)
+  double disparity_step_px = 1.0 / 16.0;    ///< disparity quantisation
+  double dropout = 0.02;                    ///< random missing pixels
+  double edge_dropout = 0.5;                ///< chance to lose a pixel at a depth edge
+  double grazing_cos = 0.12;                ///< surfaces seen more edge-on are holes
   bool noise = true;
   bool color = true;  ///< also render the shaded colour image (false: depth and labels only)
 };

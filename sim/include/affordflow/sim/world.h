@@ -14,17 +14,17 @@
 namespace affordflow::sim {
 
 struct WorldConfig {
-  double table_z = -0.155;          ///< table surface height (cube centre at -0.13)
-  double cube_size = 0.05;          ///< edge, metres (the thesis's simulator used 5 cm)
-  double cube_mass = 0.1;           ///< kg
-  double friction_table = 0.5;      ///< cube-table Coulomb friction
-  double friction_tool = 0.3;       ///< cube-tool Coulomb friction
+  double table_z = -0.155;                   ///< table surface height (cube centre at -0.13)
+  double cube_size = 0.05;                   ///< edge, metres (the thesis's simulator used 5 cm)
+  double cube_mass = 0.1;                    ///< kg
+  double friction_table = 0.5;               ///< cube-table Coulomb friction
+  double friction_tool = 0.3;                ///< cube-tool Coulomb friction
   Eigen::Vector2d object_mean{-0.40, 0.10};  ///< cube start (x, y): 40 cm in front, 10 cm right
-  double object_jitter = 0.04;      ///< uniform +/- jitter of the start, per axis, from the seed
-  double clearance = 0.003;         ///< lowest tool point above the table while acting
-  double lift = 0.08;               ///< hand lifted this much before and after the action
-  double dt = 0.004;                ///< physics step, seconds
-  double reach = 0.70;              ///< hand must stay within this planar distance of the torso
+  double object_jitter = 0.04;  ///< uniform +/- jitter of the start, per axis, from the seed
+  double clearance = 0.003;     ///< lowest tool point above the table while acting
+  double lift = 0.08;           ///< hand lifted this much before and after the action
+  double dt = 0.004;            ///< physics step, seconds
+  double reach = 0.70;          ///< hand must stay within this planar distance of the torso
 };
 
 /// How the hand holds tools during actions: hand +X -> robot +X (towards the robot), hand +Y ->
@@ -33,17 +33,17 @@ Eigen::Matrix3d hand_orientation_for_actions();
 
 struct ActionResult {
   bool feasible = true;
-  std::string reason;  ///< why infeasible
-  double effect_m = 0;            ///< planar displacement of the cube, metres
-  double dx_m = 0, dy_m = 0;      ///< in R
-  double direction_deg = 0;       ///< atan2(dy, dx) in R, degrees
-  double rotation_deg = 0;        ///< yaw change of the cube, degrees
+  std::string reason;         ///< why infeasible
+  double effect_m = 0;        ///< planar displacement of the cube, metres
+  double dx_m = 0, dy_m = 0;  ///< in R
+  double direction_deg = 0;   ///< atan2(dy, dx) in R, degrees
+  double rotation_deg = 0;    ///< yaw change of the cube, degrees
   Eigen::Vector3d object_start = Eigen::Vector3d::Zero();
   Eigen::Vector3d object_end = Eigen::Vector3d::Zero();
-  double min_object_z = 0;        ///< lowest the cube centre went
-  double max_object_speed = 0;    ///< m/s
-  bool touched = false;           ///< the tool touched the cube
-  double sim_time_s = 0;          ///< simulated time
+  double min_object_z = 0;      ///< lowest the cube centre went
+  double max_object_speed = 0;  ///< m/s
+  bool touched = false;         ///< the tool touched the cube
+  double sim_time_s = 0;        ///< simulated time
   int steps = 0;
 };
 

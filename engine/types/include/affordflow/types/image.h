@@ -19,11 +19,16 @@ enum class PixelFormat {
 
 inline size_t bytes_per_pixel(PixelFormat f) {
   switch (f) {
-    case PixelFormat::kGray8: return 1;
-    case PixelFormat::kRgb8: return 3;
-    case PixelFormat::kDepth16Mm: return 2;
-    case PixelFormat::kDepth32F: return 4;
-    case PixelFormat::kLabel16: return 2;
+    case PixelFormat::kGray8:
+      return 1;
+    case PixelFormat::kRgb8:
+      return 3;
+    case PixelFormat::kDepth16Mm:
+      return 2;
+    case PixelFormat::kDepth32F:
+      return 4;
+    case PixelFormat::kLabel16:
+      return 2;
   }
   return 1;
 }
@@ -43,7 +48,7 @@ struct Image {
   int width = 0;
   int height = 0;
   PixelFormat format = PixelFormat::kGray8;
-  std::string frame;  ///< e.g. "camera"
+  std::string frame;          ///< e.g. "camera"
   std::vector<uint8_t> data;  ///< height * width * bytes_per_pixel(format)
 
   Image() = default;
