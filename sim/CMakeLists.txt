@@ -21,3 +21,7 @@ target_link_libraries(affordflow_sim
 # Node adapters join the whole-archive node library.
 target_sources(affordflow_nodes PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/nodes/sim_nodes.cpp)
 target_link_libraries(affordflow_nodes PUBLIC affordflow_sim)
+if(TARGET affordflow_learning_algorithms)
+  # The dataset assembly node and the simulator's action executor need the learning area.
+  target_sources(affordflow_nodes PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/nodes/sim_learning_nodes.cpp)
+endif()

@@ -35,3 +35,12 @@ foreach(area features learning sim dds perception)
     add_subdirectory(unit/${area})
   endif()
 endforeach()
+
+# The thesis's main experiment end to end (about a minute): the README's first command.
+if(NOT "learning" IN_LIST AFFORDFLOW_SKIP_AREAS AND NOT "features" IN_LIST AFFORDFLOW_SKIP_AREAS)
+  add_test(NAME main_experiment
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/main_experiment_test.sh
+                   $<TARGET_FILE:affordflow>
+           WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+  set_tests_properties(main_experiment PROPERTIES TIMEOUT 900)
+endif()

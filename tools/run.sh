@@ -1,12 +1,13 @@
 #!/usr/bin/env bash
-# The main job, from a fresh clone: install what is missing, build (Release), run the main graph.
+# The main job, from a fresh clone: install what is missing, build (Release), run the thesis's
+# main experiment (graphs/experiments/drag_affordances.yaml: gather in the simulator, features,
+# parallel SOMs + GRNN, RAND / 1OUT, action selection, report.md + pictures in the run directory).
 # Usage: tools/run.sh [GRAPH] [affordflow run options...]
-# Until the thesis's main experiment graph exists, the default graph is the cloud example.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash tools/install_deps.sh
 cmake --preset release >/dev/null
 cmake --build --preset release
-graph="${1:-graphs/examples/crop_clouds.yaml}"
+graph="${1:-graphs/experiments/drag_affordances.yaml}"
 shift || true
 exec build/bin/affordflow run "$graph" "$@"

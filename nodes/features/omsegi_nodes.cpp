@@ -161,6 +161,7 @@ struct OmsEgiAugmentParams {
   int64_t samples = 30;
   double max_deg = 3.0;
   int64_t seed = 0;
+  int64_t stream = 0;
   bool include_original = false;
 
   template <class V>
@@ -171,6 +172,10 @@ struct OmsEgiAugmentParams {
     v("max_deg", max_deg, "each rotation angle (about hand x, y, z) is uniform in +/- max_deg",
       range(0.0, 180.0));
     v("seed", seed, "random seed; with the packet timestamp it fixes every rotation", at_least(0));
+    v("stream", stream,
+      "independent rotation streams of one seed: nodes with the same seed and different streams "
+      "draw different rotations (e.g. 0 for augmentation, 1 for per-trial observation noise)",
+      at_least(0));
     v("include_original", include_original,
       "also emit the unrotated vector first (K + 1 vectors per tool-pose)");
   }
@@ -197,7 +202,9 @@ class OmsEgiAugmentNode : public OmsEgiBase {
 
   explicit OmsEgiAugmentNode(const Params& p)
       : OmsEgiBase(p.omsegi, p.normals, OmsEgiVariant::kOriented),
-        jitter_{static_cast<int>(p.samples), p.max_deg, static_cast<uint64_t>(p.seed)},
+        jitter_{static_cast<int>(p.samples), p.max_deg,
+                static_cast<uint64_t>(p.seed) +
+                    static_cast<uint64_t>(p.stream) * 0x9E3779B97F4A7C15ull},
         include_original_(p.include_original) {}
 
   Status process(ProcessContext& ctx) override {

@@ -1,5 +1,5 @@
 # Affordance learning: plain algorithms over Eigen (+ OpenCV ml for the SVMs), no engine headers.
-find_package(OpenCV 4 REQUIRED COMPONENTS core ml)
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs ml)
 
 add_library(affordflow_learning_algorithms STATIC
   architectures.cpp
@@ -9,6 +9,7 @@ add_library(affordflow_learning_algorithms STATIC
   grnn.cpp
   kmeans.cpp
   random.cpp
+  report.cpp
   simd_matmul.cpp
   som.cpp
   som_kmeans.cpp

@@ -299,6 +299,20 @@ std::string check_experiment(const AffordanceDataset& ds, const ExperimentOption
   return "";
 }
 
+SomGrnnModel train_on_all(const AffordanceDataset& ds, const ExperimentOptions& o,
+                          const std::string& preset) {
+  if (!ds.features.count(preset)) {
+    throw std::invalid_argument("features '" + preset +
+                                "' not in the dataset (its presets: " + known_presets(ds) + ")");
+  }
+  std::vector<size_t> all(ds.size());
+  for (size_t i = 0; i < all.size(); ++i) all[i] = i;
+  SomGrnnOptions so = o.som_grnn;
+  so.som_training.threads = o.threads;
+  const TrainingData data = training_data(ds, preset, all, so.use_augmentation);
+  return SomGrnnModel::train(data, so, derive_seed(o.seed, {0xA11, hash_text(preset)}));
+}
+
 ExperimentResults run_experiment(const AffordanceDataset& ds, const ExperimentOptions& o) {
   if (std::string e = check_experiment(ds, o); !e.empty()) throw std::invalid_argument(e);
   const auto start = Clock::now();

@@ -116,6 +116,11 @@ std::string check_experiment(const AffordanceDataset& dataset, const ExperimentO
 ExperimentResults run_experiment(const AffordanceDataset& dataset,
                                  const ExperimentOptions& options);
 
+/// A som-grnn model of `preset` trained on every trial of the dataset (with its augmentation when
+/// the options use it), seeded from options.seed: for pictures of the SOMs, not for evaluation.
+SomGrnnModel train_on_all(const AffordanceDataset& dataset, const ExperimentOptions& options,
+                          const std::string& preset);
+
 /// The results as JSON (layout of issue 5 item 6: seed, splits.SPLIT.PRESET.{mae_cm, mae_bl_cm,
 /// pi_pct, runs}, action_selection.{features, S_pct, G_pct, per_family}, timing_s; plus extra
 /// keys). Timings are the only part that changes from run to run; include_timing = false leaves

@@ -26,6 +26,7 @@
 #include "io/table_io.h"
 #include "learning/dataset_io.h"
 #include "learning/experiment.h"
+#include "learning/report.h"
 
 namespace affordflow {
 namespace {
@@ -204,6 +205,8 @@ struct LearnParams {
   int executions = 2;
   std::string executor = "replay";
   std::string results = "results.json";
+  std::string report;
+  std::string title;
   int threads = 1;
 
   template <class V>
@@ -233,6 +236,10 @@ struct LearnParams {
       "who executes selected actions: replay (recorded effects) or one a "
       "simulator registered");
     v("results", results, "results JSON file (relative to the run directory); empty = none");
+    v("report", report,
+      "directory for report.md and the pictures (relative to the run directory, '.' = the run "
+      "directory itself); empty = no report");
+    v("title", title, "title of report.md; empty = \"Affordance learning report\"");
     v("threads", threads, "splits evaluated in parallel (0 = all cores)", range(0, 256));
   }
 
@@ -272,6 +279,8 @@ class LearnAffordances : public Node {
 
   Status open(const NodeEnvironment& env) override {
     results_path_ = p_.results.empty() ? std::string() : env.write_path(p_.results);
+    report_dir_ = p_.report.empty() ? std::string() : env.write_path(p_.report);
+    title_ = p_.title.empty() ? std::string("Affordance learning report") : p_.title;
     return Status::Ok();
   }
 
@@ -279,12 +288,12 @@ class LearnAffordances : public Node {
     if (!ctx.has("dataset")) return Status::Ok();
     const AffordanceDataset& ds = ctx.get<AffordanceDataset>("dataset");
     ExperimentOptions o = options();
-    if (auto factory = find_action_executor(p_.executor)) {
-      o.executor = factory(ds);
-      o.executor_name = p_.executor;
-    }
     ExperimentResults r;
     try {
+      if (auto factory = find_action_executor(p_.executor)) {
+        o.executor = factory(ds);
+        o.executor_name = p_.executor;
+      }
       r = run_experiment(ds, o);
     } catch (const std::exception& e) {
       return Status::Error(e.what());
@@ -296,6 +305,9 @@ class LearnAffordances : public Node {
       std::ofstream out(results_path_, std::ios::binary | std::ios::trunc);
       out << results_json(r);
       if (!out) return Status::Error(results_path_ + ": write failed");
+    }
+    if (!report_dir_.empty()) {
+      if (Status s = write_report_files(ds, o, r); !s.ok()) return s;
     }
     emit_records(ctx, r);
     return Status::Ok();
@@ -330,8 +342,42 @@ class LearnAffordances : public Node {
     o.action_features = p_.action_features;
     o.executions = p_.executions;
     o.threads = p_.threads;
-    o.keep_predictions = false;
+    o.keep_predictions = !p_.report.empty();  // the report plots the test predictions
     return o;
+  }
+
+  Status write_report_files(const AffordanceDataset& ds, const ExperimentOptions& o,
+                            const ExperimentResults& r) const {
+    try {
+      ReportContext rc;
+      rc.title = title_;
+      const SomShape& a = o.som_grnn.tool_pose_som;
+      rc.settings.push_back(
+          std::string("SOMs ") + std::to_string(a.rows) + " x " + std::to_string(a.cols) + " " +
+          lattice_name(a.lattice) + ", " + std::to_string(p_.epochs) + " batch epochs" +
+          (o.method == Method::kSomGrnn
+               ? std::string(", tool-pose SOM trained ") +
+                     (p_.augmentation && !ds.augmented.empty() ? "with" : "without") +
+                     " the augmented feature vectors"
+               : std::string()));
+      rc.settings.push_back(
+          "RAND: " + std::to_string(p_.runs) + " runs of " + std::to_string(p_.folds) +
+          "-fold splits; 1OUT: " +
+          (p_.tool_runs > 0 ? std::to_string(p_.tool_runs) : std::string("every")) +
+          " tool(s) held out in turn");
+      rc.settings.push_back("results.json holds every figure of this report");
+      SomGrnnModel model;
+      const std::string preset = o.action_features.empty() ? o.features.front() : o.action_features;
+      if (o.method == Method::kSomGrnn) {
+        model = train_on_all(ds, o, preset);
+        rc.model = &model;
+        rc.model_features = preset;
+      }
+      write_report(r, ds, rc, report_dir_);
+    } catch (const std::exception& e) {
+      return Status::Error(std::string("report: ") + e.what());
+    }
+    return Status::Ok();
   }
 
   void emit_records(ProcessContext& ctx, const ExperimentResults& r) {
@@ -367,6 +413,8 @@ class LearnAffordances : public Node {
 
   Params p_;
   std::string results_path_;
+  std::string report_dir_;
+  std::string title_;
 };
 
 }  // namespace

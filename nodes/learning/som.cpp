@@ -6,6 +6,8 @@
 #include <limits>
 #include <stdexcept>
 #include <thread>
+#include <unordered_map>
+#include <vector>
 
 #include "learning/random.h"
 #include "learning/simd_matmul.h"
@@ -50,6 +52,47 @@ void parallel_ranges(int count, int threads, const F& f) {
 
 /// Rows of `samples` as float rows [x, 1], so that a product with the columns [-2 w, |w|^2]
 /// gives |w|^2 - 2 x.w: the squared distance minus |x|^2, which does not change the argmin.
+/// The distinct rows of a matrix (first occurrences, in order) and how often each occurs.
+struct UniqueRows {
+  std::vector<int> rows;
+  std::vector<double> counts;
+};
+
+UniqueRows unique_rows(const Eigen::MatrixXd& samples) {
+  const Eigen::Index n = samples.rows();
+  const Eigen::Index d = samples.cols();
+  // Row-major copy so that a row is contiguous bytes to hash and compare.
+  const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> r = samples;
+  auto row_hash = [&](Eigen::Index i) {
+    uint64_t h = 1469598103934665603ull;
+    const auto* bytes = reinterpret_cast<const unsigned char*>(r.data() + i * d);
+    for (size_t k = 0; k < static_cast<size_t>(d) * sizeof(double); ++k) {
+      h = (h ^ bytes[k]) * 1099511628211ull;
+    }
+    return h;
+  };
+  UniqueRows out;
+  std::unordered_map<uint64_t, std::vector<int>> seen;  // hash -> indices into out.rows
+  for (Eigen::Index i = 0; i < n; ++i) {
+    std::vector<int>& bucket = seen[row_hash(i)];
+    bool found = false;
+    for (int k : bucket) {
+      const int j = out.rows[static_cast<size_t>(k)];
+      if (std::equal(r.data() + i * d, r.data() + (i + 1) * d, r.data() + j * d)) {
+        out.counts[static_cast<size_t>(k)] += 1.0;
+        found = true;
+        break;
+      }
+    }
+    if (!found) {
+      bucket.push_back(static_cast<int>(out.rows.size()));
+      out.rows.push_back(static_cast<int>(i));
+      out.counts.push_back(1.0);
+    }
+  }
+  return out;
+}
+
 RowMatrixXf augmented_rows(const Eigen::MatrixXd& samples) {
   RowMatrixXf a(samples.rows(), samples.cols() + 1);
   a.leftCols(samples.cols()) = samples.cast<float>();
@@ -386,11 +429,16 @@ SomTrainResult train_batch(const Eigen::MatrixXd& samples, const SomShape& shape
   // Everything relative to the samples' mean (see BmuSearch); the sums below are of centred
   // samples, so the mean is added back to the new prototypes.
   const Eigen::RowVectorXd centre = samples.colwise().mean();
-  const Eigen::MatrixXd centred = samples.rowwise() - centre;
+  // Equal samples (every trial of a tool-pose has the same features) share one BMU: they are
+  // searched once and weighted by their count, the same update with less work.
+  const UniqueRows unique = unique_rows(samples);
+  const int u = static_cast<int>(unique.rows.size());
+  Eigen::MatrixXd centred(u, d);
+  for (int i = 0; i < u; ++i) centred.row(i) = samples.row(unique.rows[i]) - centre;
   const RowMatrixXf rows = augmented_rows(centred);
   const Eigen::VectorXd sample_norms = centred.rowwise().squaredNorm();
-  std::vector<int> bmu(n);
-  std::vector<float> partial(n);
+  std::vector<int> bmu(u);
+  std::vector<float> partial(u);
   RowMatrixXd sums(m, d);
   RowMatrixXf sums_f(m, d);
   std::vector<double> counts(m);
@@ -402,13 +450,15 @@ SomTrainResult train_batch(const Eigen::MatrixXd& samples, const SomShape& shape
   // Per-unit work is split among threads only when there is enough of it.
   const int threads =
       std::max(1, std::min(resolve_threads(options.threads),
-                           static_cast<int>((static_cast<int64_t>(n) * d) / 100000)));
+                           static_cast<int>((static_cast<int64_t>(u) * d) / 100000)));
 
   SomTrainResult result;
   auto search = [&] {
     BmuSearch(w, centre).run(rows, bmu.data(), partial.data(), options.threads);
     double qe = 0.0;
-    for (int i = 0; i < n; ++i) qe += std::sqrt(std::max(0.0, sample_norms(i) + partial[i]));
+    for (int i = 0; i < u; ++i) {
+      qe += unique.counts[i] * std::sqrt(std::max(0.0, sample_norms(i) + partial[i]));
+    }
     result.quantization_error.push_back(qe / n);
   };
 
@@ -428,11 +478,11 @@ SomTrainResult train_batch(const Eigen::MatrixXd& samples, const SomShape& shape
     parallel_ranges(m, threads, [&](int begin, int end) {
       sums.middleRows(begin, end - begin).setZero();
       std::fill(counts.begin() + begin, counts.begin() + end, 0.0);
-      for (int i = 0; i < n; ++i) {
+      for (int i = 0; i < u; ++i) {
         const int b = bmu[i];
         if (b < begin || b >= end) continue;
-        sums.row(b) += rows.row(i).head(d).cast<double>();
-        counts[b] += 1.0;
+        sums.row(b) += unique.counts[i] * rows.row(i).head(d).cast<double>();
+        counts[b] += unique.counts[i];
       }
       sums_f.middleRows(begin, end - begin) = sums.middleRows(begin, end - begin).cast<float>();
     });

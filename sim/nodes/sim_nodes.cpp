@@ -87,6 +87,7 @@ class ToolPoses : public Node {
       if (p_.tools.empty() && p_.tool_files.empty())
         for (auto& t : default_library())
           tools_.push_back(std::make_shared<const ToolModel>(std::move(t)));
+      for (const auto& t : tools_) remember_tool(t);
     } catch (const std::exception& e) {
       return Status::Error(e.what());
     }

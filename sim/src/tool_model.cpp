@@ -3,6 +3,7 @@
 // Kronecker sequence so the 10 variants of a family spread evenly over the documented ranges.
 #include <algorithm>
 #include <cmath>
+#include <mutex>
 #include <random>
 #include <stdexcept>
 
@@ -273,6 +274,34 @@ ToolModel tool_by_name(const std::string& name) {
                               "': built-in tools are FAMILYN, e.g. rake0..rake9, hoe0..hoe9, "
                               "hook0..9, shovel0..9, stick0..9, flat_top0.., star0.. (see "
                               "'affordflow sim tools')");
+}
+
+namespace {
+std::mutex& tool_registry_mutex() {
+  static std::mutex m;
+  return m;
+}
+std::map<std::string, std::shared_ptr<const ToolModel>>& tool_registry() {
+  static std::map<std::string, std::shared_ptr<const ToolModel>> r;
+  return r;
+}
+}  // namespace
+
+void remember_tool(std::shared_ptr<const ToolModel> tool) {
+  if (!tool) return;
+  std::lock_guard<std::mutex> lock(tool_registry_mutex());
+  tool_registry()[tool->name] = std::move(tool);
+}
+
+std::shared_ptr<const ToolModel> find_tool(const std::string& name) {
+  {
+    std::lock_guard<std::mutex> lock(tool_registry_mutex());
+    auto it = tool_registry().find(name);
+    if (it != tool_registry().end()) return it->second;
+  }
+  auto tool = std::make_shared<const ToolModel>(tool_by_name(name));  // throws when unknown
+  std::lock_guard<std::mutex> lock(tool_registry_mutex());
+  return tool_registry().emplace(name, std::move(tool)).first->second;
 }
 
 Eigen::Vector3d tooltip_by_rule(const PointCloud& canonical) {

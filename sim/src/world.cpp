@@ -365,27 +365,60 @@ Eigen::Vector2d object_start_for_seed(const WorldConfig& cfg, uint64_t seed) {
   return cfg.object_mean + cfg.object_jitter * Eigen::Vector2d(jx, jy);
 }
 
+Eigen::Vector3d actuation_noise_for_seed(const WorldConfig& cfg, uint64_t seed) {
+  if (cfg.placement_noise <= 0.0 && cfg.direction_noise_deg <= 0.0) return Eigen::Vector3d::Zero();
+  std::mt19937_64 rng(derive_seed(seed, "actuation"));
+  // Standard normals by Box-Muller from 53-bit uniforms: the same on every standard library.
+  auto u = [&] { return (static_cast<double>(rng() >> 11) + 0.5) * 0x1.0p-53; };
+  auto normal_pair = [&] {
+    const double r = std::sqrt(-2.0 * std::log(u()));
+    const double a = 2.0 * M_PI * u();
+    return Eigen::Vector2d(r * std::cos(a), r * std::sin(a));
+  };
+  const Eigen::Vector2d p = normal_pair();
+  const Eigen::Vector2d q = normal_pair();
+  return {cfg.placement_noise * p.x(), cfg.placement_noise * p.y(),
+          cfg.direction_noise_deg * q.x()};
+}
+
+namespace {
+/// A planar motion of `length` in direction `d` rotated by `noise_deg`.
+Eigen::Vector3d noisy_motion(const Eigen::Vector2d& d, double length, double noise_deg) {
+  const double a = noise_deg * M_PI / 180.0;
+  const Eigen::Vector2d r(std::cos(a) * d.x() - std::sin(a) * d.y(),
+                          std::sin(a) * d.x() + std::cos(a) * d.y());
+  return {r.x() * length, r.y() * length, 0.0};
+}
+}  // namespace
+
 ActionResult drag(const ToolModel& tool, const Grasp& g, double theta_deg, uint64_t seed,
                   const WorldConfig& cfg, double length_m) {
   const Eigen::Vector2d cube = object_start_for_seed(cfg, seed);
+  const Eigen::Vector3d noise = actuation_noise_for_seed(cfg, seed);
   const Eigen::Vector2d d = planar(theta_deg);
-  const Eigen::Vector2d tip = cube - d * (cfg.cube_size / 2 + 0.02);
-  const Eigen::Vector3d motion(d.x() * length_m, d.y() * length_m, 0);
-  return act(tool, g, tip, motion, 8.0 * length_m, cube, cfg);
+  const Eigen::Vector2d tip = cube - d * (cfg.cube_size / 2 + 0.02) + noise.head<2>();
+  return act(tool, g, tip, noisy_motion(d, length_m, noise.z()), 8.0 * length_m, cube, cfg);
 }
 
 ActionResult pull(const ToolModel& tool, const Grasp& g, double alpha_cm, uint64_t seed,
                   const WorldConfig& cfg) {
   const Eigen::Vector2d cube = object_start_for_seed(cfg, seed);
-  const Eigen::Vector2d tip(cube.x() - (cfg.cube_size / 2 + 0.03), cube.y() + alpha_cm / 100.0);
-  return act(tool, g, tip, Eigen::Vector3d(0.20, 0, 0), 1.6, cube, cfg);
+  const Eigen::Vector3d noise = actuation_noise_for_seed(cfg, seed);
+  const Eigen::Vector2d tip =
+      Eigen::Vector2d(cube.x() - (cfg.cube_size / 2 + 0.03), cube.y() + alpha_cm / 100.0) +
+      noise.head<2>();
+  return act(tool, g, tip, noisy_motion({1.0, 0.0}, 0.20, noise.z()), 1.6, cube, cfg);
 }
 
 ActionResult push(const ToolModel& tool, const Grasp& g, double alpha_cm, uint64_t seed,
                   const WorldConfig& cfg, double length_m) {
   const Eigen::Vector2d cube = object_start_for_seed(cfg, seed);
-  const Eigen::Vector2d tip(cube.x() + (cfg.cube_size / 2 + 0.02), cube.y() + alpha_cm / 100.0);
-  return act(tool, g, tip, Eigen::Vector3d(-length_m, 0, 0), 8.0 * length_m, cube, cfg);
+  const Eigen::Vector3d noise = actuation_noise_for_seed(cfg, seed);
+  const Eigen::Vector2d tip =
+      Eigen::Vector2d(cube.x() + (cfg.cube_size / 2 + 0.02), cube.y() + alpha_cm / 100.0) +
+      noise.head<2>();
+  return act(tool, g, tip, noisy_motion({-1.0, 0.0}, length_m, noise.z()), 8.0 * length_m, cube,
+             cfg);
 }
 
 ActionResult slide(const ToolModel& tool, const Grasp& g, int side, uint64_t seed,

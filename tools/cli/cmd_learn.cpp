@@ -36,6 +36,7 @@ struct LearnArgs {
   bool no_action_selection = false;
   std::string action_features;
   int executions = 2;
+  std::string executor = "replay";
   int threads = 0;
   bool json = false;
   bool no_timing = false;
@@ -136,6 +137,18 @@ int run_learn(const LearnArgs& a) {
   }
   ExperimentResults results;
   try {
+    if (a.executor != "replay") {
+      const ActionExecutorFactory factory = find_action_executor(a.executor);
+      if (!factory) {
+        std::string known;
+        for (const auto& n : action_executor_names()) known += (known.empty() ? "" : ", ") + n;
+        std::cerr << "error: --executor: unknown executor '" << a.executor << "' (known: " << known
+                  << ")\n";
+        return 2;
+      }
+      o.executor = factory(r.dataset);
+      o.executor_name = a.executor;
+    }
     results = run_experiment(r.dataset, o);
   } catch (const std::exception& e) {
     std::cerr << "error: " << e.what() << "\n";
@@ -190,6 +203,9 @@ void add_learn_command(CLI::App& app, int* exit_code) {
                   "preset for action selection (default: the first of --features)");
   cmd->add_option("--executions", a->executions, "executions per tool-pose (default 2)")
       ->check(CLI::Range(1, 1000));
+  cmd->add_option("--executor", a->executor,
+                  "who executes the selected actions: replay (the dataset's recorded effects, "
+                  "default) or sim (the ODE simulator, as the main experiment)");
   cmd->add_option("--threads", a->threads, "splits evaluated in parallel (0 = all cores)")
       ->check(CLI::Range(0, 256));
   cmd->add_flag("--json", a->json, "print results.json instead of tables");

@@ -3,6 +3,7 @@ add_executable(learning_tests
   test_architectures.cpp
   test_dataset.cpp
   test_evaluation.cpp
+  test_experiment_nodes.cpp
   test_grnn.cpp
   test_kmeans.cpp
   test_nodes.cpp

@@ -6,6 +6,7 @@
 #include <Eigen/Geometry>
 #include <cstdint>
 #include <map>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -61,6 +62,14 @@ std::vector<ToolModel> default_library();
 /// A tool of the default library (or any family+index name such as "star2"); throws
 /// std::invalid_argument naming the known tools when `name` is not one.
 ToolModel tool_by_name(const std::string& name);
+
+/// Tools this process has built or loaded for a sweep (sim_tool_poses remembers each), by name:
+/// later stages, such as the simulator's action executor in action selection, act with a tool
+/// a dataset names. Thread-safe; a later tool of the same name replaces the earlier one.
+void remember_tool(std::shared_ptr<const ToolModel> tool);
+/// The remembered tool of that name, else the built-in one (tool_by_name, cached); throws like
+/// tool_by_name for an unknown name.
+std::shared_ptr<const ToolModel> find_tool(const std::string& name);
 
 /// Loads a tool from a mesh (.x .obj .ply .stl .off .dae: assimp) or a cloud (.pcd; a .ply
 /// without faces is read as a cloud) in the canonical hand frame. Throws std::runtime_error with

@@ -21,10 +21,17 @@ struct WorldConfig {
   double friction_tool = 0.3;                ///< cube-tool Coulomb friction
   Eigen::Vector2d object_mean{-0.40, 0.10};  ///< cube start (x, y): 40 cm in front, 10 cm right
   double object_jitter = 0.04;  ///< uniform +/- jitter of the start, per axis, from the seed
-  double clearance = 0.003;     ///< lowest tool point above the table while acting
-  double lift = 0.08;           ///< hand lifted this much before and after the action
-  double dt = 0.004;            ///< physics step, seconds
-  double reach = 0.70;          ///< hand must stay within this planar distance of the torso
+  /// Actuation noise, drawn from the action's seed like the object's start: the hand reaches
+  /// its start point with a Gaussian error of this standard deviation per planar axis (metres)
+  /// and moves in a direction off by a Gaussian angle of direction_noise_deg. Without it a
+  /// tool-pose's trials differ only by a translation of the whole scene, so they give the same
+  /// effect to 1e-12 m; a robot arm's reaching error is of the order of a centimetre.
+  double placement_noise = 0.005;
+  double direction_noise_deg = 2.0;
+  double clearance = 0.003;  ///< lowest tool point above the table while acting
+  double lift = 0.08;        ///< hand lifted this much before and after the action
+  double dt = 0.004;         ///< physics step, seconds
+  double reach = 0.70;       ///< hand must stay within this planar distance of the torso
 };
 
 /// How the hand holds tools during actions: hand +X -> robot +X (towards the robot), hand +Y ->
@@ -46,6 +53,10 @@ struct ActionResult {
   double sim_time_s = 0;        ///< simulated time
   int steps = 0;
 };
+
+/// The hand's placement error (x, y, metres) and direction error (degrees) for a seed, drawn
+/// independently of the object's start (placement_noise / direction_noise_deg; zero when off).
+Eigen::Vector3d actuation_noise_for_seed(const WorldConfig& cfg, uint64_t seed);
 
 /// Cube start position for a seed (uniform jitter around object_mean).
 Eigen::Vector2d object_start_for_seed(const WorldConfig& cfg, uint64_t seed);

@@ -1,0 +1,85 @@
+name: drag_affordances
+description: >
+  The thesis's main experiment (methods 3.3, thesis 6.4) end to end in simulation: 50 tools x 3
+  grasps x 4 trials x 8 drag directions gathered in the ODE simulator; OMS-EGI of each trial's
+  view of the oriented model (the model slightly rotated, as each trial perceives the tool anew)
+  in the three presets (BALAN, EGI, OCCUP) with 30 augmented vectors per tool-pose; the
+  parallel SOMs + GRNN evaluated over RAND and 1OUT splits beside the shuffled-pairing
+  baseline; action selection with the 1OUT models executed in the simulator; report.md,
+  results.json and pictures in the run directory.
+params:
+  seed: {default: 1, doc: seed of every random draw (simulation and learning)}
+  trials: {default: 4, doc: drag trials per tool-pose and direction}
+  runs: {default: 50, doc: RAND splits}
+  epochs: {default: 100, doc: batch epochs of both SOMs}
+  samples: {default: 30, doc: augmented OMS-EGI vectors per tool-pose and preset}
+  observation_deg: {default: 0.0, doc: "per-trial observation noise: each trial's features are of the oriented model rotated by up to this many degrees about each hand axis (0 = the exact model)"}
+  augmentation: {default: false, doc: "train the tool-pose SOM on the augmented vectors too (the thesis's setting; on exact simulated models it lowers every figure, see the README)"}
+  threads: {default: 0, doc: "learning threads (0 = all cores)"}
+nodes:
+  poses:
+    type: sim_tool_poses
+    params: {phis: [-90, 0, 90]}
+  drag:
+    type: sim_action_trials
+    params: {action: drag, trials: "${trials}", seed: "${seed}"}
+  trials_table:
+    type: csv_sink
+    params: {path: drag_trials.csv}
+  balan:
+    type: omsegi_augment
+    params: {preset: BALAN, samples: "${trials}", max_deg: "${observation_deg}", seed: "${seed}", stream: 1}
+  egi:
+    type: omsegi_augment
+    params: {preset: EGI, samples: "${trials}", max_deg: "${observation_deg}", seed: "${seed}", stream: 1}
+  occup:
+    type: omsegi_augment
+    params: {preset: OCCUP, samples: "${trials}", max_deg: "${observation_deg}", seed: "${seed}", stream: 1}
+  balan_aug:
+    type: omsegi_augment
+    params: {preset: BALAN, samples: "${samples}", seed: "${seed}"}
+  egi_aug:
+    type: omsegi_augment
+    params: {preset: EGI, samples: "${samples}", seed: "${seed}"}
+  occup_aug:
+    type: omsegi_augment
+    params: {preset: OCCUP, samples: "${samples}", seed: "${seed}"}
+  dataset:
+    type: assemble_dataset
+  save:
+    type: dataset_sink
+    params: {path: dataset}
+  learn:
+    type: learn_affordances
+    params:
+      method: som-grnn
+      features: [BALAN, EGI, OCCUP]
+      splits: [RAND, 1OUT]
+      runs: "${runs}"
+      epochs: "${epochs}"
+      augmentation: "${augmentation}"
+      seed: "${seed}"
+      executor: sim
+      threads: "${threads}"
+      results: results.json
+      report: .
+      title: "Drag affordances of 50 simulated tools (thesis 6.4)"
+edges:
+  - {from: poses.pose, to: drag.pose}
+  - {from: drag.trials, to: trials_table.record}
+  - {from: poses.oriented, to: balan.cloud}
+  - {from: poses.oriented, to: egi.cloud}
+  - {from: poses.oriented, to: occup.cloud}
+  - {from: poses.oriented, to: balan_aug.cloud}
+  - {from: poses.oriented, to: egi_aug.cloud}
+  - {from: poses.oriented, to: occup_aug.cloud}
+  - {from: poses.pose, to: dataset.pose}
+  - {from: drag.trials, to: dataset.trials}
+  - {from: balan.features, to: dataset.features}
+  - {from: egi.features, to: dataset.features}
+  - {from: occup.features, to: dataset.features}
+  - {from: balan_aug.features, to: dataset.augmented}
+  - {from: egi_aug.features, to: dataset.augmented}
+  - {from: occup_aug.features, to: dataset.augmented}
+  - {from: dataset.dataset, to: save.dataset}
+  - {from: dataset.dataset, to: learn.dataset}

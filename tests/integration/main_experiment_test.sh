@@ -1,0 +1,83 @@
+#!/usr/bin/env bash
+# The thesis's main experiment, as the README's first command runs it: the graph completes, writes
+# the report, results.json and pictures; results.json meets the acceptance figures of issue 5
+# (every OMS-EGI preset: RAND PI > 47 %, 1OUT PI > 36 %; action selection S > 81 %, G > 57 %),
+# each beside its no-learning baseline; `affordflow learn` on the exported dataset reproduces
+# every metric; a dataset without a column is a clear error.
+# Usage: main_experiment_test.sh path/to/affordflow   (run from the project root)
+set -u
+AF="$1"
+TMP=$(mktemp -d)
+trap 'rm -rf "$TMP"' EXIT
+fail=0
+ok() { echo "ok   $1"; }
+bad() { echo "FAIL $1"; fail=1; }
+
+RUN="$TMP/run"
+if "$AF" run graphs/experiments/drag_affordances.yaml --out "$RUN" --quiet >"$TMP/log" 2>&1; then
+  ok "graph runs"
+else
+  bad "graph runs"; cat "$TMP/log"; exit 1
+fi
+for f in report.md results.json affordance_vectors.png som_tool_pose.png som_affordance.png \
+    umatrix.png drag_trials.csv dataset/trials.csv dataset/augmented.csv dataset/dataset.json; do
+  if [ -s "$RUN/$f" ]; then ok "writes $f"; else bad "writes $f"; fi
+done
+for pattern in '^\| RAND \| BALAN \|' '^\| 1OUT \| OCCUP \|' '^\| \*\*total\*\* \|' \
+    'affordance_vectors.png' 'thesis PI'; do
+  if grep -qE "$pattern" "$RUN/report.md"; then ok "report has /$pattern/"; else
+    bad "report has /$pattern/"; fi
+done
+
+python3 - "$RUN/results.json" <<'PY' || fail=1
+import json, sys
+r = json.load(open(sys.argv[1]))
+bad = 0
+def check(name, value, limit, beside):
+    global bad
+    ok = value > limit
+    print(("ok  " if ok else "FAIL") + f" {name} = {value:.1f} (> {limit}; {beside})")
+    bad += not ok
+for split, limit in (("RAND", 47.0), ("1OUT", 36.0)):
+    for preset in ("BALAN", "EGI", "OCCUP"):
+        m = r["splits"][split][preset]
+        check(f"{split} {preset} PI %", m["pi_pct"], limit,
+              f"MAE {m['mae_cm']:.2f} cm, no learning {m['mae_bl_cm']:.2f} cm")
+        if not (m["mae_cm"] < m["mae_bl_cm"]):
+            print(f"FAIL {split} {preset}: MAE {m['mae_cm']} not below its baseline {m['mae_bl_cm']}")
+            bad += 1
+a = r["action_selection"]
+if a["executor"] != "sim":
+    print("FAIL action selection did not execute in the simulator:", a["executor"]); bad += 1
+check("S %", a["S_pct"], 81.0, f"no learning {a['S_bl_pct']:.1f}")
+check("G %", a["G_pct"], 57.0, f"no learning {a['G_bl_pct']:.1f}")
+if set(a["per_family"]) != {"hoe", "hook", "rake", "shovel", "stick"}:
+    print("FAIL per_family:", sorted(a["per_family"])); bad += 1
+sys.exit(1 if bad else 0)
+PY
+
+# The exported dataset reproduces every metric through the CLI (same settings as the graph).
+if "$AF" learn --dataset "$RUN/dataset" --features BALAN,EGI,OCCUP --split RAND,1OUT \
+    --no-augmentation --executor sim --json --no-timing >"$TMP/cli.json" 2>"$TMP/err"; then
+  if python3 - "$RUN/results.json" "$TMP/cli.json" <<'PY'; then ok "learn reproduces the experiment"; else bad "learn reproduces the experiment"; fi
+import json, sys
+a = json.load(open(sys.argv[1])); b = json.load(open(sys.argv[2]))
+a.pop("timing_s", None); b.pop("timing_s", None)
+if a != b:
+    for k in a:
+        if a.get(k) != b.get(k): print("differs:", k)
+    sys.exit(1)
+PY
+else
+  bad "learn on the exported dataset"; cat "$TMP/err"
+fi
+
+# A dataset with a missing column is a clear error naming it.
+mkdir -p "$TMP/broken"
+cut -d, -f2- "$RUN/dataset/trials.csv" >"$TMP/broken/trials.csv"
+if "$AF" learn --dataset "$TMP/broken" --features BALAN >"$TMP/out" 2>&1; then
+  bad "missing column rejected"
+elif grep -q "missing column 'tool'" "$TMP/out"; then ok "missing column rejected"; else
+  bad "missing column message"; cat "$TMP/out"; fi
+
+exit $fail
