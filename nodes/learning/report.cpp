@@ -1,6 +1,7 @@
 #include "learning/report.h"
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -223,8 +224,13 @@ void affordance_vectors_png(const ExperimentResults& r, const AffordanceDataset&
   const int cw = 300, ch = 200, left = 80, top = 90, gapx = 75, gapy = 70;
   const int cols = static_cast<int>(phis.size()), rows = static_cast<int>(families.size());
   cv::Mat img(top + rows * (ch + gapy) + 10, left + cols * (cw + gapx) + 10, CV_8UC3, kWhite);
-  text(img, "Drag affordance vectors per tool family and grasp (" + preset + " features)",
+  std::string action = ds.action;
+  if (!action.empty()) action[0] = static_cast<char>(std::toupper(action[0]));
+  text(img, action + " affordance vectors per tool family and grasp (" + preset + " features)",
        {left, 28}, 0.6, kBlack, 2);
+  const std::string xlabel = ds.action == "drag"   ? std::string("drag direction theta (deg)")
+                             : ds.action == "pull" ? std::string("pull offset alpha (cm)")
+                                                   : ds.action + " parameter";
   // Legend
   int lx = left;
   const int ly = 58;
@@ -252,7 +258,7 @@ void affordance_vectors_png(const ExperimentResults& r, const AffordanceDataset&
     for (double phi : phis) {
       const cv::Rect area(left + col * (cw + gapx), top + row * (ch + gapy), cw, ch);
       const Axes ax{area, x0 - pad, x1 + pad, ymin, ymax};
-      draw_axes(img, ax, xticks, yticks, "drag direction theta (deg)", "effect (cm)");
+      draw_axes(img, ax, xticks, yticks, xlabel, "effect (cm)");
       text(img, family + ", " + grasp_name(phi), {area.x, area.y - 8}, 0.45, kBlack, 1);
       auto it = acc.find({family, phi});
       if (it != acc.end() && it->second.n > 0) {
@@ -444,34 +450,47 @@ void umatrix_png(const Som& a, const std::string& a_name, const Som& b, const st
 
 // ---- report.md ----------------------------------------------------------------------------------
 
-std::string prediction_table(const ExperimentResults& r) {
-  std::string s =
-      "| split | features | MAE (cm) | MAE_BL (cm) | PI (%) | thesis MAE | thesis MAE_BL | thesis "
-      "PI (%) | runs |\n|---|---|---:|---:|---:|---:|---:|---:|---:|\n";
+std::string extras_text(const std::map<std::string, double>& extra) {
+  std::string s;
+  for (const auto& [k, v] : extra) s += (s.empty() ? "" : ", ") + k + " " + num(v, 3);
+  return s.empty() ? "-" : s;
+}
+
+std::string prediction_table(const ExperimentResults& r, bool thesis) {
+  std::string s = "| split | features | MAE (cm) | MAE_BL (cm) | PI (%) | ";
+  s += thesis ? "thesis MAE | thesis MAE_BL | thesis PI (%) | runs |\n"
+                "|---|---|---:|---:|---:|---:|---:|---:|---:|\n"
+              : "runs | other (means over runs) |\n|---|---|---:|---:|---:|---:|---|\n";
   for (const char* split : {"RAND", "1OUT"}) {
     if (!r.splits.count(split)) continue;
     for (const auto& [preset, m] : r.splits.at(split)) {
-      const ThesisPrediction* t = nullptr;
-      auto ts = thesis_prediction().find(split);
-      if (ts != thesis_prediction().end() && ts->second.count(preset)) t = &ts->second.at(preset);
       s += std::string("| ") + split + " | " + preset + " | " + num(m.mae_cm) + " ± " +
            num(m.mae_cm_std) + " | " + num(m.mae_bl_cm) + " ± " + num(m.mae_bl_cm_std) + " | **" +
-           num(m.pi_pct, 1) + "** | " + (t ? num(t->mae_cm) : "-") + " | " +
-           (t ? num(t->mae_bl_cm) : "-") + " | " + (t ? num(t->pi_pct, 1) : "-") + " | " +
-           std::to_string(m.runs) + " |\n";
+           num(m.pi_pct, 1) + "** | ";
+      if (thesis) {
+        const ThesisPrediction* t = nullptr;
+        auto ts = thesis_prediction().find(split);
+        if (ts != thesis_prediction().end() && ts->second.count(preset)) {
+          t = &ts->second.at(preset);
+        }
+        s += (t ? num(t->mae_cm) : "-") + " | " + (t ? num(t->mae_bl_cm) : "-") + " | " +
+             (t ? num(t->pi_pct, 1) : "-") + " | " + std::to_string(m.runs) + " |\n";
+      } else {
+        s += std::to_string(m.runs) + " | " + extras_text(m.extra) + " |\n";
+      }
     }
   }
   return s;
 }
 
-std::string selection_table(const ActionSelectionResults& a) {
+std::string selection_table(const ActionSelectionResults& a, bool thesis) {
   std::string s =
       "| family | S (%) | G (%) | S_BL (%) | G_BL (%) | thesis S (%) | thesis G (%) | executions "
       "|\n|---|---:|---:|---:|---:|---:|---:|---:|\n";
   auto row = [&](const std::string& family, const ActionSelectionScore& sc,
                  const ActionSelectionScore& bl) {
     auto t = thesis_selection().find(family);
-    const bool has = t != thesis_selection().end();
+    const bool has = thesis && t != thesis_selection().end();
     const bool total = family == "total";
     s += "| " + std::string(total ? "**total**" : family) + " | " + (total ? "**" : "") +
          num(sc.s_pct, 1) + (total ? "**" : "") + " | " + (total ? "**" : "") + num(sc.g_pct, 1) +
@@ -538,25 +557,37 @@ std::vector<std::string> write_report(const ExperimentResults& r, const Affordan
         ds.action + ").\n\n";
   for (const std::string& line : ctx.settings) md += "- " + line + "\n";
   if (!ctx.settings.empty()) md += "\n";
-  md +=
-      "## Prediction error (layout of the thesis's Table 6.4.1)\n\n"
-      "MAE: mean absolute error of the predicted effects over the test trials and actions (mean ± "
-      "std over runs); MAE_BL: the same architecture with the pairing of tool-pose and affordance "
-      "SOM coordinates shuffled before the GRNN is trained (no learning); PI = (MAE_BL - MAE) / "
-      "MAE_BL. RAND: 4-fold over trials; 1OUT: every tool held out once (all its grasps). The "
-      "thesis's figures are from its simulation.\n\n";
-  md += prediction_table(r) + "\n";
+  // The thesis's figures stand beside ours for its final experiment (6.4: som-grnn, drag).
+  const bool thesis = r.method == Method::kSomGrnn && ds.action == "drag";
+  const char* baseline =
+      r.method == Method::kSomGrnn
+          ? "the same architecture with the pairing of tool-pose and affordance SOM coordinates "
+            "shuffled before the GRNN is trained"
+      : r.method == Method::kMultiModel
+          ? "the same SOM and categories with the tool-poses' category indices shuffled before "
+            "the GRNNs are trained"
+          : "the same categories with the SVMs trained on shuffled category labels";
+  md += std::string("## Prediction error") +
+        (thesis ? " (layout of the thesis's Table 6.4.1)" : "") +
+        "\n\nMAE: mean absolute error of the predicted effects over the test trials and actions "
+        "(mean ± std over runs); MAE_BL: " +
+        baseline +
+        " (no learning); PI = (MAE_BL - MAE) / MAE_BL. RAND: k-fold over trials; 1OUT: every "
+        "tool held out once (all its grasps)." +
+        (thesis ? " The thesis's figures are from its simulation." : "") + "\n\n";
+  md += prediction_table(r, thesis) + "\n";
   if (r.action_selection) {
     const ActionSelectionResults& a = *r.action_selection;
-    md += "## Action selection (layout of the thesis's Table 6.4.3)\n\n";
+    md += std::string("## Action selection") +
+          (thesis ? " (layout of the thesis's Table 6.4.3)" : "") + "\n\n";
     md += "With the 1OUT models of " + a.features +
           ": for each tool-pose of the held-out tool, the "
-          "drag direction with the largest predicted effect, executed " +
+          "action with the largest predicted effect, executed " +
           std::to_string(a.executions_per_pose) + " times (executor: " + a.executor +
           "). Success: the effect exceeds the median of all effects recorded for that tool-pose. "
           "S = successes / executions; G = (successes - failures) / executions. S_BL, G_BL: the "
           "same with the shuffled-pairing models.\n\n";
-    md += selection_table(a) + "\n";
+    md += selection_table(a, thesis) + "\n";
   }
   if (!pictures.empty()) {
     md += "## Pictures\n\n";

@@ -44,11 +44,16 @@ std::string preset_of(const std::string& descriptor) {
 
 struct AssembleParams {
   std::string effect_column = "effect_m";
+  int64_t timestamp_stride = 1;
   template <class V>
   void visit(V& v) {
     v("effect_column", effect_column,
       "column of the trial records holding the effect, metres (sim_action_trials: effect_m)",
       non_empty());
+    v("timestamp_stride", timestamp_stride,
+      "a feature vector at timestamp t belongs to the tool-pose at timestamp floor(t / stride): 1 "
+      "for features of the oriented model, 16 for features of sim_camera_views frames",
+      range(1, 1000000));
   }
 };
 
@@ -172,7 +177,7 @@ class AssembleDataset : public Node {
       const FeatureVector& f = p.get<FeatureVector>();
       const std::string preset = preset_of(f.descriptor);
       check_size(preset_size, preset, f, "features");
-      features[p.timestamp_ns][preset].push_back(&f);
+      features[p.timestamp_ns / p_.timestamp_stride][preset].push_back(&f);
     }
     if (preset_size.empty()) throw std::invalid_argument("features: no feature vectors arrived");
 
@@ -221,11 +226,12 @@ class AssembleDataset : public Node {
       const std::string preset = preset_of(f.descriptor);
       if (!preset_size.count(preset)) continue;  // a preset not in the trials: unused
       check_size(preset_size, preset, f, "augmented");
-      if (!poses.count(p.timestamp_ns)) {
+      const int64_t ts = p.timestamp_ns / p_.timestamp_stride;
+      if (!poses.count(ts)) {
         throw std::invalid_argument("augmented: a vector at timestamp " +
                                     std::to_string(p.timestamp_ns) + " names no tool-pose");
       }
-      aug[p.timestamp_ns][preset].push_back(&f);
+      aug[ts][preset].push_back(&f);
     }
     if (!aug.empty()) add_augmented(ds, poses, aug, preset_size);
     return ds;

@@ -80,4 +80,28 @@ if "$AF" learn --dataset "$TMP/broken" --features BALAN >"$TMP/out" 2>&1; then
 elif grep -q "missing column 'tool'" "$TMP/out"; then ok "missing column rejected"; else
   bad "missing column message"; cat "$TMP/out"; fi
 
+# The graphs of the thesis's first two architectures run too (smaller settings), and their
+# models beat their no-learning baselines.
+other() {  # other NAME RESULTS... -- run options
+  local name=$1; shift
+  local files=()
+  while [ "$1" != "--" ]; do files+=("$1"); shift; done
+  shift
+  if ! "$AF" run "graphs/experiments/$name.yaml" --out "$TMP/$name" --quiet "$@" >"$TMP/log" 2>&1; then
+    bad "$name runs"; cat "$TMP/log"; return
+  fi
+  for f in "${files[@]}"; do
+    if python3 - "$TMP/$name/$f" <<'PY'; then ok "$name $f: PI > 0"; else bad "$name $f"; fi
+import json, sys
+r = json.load(open(sys.argv[1]))
+pis = [m["pi_pct"] for split in r["splits"].values() for m in split.values()]
+print("  PI", pis)
+sys.exit(0 if pis and all(p > 0 for p in pis) else 1)
+PY
+  done
+}
+other pull_effect_categories results.json -- --set trials=3 --set runs=4
+other multi_model results_oriented.json results_canonical.json -- --set runs=4 \
+  --set learn_oriented.tool_runs=5 --set learn_canonical.tool_runs=5
+
 exit $fail
