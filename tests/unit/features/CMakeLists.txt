@@ -15,3 +15,9 @@ target_link_libraries(feature_tests PRIVATE affordflow_features_algorithms affor
                                             ${OpenCV_LIBS} GTest::gtest_main affordflow_warnings)
 gtest_discover_tests(feature_tests WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
                      PROPERTIES TIMEOUT 120 DISCOVERY_TIMEOUT 60)
+
+# The CLI end to end (lengths, closed forms, exit codes and messages).
+add_test(NAME features_cli
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/features_cli_test.sh $<TARGET_FILE:affordflow>
+         WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+set_tests_properties(features_cli PROPERTIES TIMEOUT 120)
