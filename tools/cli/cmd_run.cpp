@@ -1,6 +1,7 @@
 // `affordflow run GRAPH [--set k=v]... [--out DIR] [--threads N]`.
 #include <spdlog/spdlog.h>
 #include <unistd.h>
+#include <cstdlib>
 
 #include <atomic>
 #include <csignal>
@@ -67,11 +68,36 @@ void add_run_command(CLI::App& app, int* exit_code) {
   cmd->add_option("--threads", *threads, "worker threads (default: the number of cores)")
       ->check(CLI::Range(0, 256));
   cmd->add_flag("--quiet", *quiet, "no progress output and no summary table");
+  auto dds_profile = std::make_shared<std::string>();
+  auto dds_domain = std::make_shared<int>(-1);
+  cmd->add_option("--dds-profile", *dds_profile,
+                  "participant profile of the graph's DDS nodes that set none: local (default: "
+                  "shared memory + UDP on 127.0.0.1 only), network (discovery on every "
+                  "interface, for several machines) or a Fast DDS XML profiles file");
+  cmd->add_option("--dds-domain", *dds_domain,
+                  "DDS domain id of the graph's DDS nodes that set none (default 0)")
+      ->check(CLI::Range(0, 232));
   cmd->callback([=]() {
     if (!check_registry_or_report()) {
       *exit_code = 3;
       return;
     }
+    // The DDS nodes resolve their participant from these when their own parameters are unset.
+    if (!dds_profile->empty()) {
+      std::string profile = *dds_profile;
+      if (profile != "local" && profile != "network") {
+        std::error_code fec;
+        if (!fs::is_regular_file(profile, fec)) {
+          std::cerr << "error: --dds-profile: '" << profile
+                    << "' is neither local, network nor an XML profiles file\n";
+          *exit_code = 2;
+          return;
+        }
+        profile = fs::absolute(profile).string();
+      }
+      ::setenv("AFFORDFLOW_DDS_PROFILE", profile.c_str(), 1);
+    }
+    if (*dds_domain >= 0) ::setenv("AFFORDFLOW_DDS_DOMAIN", std::to_string(*dds_domain).c_str(), 1);
     std::vector<Override> overrides;
     if (!parse_overrides(*sets, overrides)) {
       *exit_code = 2;

@@ -230,4 +230,29 @@ cat $D/pub.log $D/echo.txt
   if (r.status == 0) fs::remove_all(dir);
 }
 
+/// `affordflow run --dds-domain/--dds-profile` set the participant of every DDS node that sets
+/// none: the example graph (its domain parameter left at -1) publishes on domain 57.
+TEST(DdsProcesses, RunOptionsChooseDomainAndProfile) {
+  const std::string dir = work_dir("runopts");
+  if (!fs::exists(AFFORDFLOW_CLI)) GTEST_SKIP() << "the affordflow CLI is not built";
+  ScriptResult r = run_script(dir, R"(
+$CLI run graphs/examples/stream_tool_clouds.yaml --out $D/run --quiet --dds-domain 57 \
+    --dds-profile local --set linger_s=10.0 > $D/pub.log 2>&1 &
+P=$!
+$CLI topics echo /affordflow/tool_cloud --domain 57 --count 1 --json --timeout 30 > $D/echo.json; E=$?
+wait $P; PS=$?
+$CLI run graphs/examples/stream_tool_clouds.yaml --out $D/bad --quiet \
+    --dds-profile $D/no_such_profile.xml > $D/bad.log 2>&1; B=$?
+echo "codes $PS $E $B"
+cat $D/pub.log $D/bad.log
+)");
+  EXPECT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("codes 0 0 2"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("is neither local, network nor an XML profiles file"), std::string::npos)
+      << r.output;
+  EXPECT_NE(read_file(dir + "/echo.json").find("\"frame\":\"hand\""), std::string::npos)
+      << r.output;
+  if (r.status == 0) fs::remove_all(dir);
+}
+
 }  // namespace
