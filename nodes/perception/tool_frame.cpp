@@ -139,7 +139,21 @@ ToolFrame estimate_tool_frame(const PointCloud& cloud, const ToolFrameParams& pa
   f.axes.col(1) = han;
   f.axes.col(2) = sym;
   f.eigenvalues = Eigen::Vector3d(eff.dot(cov * eff), han.dot(cov * han), sym.dot(cov * sym));
-  f.stick = std::max(reach_pos, reach_neg) < params.stick_ratio * half_width;
+  // A stick: the effector half reaches no further from the handle axis than a few handle
+  // half-widths, across (f_eff) and sideways (f_sym). A shovel's blade barely reaches across
+  // but is wide sideways: not a stick.
+  std::vector<double> eff_side, han_side;
+  for (const auto& p : pts) {
+    const Eigen::Vector3d d = p.cast<double>() - o;
+    (d.dot(han) < ymid ? eff_side : han_side).push_back(d.dot(sym));
+  }
+  const double side_axis = quantile(han_side, 0.5);
+  for (double& z : han_side) z = std::abs(z - side_axis);
+  const double side_half_width = std::max(quantile(han_side, 0.95), 0.002);
+  const double side_reach =
+      std::max(quantile(eff_side, 0.995) - side_axis, side_axis - quantile(eff_side, 0.005));
+  f.stick = std::max(reach_pos, reach_neg) < params.stick_ratio * half_width &&
+            side_reach < params.stick_ratio * side_half_width;
 
   // Frame coordinates relative to o.
   std::vector<Eigen::Vector3d> c(pts.size());

@@ -2,6 +2,9 @@
 // tool frame, pose estimation, bad input.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cstdio>
+
 #include <cmath>
 #include <limits>
 #include <random>
@@ -179,6 +182,20 @@ TEST(ToolFrame, CanonicalToolsGiveTheCanonicalFrame) {
     EXPECT_LT((f.tooltip - tool.tooltip).norm(), 0.01) << name;
     EXPECT_LT(f.base.translation().norm(), 0.01) << name;
   }
+}
+
+TEST(ToolFrame, TooltipRuleOnEveryLibraryToolAndOnlySticksAreSticks) {
+  // A shovel's blade barely reaches across the handle axis but is wide sideways: it must not
+  // take the stick rule (the handle's end), which put shovel tooltips 1-1.5 cm off.
+  double worst = 0.0;
+  for (const sim::ToolModel& tool : sim::default_library()) {
+    const ToolFrame f = estimate_tool_frame(tool.cloud);
+    ASSERT_TRUE(f.ok) << tool.name << ": " << f.error;
+    EXPECT_EQ(f.stick, tool.family == "stick") << tool.name;
+    worst = std::max(worst, (f.tooltip - tool.tooltip).norm());
+    EXPECT_LT((f.tooltip - tool.tooltip).norm(), 0.01) << tool.name;  // the acceptance: 1 cm
+  }
+  std::printf("worst tooltip error over the 50 tools: %.1f mm\n", worst * 1000);
 }
 
 // Disabled: this is an open acceptance gap of issue 8, not a passing check. Today hook4 at
