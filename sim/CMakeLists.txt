@@ -19,7 +19,12 @@ target_link_libraries(affordflow_sim
   PRIVATE PkgConfig::ODE assimp::assimp embree affordflow_io_algorithms affordflow_warnings)
 
 # Node adapters join the whole-archive node library.
-target_sources(affordflow_nodes PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/nodes/sim_nodes.cpp)
+target_sources(affordflow_nodes PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/nodes/sim_nodes.cpp
+                                        ${CMAKE_CURRENT_SOURCE_DIR}/nodes/incorporation_accuracy.cpp)
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs)
+target_include_directories(affordflow_nodes PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/nodes>)
+target_include_directories(affordflow_nodes SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+target_link_libraries(affordflow_nodes PRIVATE ${OpenCV_LIBS} nlohmann_json::nlohmann_json)
 target_link_libraries(affordflow_nodes PUBLIC affordflow_sim)
 if(TARGET affordflow_learning_algorithms)
   # The dataset assembly node and the simulator's action executor need the learning area.

@@ -113,5 +113,19 @@ check "sim render wrote a 16-bit depth PNG" test -s "$TMP/render/hoe1_view2_dept
 check "gather wrote 1200 drags" test "$(($(wc -l <"$TMP/gather1/drag_trials.csv") - 1))" = 1200
 check "gather: 1 and 2 threads give identical bytes" cmp -s "$TMP/gather1/drag_trials.csv" "$TMP/gather2/drag_trials.csv"
 
+# The incorporation accuracy graph on two tools: reconstruction + pose estimation against the
+# truth, accuracy.json with the issue's keys, a table and one picture per tool-pose.
+"$AF" run graphs/incorporation/accuracy.yaml --set 'tools=[rake2, shovel3]' --set 'phis=[0, 90]' \
+    --out "$TMP/acc" --quiet
+check "accuracy: 4 pictures" test "$(ls "$TMP/acc/pictures" | wc -l)" = 4
+check "accuracy: table" grep -q '^| \*\*all\*\* | 4 |' "$TMP/acc/accuracy.md"
+check "accuracy.json keys and pose success" python3 -c "
+import json, sys
+j = json.load(open('$TMP/acc/accuracy.json'))
+ok = j['tool_poses'] == 4 and j['pose_success_pct'] == 100.0 and set(j['per_family']) == {'rake', 'shovel'}
+ok = ok and all(k in j for k in ('reconstruction_nn_mm', 'tooltip_error_mm', 'phi_error_deg'))
+ok = ok and j['tooltip_error_mm']['p90'] < 10 and j['phi_error_deg']['within_10deg_pct'] == 100.0
+sys.exit(0 if ok else 1)"
+
 echo "$pass passed, $fail failed"
 test "$fail" = 0

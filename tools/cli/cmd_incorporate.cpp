@@ -15,6 +15,7 @@
 #include "affordflow/sim/tool_model.h"
 #include "affordflow/sim/world.h"
 #include "cli/commands.h"
+#include "incorporation_accuracy.h"
 #include "io/cloud_io.h"
 #include "perception/incorporation.h"
 #include "perception/kdtree.h"
@@ -122,68 +123,6 @@ int run_pose(const std::string& model_path, const std::string& view_path, bool j
   return 0;
 }
 
-double wrap180(double a) {
-  a = std::fmod(a + 180.0, 360.0);
-  if (a < 0) a += 360.0;
-  return a - 180.0;
-}
-
-/// Mean distance between a canonical cloud and itself turned about the handle axis (Y).
-double turn_mismatch(const PointCloud& full, double deg, bool halves) {
-  // Even samples against odd samples, so that a zero turn measures the sampling spacing.
-  PointCloud c, ref;
-  for (size_t i = 0; i < full.size(); ++i)
-    (halves && i % 2 ? ref : c).points.push_back(full.points[i]);
-  if (!halves) ref = c;
-  const KdTree tree(ref.points);
-  const Eigen::Matrix3f r =
-      Eigen::AngleAxisf(static_cast<float>(deg * M_PI / 180), Eigen::Vector3f::UnitY())
-          .toRotationMatrix();
-  double s = 0;
-  for (const auto& p : c.points) {
-    uint32_t i;
-    float d2;
-    tree.nearest(r * p, i, d2);
-    s += std::sqrt(d2);
-  }
-  return s / static_cast<double>(c.size());
-}
-
-double box_distance(const sim::ToolModel& tool, const sim::Grasp& g, const Eigen::Vector3d& p,
-                    const KdTree* fallback) {
-  if (tool.boxes.empty()) {
-    uint32_t i;
-    float d2;
-    fallback->nearest(p.cast<float>(), i, d2);
-    return std::sqrt(d2);
-  }
-  const Eigen::Vector3d c = sim::grasp_transform(g).inverse() * p;
-  double best = 1e9;
-  for (const auto& b : tool.boxes) {
-    const Eigen::Vector3d q = (b.rotation.transpose() * (c - b.center)).cwiseAbs() - b.half;
-    best = std::min(best, std::abs(q.cwiseMax(0.0).norm() + std::min(q.maxCoeff(), 0.0)));
-  }
-  return best;
-}
-
-double pct(const std::vector<double>& v, double q) {
-  if (v.empty()) return 0;
-  std::vector<double> s(v);
-  std::sort(s.begin(), s.end());
-  return s[std::min(s.size() - 1,
-                    static_cast<size_t>(q * static_cast<double>(s.size() - 1) + 0.5))];
-}
-
-struct Row {
-  std::string tool, family;
-  double phi = 0;
-  double nn_mm = -1, rec_tip_mm = -1, rec_phi_err = -1;
-  int rec_rejected = 0;
-  bool pose_ok = false;
-  double pose_tip_mm = -1, pose_phi_err = -1, pose_ms = 0, rec_ms = 0;
-  std::string symmetry, error;
-};
-
 int run_accuracy(const std::string& out_path, const std::string& tools_dir, int threads,
                  int limit) {
   std::vector<sim::ToolModel> tools;
@@ -199,28 +138,18 @@ int run_accuracy(const std::string& out_path, const std::string& tools_dir, int 
   if (limit > 0 && static_cast<size_t>(limit) < tools.size())
     tools.resize(static_cast<size_t>(limit));
   const std::vector<double> phis{-90, 0, 90};
-  std::vector<Row> rows(tools.size() * phis.size());
+  std::vector<sim::AccuracyRow> rows(tools.size() * phis.size());
+  std::vector<int> periods(tools.size());
+  sim::parallel_for(tools.size(), threads,
+                    [&](size_t t) { periods[t] = sim::symmetry_period(tools[t]); });
   sim::parallel_for(rows.size(), threads, [&](size_t i) {
     const sim::ToolModel& tool = tools[i / phis.size()];
     const sim::Grasp g{phis[i % phis.size()], 0};
-    Row& r = rows[i];
+    sim::AccuracyRow& r = rows[i];
     r.tool = tool.name;
     r.family = tool.family;
     r.phi = g.phi_deg;
-    // Truly symmetric tools: turning the canonical cloud about the handle maps it onto itself
-    // as well as the cloud's own sampling allows (mismatch within 1.5x the mismatch of a
-    // zero-degree turn of an independent half of the samples, plus 0.3 mm).
-    const double m0 = turn_mismatch(tool.cloud, 0.0, true);
-    const double lim = 1.5 * m0 + 0.0003;
-    const double m90 = turn_mismatch(tool.cloud, 90, true),
-                 m180 = turn_mismatch(tool.cloud, 180, true);
-    const int period = m90 < lim ? 90 : (m180 < lim ? 180 : 360);
-    r.symmetry = period == 360 ? "none" : std::to_string(period) + "deg";
-    auto phi_err = [&](double est) {
-      double e = std::abs(wrap180(est - g.phi_deg));
-      if (period < 360) e = std::min(std::fmod(e, period), period - std::fmod(e, period));
-      return e;
-    };
+    r.symmetry_period = periods[i / phis.size()];
     std::vector<DepthFrame> views;
     for (int k = 0; k < 5; ++k) {
       const sim::View v =
@@ -230,22 +159,18 @@ int run_accuracy(const std::string& out_path, const std::string& tools_dir, int 
       views.push_back({v.depth, v.intrinsics, v.T_robot_camera, v.T_robot_hand});
     }
     const Eigen::Vector3d tip = sim::tooltip_in_hand(tool, g);
-    const PointCloud truth = sim::oriented_cloud(tool, g);
-    const KdTree truth_tree(truth.points);
     auto t0 = std::chrono::steady_clock::now();
     const Reconstruction rec = reconstruct(views, ReconstructParams{});
     auto t1 = std::chrono::steady_clock::now();
     r.rec_ms = std::chrono::duration<double, std::milli>(t1 - t0).count();
     r.rec_rejected = rec.rejected;
     if (rec.error.empty()) {
-      double s = 0;
-      for (const auto& p : rec.model.points)
-        s += box_distance(tool, g, p.cast<double>(), &truth_tree);
-      r.nn_mm = 1000 * s / static_cast<double>(rec.model.size());
+      r.nn_mm = 1000 * sim::mean_surface_distance(tool, g, rec.model.points);
       const ToolFrame f = estimate_tool_frame(rec.model);
       if (f.ok) {
         r.rec_tip_mm = 1000 * (f.tooltip - tip).norm();
-        r.rec_phi_err = phi_err(grasp_angles(f.base).phi_deg);
+        r.rec_phi_err =
+            sim::phi_error_deg(grasp_angles(f.base).phi_deg, g.phi_deg, r.symmetry_period);
       }
     } else {
       r.error = rec.error;
@@ -259,7 +184,7 @@ int run_accuracy(const std::string& out_path, const std::string& tools_dir, int 
       r.pose_ok = e.ok;
       if (e.ok) {
         r.pose_tip_mm = 1000 * (e.tooltip - tip).norm();
-        r.pose_phi_err = phi_err(e.grasp.phi_deg);
+        r.pose_phi_err = sim::phi_error_deg(e.grasp.phi_deg, g.phi_deg, r.symmetry_period);
       } else {
         r.error += (r.error.empty() ? "" : "; ") + e.error;
       }
@@ -267,74 +192,13 @@ int run_accuracy(const std::string& out_path, const std::string& tools_dir, int 
       r.error += std::string("; ") + ex.what();
     }
   });
-  auto summarize = [&](const std::vector<const Row*>& rs) {
-    std::vector<double> nn, ptip, pphi, rtip, rphi, pms, rms;
-    size_t ok = 0, rejected = 0;
-    for (const Row* r : rs) {
-      if (r->nn_mm >= 0) nn.push_back(r->nn_mm);
-      if (r->rec_tip_mm >= 0) rtip.push_back(r->rec_tip_mm);
-      if (r->rec_phi_err >= 0) rphi.push_back(r->rec_phi_err);
-      rejected += static_cast<size_t>(r->rec_rejected);
-      rms.push_back(r->rec_ms);
-      pms.push_back(r->pose_ms);
-      if (r->pose_ok) {
-        ++ok;
-        ptip.push_back(r->pose_tip_mm);
-        pphi.push_back(r->pose_phi_err);
-      }
-    }
-    const double n = static_cast<double>(rs.size());
-    auto within = [&](const std::vector<double>& v, double lim) {
-      return 100.0 *
-             static_cast<double>(
-                 std::count_if(v.begin(), v.end(), [&](double x) { return x <= lim; })) /
-             n;
-    };
-    // Failures count as errors: percentages are over all tool-poses.
-    return nlohmann::json{
-        {"tool_poses", rs.size()},
-        {"reconstruction_nn_mm", {{"median", pct(nn, 0.5)}, {"p90", pct(nn, 0.9)}}},
-        {"tooltip_error_mm",
-         {{"median", pct(ptip, 0.5)},
-          {"p90", pct(ptip, 0.9)},
-          {"within_10mm_pct", within(ptip, 10)}}},
-        {"phi_error_deg", {{"median", pct(pphi, 0.5)}, {"within_10deg_pct", within(pphi, 10)}}},
-        {"pose_success_pct", 100.0 * static_cast<double>(ok) / n},
-        {"pose_ms", {{"median", pct(pms, 0.5)}}},
-        {"reconstruction",
-         {{"ms_median", pct(rms, 0.5)},
-          {"rejected_views", rejected},
-          {"tooltip_error_mm",
-           {{"median", pct(rtip, 0.5)},
-            {"p90", pct(rtip, 0.9)},
-            {"within_10mm_pct", within(rtip, 10)}}},
-          {"phi_error_deg",
-           {{"median", pct(rphi, 0.5)}, {"within_10deg_pct", within(rphi, 10)}}}}}};
-  };
-  std::vector<const Row*> all;
-  std::map<std::string, std::vector<const Row*>> fam;
-  for (const Row& r : rows) {
-    all.push_back(&r);
-    fam[r.family].push_back(&r);
+  const nlohmann::json j = sim::accuracy_json(rows);
+  std::ofstream out(out_path);
+  out << j.dump(2) << "\n";
+  if (!out) {
+    std::cerr << "error: " << out_path << ": write failed\n";
+    return 1;
   }
-  nlohmann::json j = summarize(all);
-  for (const auto& [f, rs] : fam) j["per_family"][f] = summarize(rs);
-  nlohmann::json detail = nlohmann::json::array();
-  for (const Row& r : rows)
-    detail.push_back({{"tool", r.tool},
-                      {"phi_deg", r.phi},
-                      {"symmetry", r.symmetry},
-                      {"nn_mm", r.nn_mm},
-                      {"rec_tooltip_mm", r.rec_tip_mm},
-                      {"rec_phi_err_deg", r.rec_phi_err},
-                      {"rejected_views", r.rec_rejected},
-                      {"pose_ok", r.pose_ok},
-                      {"pose_tooltip_mm", r.pose_tip_mm},
-                      {"pose_phi_err_deg", r.pose_phi_err},
-                      {"pose_ms", r.pose_ms},
-                      {"error", r.error}});
-  j["tool_pose_rows"] = detail;
-  std::ofstream(out_path) << j.dump(2) << "\n";
   std::printf("%-8s %6s %8s %9s %9s %8s %9s %9s\n", "family", "poses", "nn_mm", "tip_med",
               "tip<=1cm", "phi<=10", "pose_ok", "rec_tip");
   auto line = [&](const std::string& name, const nlohmann::json& s) {
