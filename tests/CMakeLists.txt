@@ -30,7 +30,7 @@ add_test(NAME cli_end_to_end
 set_tests_properties(cli_end_to_end PROPERTIES TIMEOUT 300)
 
 # Per-area test suites: tests/unit/<area>/CMakeLists.txt.
-foreach(area features learning sim dds perception)
+foreach(area features learning sim dds perception mcap)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/unit/${area}/CMakeLists.txt AND NOT area IN_LIST AFFORDFLOW_SKIP_AREAS)
     add_subdirectory(unit/${area})
   endif()

@@ -1,0 +1,153 @@
+#include "affordflow/mcap/ros2.h"
+
+#include <map>
+#include <set>
+#include <string_view>
+
+namespace affordflow::mcap::ros2 {
+namespace {
+
+struct Definition {
+  const char* text;               // the .msg file
+  std::vector<const char*> uses;  // types its fields name (direct dependencies)
+};
+
+// Field for field as in schemas/*.idl (which follow the ROS 2 .msg files).
+const std::map<std::string, Definition>& definitions() {
+  static const std::map<std::string, Definition> defs = {
+      {"builtin_interfaces/msg/Time", {"int32 sec\nuint32 nanosec\n", {}}},
+      {"builtin_interfaces/msg/Duration", {"int32 sec\nuint32 nanosec\n", {}}},
+      {"std_msgs/msg/Header",
+       {"builtin_interfaces/Time stamp\nstring frame_id\n", {"builtin_interfaces/msg/Time"}}},
+      {"geometry_msgs/msg/Vector3", {"float64 x\nfloat64 y\nfloat64 z\n", {}}},
+      {"geometry_msgs/msg/Quaternion",
+       {"float64 x 0\nfloat64 y 0\nfloat64 z 0\nfloat64 w 1\n", {}}},
+      {"geometry_msgs/msg/Transform",
+       {"Vector3 translation\nQuaternion rotation\n",
+        {"geometry_msgs/msg/Vector3", "geometry_msgs/msg/Quaternion"}}},
+      {"geometry_msgs/msg/TransformStamped",
+       {"std_msgs/Header header\nstring child_frame_id\nTransform transform\n",
+        {"std_msgs/msg/Header", "geometry_msgs/msg/Transform"}}},
+      {"sensor_msgs/msg/PointField",
+       {"uint8 INT8    = 1\nuint8 UINT8   = 2\nuint8 INT16   = 3\nuint8 UINT16  = 4\n"
+        "uint8 INT32   = 5\nuint8 UINT32  = 6\nuint8 FLOAT32 = 7\nuint8 FLOAT64 = 8\n"
+        "string name\nuint32 offset\nuint8 datatype\nuint32 count\n",
+        {}}},
+      {"sensor_msgs/msg/PointCloud2",
+       {"std_msgs/Header header\nuint32 height\nuint32 width\nPointField[] fields\n"
+        "bool is_bigendian\nuint32 point_step\nuint32 row_step\nuint8[] data\nbool is_dense\n",
+        {"std_msgs/msg/Header", "sensor_msgs/msg/PointField"}}},
+      {"sensor_msgs/msg/Image",
+       {"std_msgs/Header header\nuint32 height\nuint32 width\nstring encoding\n"
+        "uint8 is_bigendian\nuint32 step\nuint8[] data\n",
+        {"std_msgs/msg/Header"}}},
+      {"affordflow_msgs/msg/RecordValue",
+       {"uint8 REAL = 0\nuint8 INTEGER = 1\nuint8 TEXT = 2\nuint8 kind\nfloat64 real\n"
+        "int64 integer\nstring text\n",
+        {}}},
+      {"affordflow_msgs/msg/Record",
+       {"std_msgs/Header header\nstring[] columns\nRecordValue[] values\n",
+        {"std_msgs/msg/Header", "affordflow_msgs/msg/RecordValue"}}},
+      {"affordflow_msgs/msg/FeatureVector",
+       {"std_msgs/Header header\nstring descriptor\nfloat32[] values\nstring[] names\n",
+        {"std_msgs/msg/Header"}}},
+      {"affordflow_msgs/msg/AffordanceVector",
+       {"std_msgs/Header header\nstring tool\nfloat64 phi_deg\nfloat64 delta_cm\nstring action\n"
+        "float64[] params\nfloat64[] effects_m\n",
+        {"std_msgs/msg/Header"}}},
+      {"affordflow_msgs/msg/ToolPose",
+       {"std_msgs/Header header\nstring tool\nstring family\nfloat64 phi_deg\nfloat64 delta_cm\n"
+        "int32 index\ngeometry_msgs/Vector3 tooltip\n",
+        {"std_msgs/msg/Header", "geometry_msgs/msg/Vector3"}}},
+      {"affordflow_msgs/msg/CameraView",
+       {"std_msgs/Header header\nsensor_msgs/Image depth\nsensor_msgs/Image label\n"
+        "sensor_msgs/Image color\nuint32 width\nuint32 height\nfloat64 fx\nfloat64 fy\n"
+        "float64 cx\nfloat64 cy\ngeometry_msgs/Transform robot_camera\n"
+        "geometry_msgs/Transform robot_hand\n",
+        {"std_msgs/msg/Header", "sensor_msgs/msg/Image", "geometry_msgs/msg/Transform"}}},
+      {"affordflow_msgs/msg/RunStatus",
+       {"uint8 STARTING = 0\nuint8 RUNNING = 1\nuint8 FINISHED = 2\nuint8 FAILED = 3\n"
+        "uint8 INTERRUPTED = 4\nstd_msgs/Header header\nstring graph\nstring run_dir\n"
+        "uint8 state\nfloat64 wall_s\nuint64 firings\nuint64 drops\nstring error\n",
+        {"std_msgs/msg/Header"}}},
+      {"affordflow_msgs/msg/ActionRequest",
+       {"string correlation_id\nstring tool\nfloat64 phi_deg\nfloat64 delta_cm\nstring action\n"
+        "float64 param\nuint64 seed\nbool want_depth\nstd_msgs/Header header\n",
+        {"std_msgs/msg/Header"}}},
+      {"affordflow_msgs/msg/ActionResult",
+       {"string correlation_id\nstring server\nbool feasible\nfloat64 effect_m\nfloat64 dx_m\n"
+        "float64 dy_m\nfloat64 direction_deg\nfloat64 rotation_deg\nbool touched\n"
+        "float64 object_x_m\nfloat64 object_y_m\nstring error\nsensor_msgs/Image[] depth_frames\n"
+        "std_msgs/Header header\n",
+        {"sensor_msgs/msg/Image", "std_msgs/msg/Header"}}},
+  };
+  return defs;
+}
+
+/// "sensor_msgs/msg/PointField" -> "sensor_msgs/PointField" (the MSG: line form).
+std::string short_name(const std::string& type) {
+  const auto a = type.find("/msg/");
+  return a == std::string::npos ? type : type.substr(0, a) + "/" + type.substr(a + 5);
+}
+
+void collect(const std::string& type, std::vector<std::string>& order,
+             std::set<std::string>& seen) {
+  const auto& defs = definitions();
+  const auto it = defs.find(type);
+  if (it == defs.end()) return;
+  for (const char* dep : it->second.uses) {
+    if (seen.insert(dep).second) {
+      order.push_back(dep);
+      collect(dep, order, seen);
+    }
+  }
+}
+
+}  // namespace
+
+std::string schema_text(const std::string& ros_type) {
+  const auto& defs = definitions();
+  const auto it = defs.find(ros_type);
+  if (it == defs.end()) return "";
+  std::string text = it->second.text;
+  std::vector<std::string> deps;
+  std::set<std::string> seen{ros_type};
+  collect(ros_type, deps, seen);
+  for (const std::string& d : deps) {
+    text += std::string(80, '=') + "\nMSG: " + short_name(d) + "\n" + defs.at(d).text;
+  }
+  return text;
+}
+
+std::vector<std::string> known_types() {
+  std::vector<std::string> v;
+  for (const auto& [name, def] : definitions()) v.push_back(name);
+  return v;
+}
+
+std::string ros_type_from_dds(const std::string& dds_type) {
+  // pkg::msg::dds_::Type_
+  const std::string_view s = dds_type;
+  const auto a = s.find("::msg::dds_::");
+  if (a == std::string_view::npos || s.empty() || s.back() != '_') return dds_type;
+  const std::string_view type = s.substr(a + 13, s.size() - a - 14);
+  return std::string(s.substr(0, a)) + "/msg/" + std::string(type);
+}
+
+std::string dds_type_from_ros(const std::string& ros_type) {
+  const auto a = ros_type.find("/msg/");
+  if (a == std::string::npos) return ros_type;
+  return ros_type.substr(0, a) + "::msg::dds_::" + ros_type.substr(a + 5) + "_";
+}
+
+std::string offered_qos_yaml(const Qos& q) {
+  // Deadline, lifespan and liveliness lease: "infinite" as rmw reports them.
+  const char* inf = "\n    sec: 2147483647\n    nsec: 4294967295";
+  return "- history: " + std::to_string(q.history) + "\n  depth: " + std::to_string(q.depth) +
+         "\n  reliability: " + std::to_string(q.reliability) +
+         "\n  durability: " + std::to_string(q.durability) + "\n  deadline:" + inf +
+         "\n  lifespan:" + inf + "\n  liveliness: 1\n  liveliness_lease_duration:" + inf +
+         "\n  avoid_ros_namespace_conventions: false";
+}
+
+}  // namespace affordflow::mcap::ros2
