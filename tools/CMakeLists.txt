@@ -8,6 +8,9 @@ add_executable(affordflow
   cli/cmd_features.cpp
   cli/cmd_topics.cpp
   cli/cmd_incorporate.cpp
+  cli/cmd_bag.cpp
+  cli/cmd_record.cpp
+  cli/cmd_replay.cpp
 )
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs)
 target_include_directories(affordflow PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
@@ -17,4 +20,5 @@ target_link_libraries(affordflow PRIVATE affordflow::engine affordflow::all_node
                                          affordflow::sim ${OpenCV_LIBS} affordflow_features_algorithms
                                          affordflow_warnings)
 target_compile_definitions(affordflow PRIVATE AFFORDFLOW_VERSION="${PROJECT_VERSION}")
+target_link_libraries(affordflow PRIVATE affordflow_mcap_codecs affordflow::dds)
 install(TARGETS affordflow RUNTIME DESTINATION bin)

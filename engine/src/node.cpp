@@ -9,7 +9,15 @@ const char* queue_policy_name(QueuePolicy p) {
 }
 
 const char* sync_policy_name(SyncPolicy p) {
-  return p == SyncPolicy::kSameTimestamp ? "same_timestamp" : "latest";
+  switch (p) {
+    case SyncPolicy::kSameTimestamp:
+      return "same_timestamp";
+    case SyncPolicy::kLatest:
+      return "latest";
+    case SyncPolicy::kMerge:
+      return "merge";
+  }
+  return "?";
 }
 
 int NodeDecl::input_index(std::string_view name) const {

@@ -345,6 +345,28 @@ Action Run::decide(NodeRt& n, std::vector<NodeRt*>& wake) {
     }
   }
 
+  if (n.info->decl.sync() == SyncPolicy::kMerge) {
+    InputRt* next = nullptr;
+    int next_index = -1;
+    for (size_t i = 0; i < n.inputs.size(); ++i) {
+      InputRt* in = n.inputs[i].get();
+      if (!in->connected) continue;
+      if (in->queue.empty()) {
+        if (in->open_producers > 0) return Action::kNone;  // its next packet may be older
+        continue;
+      }
+      if (!next || in->queue.front().timestamp_ns < next->queue.front().timestamp_ns) {
+        next = in;
+        next_index = static_cast<int>(i);
+      }
+    }
+    if (!next) return Action::kFinish;
+    for (size_t i = 0; i < n.inputs.size(); ++i) n.firing[i] = Packet{};
+    n.firing[next_index] = pop(*next);
+    n.firing_ts = n.firing[next_index].timestamp_ns;
+    return Action::kFire;
+  }
+
   // kLatest: take packets in timestamp order; fire once every connected input has a value.
   // Nothing is taken before every input has at least one packet (queued or latest), so the
   // first firing does not depend on which stream happened to arrive first.

@@ -63,7 +63,8 @@ const std::map<std::string, Definition>& definitions() {
        {"std_msgs/Header header\nsensor_msgs/Image depth\nsensor_msgs/Image label\n"
         "sensor_msgs/Image color\nuint32 width\nuint32 height\nfloat64 fx\nfloat64 fy\n"
         "float64 cx\nfloat64 cy\ngeometry_msgs/Transform robot_camera\n"
-        "geometry_msgs/Transform robot_hand\n",
+        "geometry_msgs/Transform robot_hand\nfloat64[12] robot_camera_matrix\n"
+        "float64[12] robot_hand_matrix\n",
         {"std_msgs/msg/Header", "sensor_msgs/msg/Image", "geometry_msgs/msg/Transform"}}},
       {"affordflow_msgs/msg/RunStatus",
        {"uint8 STARTING = 0\nuint8 RUNNING = 1\nuint8 FINISHED = 2\nuint8 FAILED = 3\n"

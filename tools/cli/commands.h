@@ -19,6 +19,9 @@ void add_sim_command(CLI::App& app, int* exit_code);
 void add_learn_command(CLI::App& app, int* exit_code);
 void add_topics_command(CLI::App& app, int* exit_code);
 void add_incorporate_command(CLI::App& app, int* exit_code);
+void add_bag_command(CLI::App& app, int* exit_code);
+void add_record_command(CLI::App& app, int* exit_code);
+void add_replay_command(CLI::App& app, int* exit_code);
 
 /// Problems in the registered node declarations (printed and fatal: a build bug).
 bool check_registry_or_report();

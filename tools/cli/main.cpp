@@ -20,6 +20,9 @@ int main(int argc, char** argv) {
   affordflow::cli::add_learn_command(app, &exit_code);
   affordflow::cli::add_topics_command(app, &exit_code);
   affordflow::cli::add_incorporate_command(app, &exit_code);
+  affordflow::cli::add_bag_command(app, &exit_code);
+  affordflow::cli::add_record_command(app, &exit_code);
+  affordflow::cli::add_replay_command(app, &exit_code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -32,6 +32,10 @@ enum class QueuePolicy { kBlock, kDropOldest };
 enum class SyncPolicy {
   kSameTimestamp,  ///< fire with one packet of each connected input, all of one timestamp
   kLatest,         ///< fire on every packet, with the latest value of every other input
+  /// Fire once per packet with only that input set (the others empty), taking packets in
+  /// timestamp order across the inputs (ties: the lower input index first) once every open
+  /// connected input has one queued: a lossless, deterministic merge (e.g. a recorder).
+  kMerge,
 };
 enum class ErrorPolicy { kStop, kSkip };
 

@@ -1,0 +1,311 @@
+// mcap_record: records up to 8 ports of a graph into an MCAP file (ros2 profile, CDR).
+// mcap_source: plays channels of an MCAP file into a graph, lock-step or at recorded pace.
+#include <spdlog/spdlog.h>
+
+#include <algorithm>
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <map>
+#include <thread>
+
+#include "affordflow/dds/topic_names.h"
+#include "affordflow/engine/node.h"
+#include "affordflow/engine/params.h"
+#include "affordflow/engine/port_types.h"
+#include "affordflow/engine/registry.h"
+#include "affordflow/mcap/reader.h"
+#include "affordflow/mcap/ros2.h"
+#include "affordflow/mcap/writer.h"
+#include "port_codecs.h"
+#include "provenance.h"
+
+namespace affordflow::mcap_nodes {
+namespace {
+
+namespace fs = std::filesystem;
+constexpr int kRecordInputs = 8;
+constexpr int kSlotsPerType = 4;
+
+// --- mcap_record --------------------------------------------------------------------------
+
+struct RecordParams {
+  std::string path = "recording.mcap";
+  std::vector<std::string> topics;
+  std::string compression = "zstd";
+  int64_t chunk_kib = 4096;
+  template <class V>
+  void visit(V& v) {
+    v("path", path, "MCAP file to write (relative to the run directory)", non_empty());
+    v("topics", topics,
+      "ROS 2 topic names of the recorded inputs: topics[i] names the channel of input in<i>",
+      list_size(0, kRecordInputs));
+    v("compression", compression, "chunk compression", one_of({"zstd", "lz4", "none"}));
+    v("chunk_kib", chunk_kib, "uncompressed chunk size, KiB (memory held per recorder)",
+      range(1, 1 << 20));
+  }
+};
+
+class McapRecord : public Node {
+ public:
+  static constexpr const char* kType = "mcap_record";
+  using Params = RecordParams;
+  static void declare(NodeDecl& d) {
+    d.category("io").sync(SyncPolicy::kMerge);
+    d.doc(
+        "Records its inputs into an MCAP file (ros2 profile: CDR messages, ros2msg schemas, "
+        "offered QoS), one channel per input named by `topics`. Packets are taken in timestamp "
+        "order across the inputs (a deterministic merge: the same run gives the same file); the "
+        "packet timestamp is the message's log and publish time. The file carries the resolved "
+        "graph as an attachment and the command line, version, parameters and seeds as "
+        "metadata. Port types: PointCloud, Image, Record, FeatureVector, CameraView.");
+    for (int i = 0; i < kRecordInputs; ++i)
+      d.input("in" + std::to_string(i), kAnyType,
+              "recorded as channel topics[" + std::to_string(i) + "]")
+          .make_optional();
+  }
+  explicit McapRecord(const Params& p) : p_(p) {}
+
+  Status open(const NodeEnvironment& env) override {
+    name_ = env.name;
+    if (p_.topics.empty())
+      return Status::Error("node '" + name_ + "': `topics` names no topic (one per input)");
+    for (const std::string& t : p_.topics) {
+      const std::string problem = dds::check_ros_topic_name(t);
+      if (!problem.empty())
+        return Status::Error("node '" + name_ + "': topics: '" + t + "': " + problem);
+    }
+    path_ = env.write_path(p_.path);
+    std::error_code ec;
+    if (fs::path(path_).has_parent_path())
+      fs::create_directories(fs::path(path_).parent_path(), ec);
+    mcap::WriterOptions o;
+    o.compression = p_.compression == "none" ? "" : p_.compression;
+    o.chunk_size = static_cast<uint64_t>(p_.chunk_kib) << 10;
+    mcap::Result r = writer_.open(path_, o);
+    if (!r.ok()) return Status::Error("node '" + name_ + "': " + r.message());
+    std::string graph_yaml;
+    const fs::path resolved = fs::path(env.run_dir) / "graph.resolved.yaml";
+    if (std::ifstream f(resolved); f)
+      graph_yaml.assign(std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>());
+    std::string topics;
+    for (const auto& t : p_.topics) topics += (topics.empty() ? "" : " ") + t;
+    r = write_provenance(writer_, graph_yaml,
+                         {{"recorder", "mcap_record node '" + env.name + "'"}, {"topics", topics}});
+    if (!r.ok()) return Status::Error("node '" + name_ + "': " + r.message());
+    channels_.assign(kRecordInputs, 0);
+    codecs_.resize(kRecordInputs);
+    return Status::Ok();
+  }
+
+  Status process(ProcessContext& ctx) override {
+    for (int i = 0; i < kRecordInputs; ++i) {
+      const Packet& p = ctx.input(i);
+      if (p.empty()) continue;
+      if (channels_[i] == 0) {
+        Status s = make_channel(i, p);
+        if (!s.ok()) return s;
+      }
+      Status s = codecs_[i]->encode(p, buffer_);
+      if (!s.ok()) return Status::Error("in" + std::to_string(i) + ": " + s.message());
+      const uint64_t t = p.timestamp_ns < 0 ? 0 : static_cast<uint64_t>(p.timestamp_ns);
+      mcap::Result r = writer_.write(channels_[i], static_cast<uint32_t>(p.sequence), t, t,
+                                     buffer_.data(), buffer_.size());
+      if (!r.ok()) return Status::Error(r.message());
+    }
+    return Status::Ok();
+  }
+
+  Status finish(ProcessContext&) override {
+    mcap::Result r = writer_.close();
+    if (!r.ok()) return Status::Error(r.message());
+    return Status::Ok();
+  }
+
+ private:
+  Status make_channel(int i, const Packet& p) {
+    if (i >= static_cast<int>(p_.topics.size()))
+      return Status::Error("input in" + std::to_string(i) + " is connected but `topics` names " +
+                           std::to_string(p_.topics.size()) + " topic(s)");
+    const PortTypeInfo* info = PortTypeRegistry::instance().find(p.type);
+    const std::string type = info ? info->name : p.type.name();
+    codecs_[i] = make_port_codec(type);
+    if (!codecs_[i]) {
+      std::string known;
+      for (const auto& t : port_codec_types()) known += (known.empty() ? "" : ", ") + t;
+      return Status::Error("input in" + std::to_string(i) + " carries " + type +
+                           ", which has no message codec (recordable: " + known + ")");
+    }
+    const std::string& ros = codecs_[i]->ros_type();
+    const uint16_t schema =
+        writer_.add_schema(ros, mcap::ros2::kSchemaEncoding, mcap::ros2::schema_text(ros));
+    // The engine's queues are lossless (block): reliable, keep all, volatile.
+    mcap::ros2::Qos qos;
+    qos.history = 2;
+    qos.depth = 0;
+    channels_[i] = writer_.add_channel(
+        schema, p_.topics[i], mcap::ros2::kMessageEncoding,
+        {{mcap::ros2::kQosKey, mcap::ros2::offered_qos_yaml(qos)}, {"affordflow.port_type", type}});
+    return Status::Ok();
+  }
+
+  Params p_;
+  std::string name_, path_;
+  mcap::Writer writer_;
+  std::vector<uint16_t> channels_;
+  std::vector<std::unique_ptr<PortCodec>> codecs_;
+  std::vector<uint8_t> buffer_;
+};
+AFFORDFLOW_REGISTER_NODE(McapRecord);
+
+// --- mcap_source --------------------------------------------------------------------------
+
+struct Slot {
+  const char* param;
+  const char* prefix;
+  const char* port_type;
+  const char* ros_type;
+};
+const Slot kSlots[] = {
+    {"clouds", "cloud", "PointCloud", "sensor_msgs/msg/PointCloud2"},
+    {"images", "image", "Image", "sensor_msgs/msg/Image"},
+    {"records", "record", "Record", "affordflow_msgs/msg/Record"},
+    {"features", "features", "FeatureVector", "affordflow_msgs/msg/FeatureVector"},
+    {"views", "view", "CameraView", "affordflow_msgs/msg/CameraView"},
+};
+
+struct SourceParams {
+  std::string path;
+  std::vector<std::string> clouds, images, records, features, views;
+  double rate = 0.0;
+  template <class V>
+  void visit(V& v) {
+    v("path", path, "MCAP file to play (relative to the graph file)", non_empty());
+    v("clouds", clouds, "PointCloud2 channels played on cloud0..cloud3", list_size(0, 4));
+    v("images", images, "Image channels played on image0..image3", list_size(0, 4));
+    v("records", records, "Record channels played on record0..record3", list_size(0, 4));
+    v("features", features, "FeatureVector channels played on features0..features3",
+      list_size(0, 4));
+    v("views", views, "CameraView channels played on view0..view3", list_size(0, 4));
+    v("rate", rate,
+      "0: as fast as the graph takes the packets (lock-step, lossless); R > 0: R times the "
+      "recorded pace (log times)",
+      range(0, 1e6));
+  }
+  std::vector<std::string>* list(int k) {
+    std::vector<std::string>* lists[] = {&clouds, &images, &records, &features, &views};
+    return lists[k];
+  }
+};
+
+class McapSource : public Node {
+ public:
+  static constexpr const char* kType = "mcap_source";
+  using Params = SourceParams;
+  static void declare(NodeDecl& d) {
+    d.category("io");
+    d.doc(
+        "Plays channels of an MCAP file (CDR, ros2 profile) into the graph, in file order; each "
+        "packet has the timestamp of its message's header.stamp, so a replay reproduces the "
+        "recorded stream. Lock-step by default (the graph's back-pressure sets the pace: "
+        "nothing is dropped and outputs are identical on every replay); `rate` keeps the "
+        "recorded timing. CRCs are checked: a damaged file stops the run with its offset.");
+    for (const Slot& s : kSlots)
+      for (int i = 0; i < kSlotsPerType; ++i)
+        d.output(std::string(s.prefix) + std::to_string(i), s.port_type,
+                 std::string(s.param) + "[" + std::to_string(i) + "]");
+  }
+  explicit McapSource(const Params& p) : p_(p) {}
+
+  Status open(const NodeEnvironment& env) override {
+    path_ = env.read_path(p_.path);
+    mcap::Result r = reader_.open(path_);
+    if (!r.ok()) return Status::Error(r.message());
+    for (const std::string& w : reader_.warnings()) spdlog::warn("{}", w);
+    const auto& channels = reader_.summary().channels;
+    for (int k = 0; k < static_cast<int>(std::size(kSlots)); ++k) {
+      const Slot& slot = kSlots[k];
+      const auto& topics = *p_.list(k);
+      for (size_t i = 0; i < topics.size(); ++i) {
+        const mcap::Channel* found = nullptr;
+        std::string names;
+        for (const auto& [id, c] : channels) {
+          names += (names.empty() ? "" : ", ") + c.topic;
+          if (c.topic == topics[i]) found = &c;
+        }
+        if (!found)
+          return Status::Error(path_ + " has no channel '" + topics[i] + "' (" + slot.param + "[" +
+                               std::to_string(i) + "]); its channels: " + names);
+        const auto s = reader_.summary().schemas.find(found->schema_id);
+        const std::string schema = s == reader_.summary().schemas.end() ? "" : s->second.name;
+        if (schema != slot.ros_type || found->message_encoding != mcap::ros2::kMessageEncoding)
+          return Status::Error(path_ + ": channel '" + topics[i] + "' holds " + schema + " (" +
+                               found->message_encoding + "), but " + slot.param + " plays " +
+                               slot.ros_type + " (cdr)");
+        Route& route = routes_[found->id];
+        route.output = std::string(slot.prefix) + std::to_string(i);
+        route.codec = make_port_codec(slot.port_type);
+        route.topic = topics[i];
+      }
+    }
+    if (routes_.empty())
+      return Status::Error("node '" + env.name +
+                           "': no channel to play (set clouds, images, "
+                           "records, features or views)");
+    cursor_ = std::make_unique<mcap::RecordCursor>(reader_);
+    return Status::Ok();
+  }
+
+  Status process(ProcessContext& ctx) override {
+    mcap::MessageView m;
+    while (!ctx.stop_requested() && cursor_->next_message(&m)) {
+      auto it = routes_.find(m.channel_id);
+      if (it == routes_.end()) continue;
+      Packet p;
+      Status s = it->second.codec->decode(m.data, m.size, &p);
+      if (!s.ok())
+        return Status::Error(path_ + ": channel '" + it->second.topic + "', message " +
+                             std::to_string(m.sequence) + ": " + s.message());
+      if (p_.rate > 0) pace(ctx, m.log_time);
+      ctx.emit(it->second.output, std::move(p));
+      return Status::Ok();
+    }
+    if (!cursor_->error().ok() && !ctx.stop_requested())
+      return Status::Error(cursor_->error().message());
+    ctx.end_of_stream();
+    return Status::Ok();
+  }
+
+ private:
+  void pace(ProcessContext& ctx, uint64_t log_time) {
+    const auto now = std::chrono::steady_clock::now();
+    if (!started_) {
+      started_ = true;
+      start_ = now;
+      first_log_ = log_time;
+    }
+    const double dt = static_cast<double>(log_time - std::min(log_time, first_log_)) / p_.rate;
+    const auto due = start_ + std::chrono::nanoseconds(static_cast<int64_t>(dt));
+    for (auto t = now; t < due && !ctx.stop_requested(); t = std::chrono::steady_clock::now())
+      std::this_thread::sleep_for(
+          std::min<std::chrono::steady_clock::duration>(due - t, std::chrono::milliseconds(10)));
+  }
+
+  struct Route {
+    std::string output, topic;
+    std::unique_ptr<PortCodec> codec;
+  };
+  Params p_;
+  std::string path_;
+  mcap::Reader reader_;
+  std::unique_ptr<mcap::RecordCursor> cursor_;
+  std::map<uint16_t, Route> routes_;
+  bool started_ = false;
+  std::chrono::steady_clock::time_point start_;
+  uint64_t first_log_ = 0;
+};
+AFFORDFLOW_REGISTER_NODE(McapSource);
+
+}  // namespace
+}  // namespace affordflow::mcap_nodes
