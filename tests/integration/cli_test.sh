@@ -59,7 +59,9 @@ check "graph mermaid" sh -c "'$AF' graph graphs/examples/crop_clouds.yaml --form
 # Runs of the example graphs.
 for g in graphs/examples/*.yaml; do
   name=$(basename "$g" .yaml)
-  code=$(exit_code "$AF" run "$g" --out "$TMP/run-$name" --threads 2)
+  extra=()  # replay_views plays what record_views (sorted before it) recorded
+  [ "$name" = replay_views ] && extra=(--set "recording=$TMP/run-record_views/views.mcap")
+  code=$(exit_code "$AF" run "$g" --out "$TMP/run-$name" --threads 2 "${extra[@]}")
   check "run $g exits 0 (got $code: $(tail -n 3 "$TMP/err"))" test "$code" = 0
   check "run $g wrote the resolved graph" test -s "$TMP/run-$name/graph.resolved.yaml"
   check "run $g wrote summary.json" grep -q '"ok": true' "$TMP/run-$name/summary.json"

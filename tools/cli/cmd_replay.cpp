@@ -162,6 +162,8 @@ void add_replay_command(CLI::App& app, int* exit_code) {
       LoadResult probe = load_graph_file(o->graph);
       if (!probe.ok()) {
         std::cerr << format_diagnostics(probe.diagnostics);
+        std::cerr << "hint: without an mcap_source node in the graph, wire the recorded "
+                     "channels with --map CHANNEL=NODE.PORT\n";
         *exit_code = 1;
         return;
       }

@@ -12,3 +12,9 @@ if(TARGET affordflow_mcap_codecs)
   gtest_discover_tests(mcap_message_tests WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
                        PROPERTIES TIMEOUT 120 DISCOVERY_TIMEOUT 60)
 endif()
+
+# Recording and replay through the CLI: determinism, bag info, SIGKILL recovery, full disk.
+add_test(NAME mcap_cli_end_to_end
+         COMMAND bash ${PROJECT_SOURCE_DIR}/tests/integration/mcap_cli_test.sh $<TARGET_FILE:affordflow>
+         WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+set_tests_properties(mcap_cli_end_to_end PROPERTIES TIMEOUT 300)
