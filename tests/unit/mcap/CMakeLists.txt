@@ -18,3 +18,16 @@ add_test(NAME mcap_cli_end_to_end
          COMMAND bash ${PROJECT_SOURCE_DIR}/tests/integration/mcap_cli_test.sh $<TARGET_FILE:affordflow>
          WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 set_tests_properties(mcap_cli_end_to_end PROPERTIES TIMEOUT 300)
+
+# Recording DDS topics with `affordflow record` (needs the CLI).
+if(TARGET affordflow_mcap_codecs)
+  add_executable(mcap_dds_tests test_dds_record.cpp)
+  target_link_libraries(mcap_dds_tests PRIVATE affordflow_mcap_codecs affordflow::all_nodes
+                        GTest::gtest_main affordflow_warnings)
+  add_dependencies(mcap_dds_tests affordflow)
+  target_compile_definitions(mcap_dds_tests PRIVATE
+    AFFORDFLOW_CLI="$<TARGET_FILE:affordflow>"
+    LOCAL_PROFILE_XML="${PROJECT_SOURCE_DIR}/dds/profiles/local_only.xml")
+  gtest_discover_tests(mcap_dds_tests WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
+                       PROPERTIES TIMEOUT 180 DISCOVERY_TIMEOUT 60)
+endif()
