@@ -16,8 +16,8 @@ packages=(
   libode-dev
   # DDS transport + recordings
   libfastrtps-dev libfastcdr-dev fastddsgen fastdds-tools libzstd-dev liblz4-dev
-  # tests and benchmarks
-  libgtest-dev libgmock-dev libbenchmark-dev
+  # tests and benchmarks; Node.js for the @mcap/core cross-check (tests/mcap_js)
+  libgtest-dev libgmock-dev libbenchmark-dev nodejs
 )
 
 missing=()
@@ -27,8 +27,30 @@ for p in "${packages[@]}"; do
   fi
 done
 
+# npm comes with nodejs from some repositories (NodeSource) and as its own package in Debian.
+if ! command -v npm >/dev/null 2>&1 && ! printf '%s\n' "${missing[@]}" | grep -qx nodejs; then
+  missing+=(npm)
+fi
+
+# The @mcap/core cross-check's npm packages (pinned by tests/mcap_js/package-lock.json): installed
+# here, never at build time. Skipped when node_modules is newer than the lock file.
+install_mcap_js() {
+  local dir
+  dir="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)/tests/mcap_js"
+  [ -f "$dir/package-lock.json" ] || return 0
+  if ! command -v npm >/dev/null 2>&1; then
+    echo "install_deps: npm not found; the @mcap/core cross-check will fail until it is installed"
+    return 0
+  fi
+  local stamp="$dir/node_modules/.affordflow-installed"
+  if [ -f "$stamp" ] && [ "$stamp" -nt "$dir/package-lock.json" ]; then return 0; fi
+  echo "install_deps: npm ci in tests/mcap_js"
+  (cd "$dir" && npm ci --no-audit --no-fund --loglevel=error) && touch "$stamp"
+}
+
 if [ ${#missing[@]} -eq 0 ]; then
   echo "install_deps: all ${#packages[@]} packages present"
+  install_mcap_js
   exit 0
 fi
 
@@ -38,4 +60,5 @@ if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
 export DEBIAN_FRONTEND=noninteractive
 $SUDO apt-get update -qq
 $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
+install_mcap_js
 echo "install_deps: done"

@@ -31,3 +31,10 @@ if(TARGET affordflow_mcap_codecs)
   gtest_discover_tests(mcap_dds_tests WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
                        PROPERTIES TIMEOUT 180 DISCOVERY_TIMEOUT 60)
 endif()
+
+# The file opens with the MCAP reference reader (@mcap/core through Node.js; npm packages from
+# tools/install_deps.sh). Skipped (exit 77) when Node.js is absent.
+add_test(NAME mcap_js_crosscheck
+         COMMAND bash ${PROJECT_SOURCE_DIR}/tests/mcap_js/run_check.sh $<TARGET_FILE:affordflow>
+         WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+set_tests_properties(mcap_js_crosscheck PROPERTIES TIMEOUT 300 SKIP_RETURN_CODE 77)
