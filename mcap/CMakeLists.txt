@@ -4,6 +4,7 @@
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(ZSTD REQUIRED IMPORTED_TARGET libzstd)
 pkg_check_modules(LZ4 REQUIRED IMPORTED_TARGET liblz4)
+find_package(ZLIB REQUIRED)  # CRC-32
 
 add_library(affordflow_mcap STATIC
   src/compression.cpp
@@ -15,7 +16,7 @@ add_library(affordflow_mcap STATIC
 )
 add_library(affordflow::mcap ALIAS affordflow_mcap)
 target_include_directories(affordflow_mcap PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
-target_link_libraries(affordflow_mcap PRIVATE PkgConfig::ZSTD PkgConfig::LZ4 affordflow_warnings)
+target_link_libraries(affordflow_mcap PRIVATE PkgConfig::ZSTD PkgConfig::LZ4 ZLIB::ZLIB affordflow_warnings)
 
 # Graph nodes and message codecs: need the DDS area (CDR types and codecs) and the simulator
 # (CameraView).

@@ -15,7 +15,7 @@ packages=(
   # simulator
   libode-dev
   # DDS transport + recordings
-  libfastrtps-dev libfastcdr-dev fastddsgen fastdds-tools libzstd-dev liblz4-dev
+  libfastrtps-dev libfastcdr-dev fastddsgen fastdds-tools libzstd-dev liblz4-dev zlib1g-dev
   # tests and benchmarks; Node.js for the @mcap/core cross-check (tests/mcap_js)
   libgtest-dev libgmock-dev libbenchmark-dev nodejs
 )
