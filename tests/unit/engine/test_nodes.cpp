@@ -217,6 +217,29 @@ class TestLatest : public Node {
 };
 AFFORDFLOW_REGISTER_NODE(TestLatest);
 
+/// Merges two streams: each firing has exactly one input; emits input * 1000000 + value.
+class TestMerge : public Node {
+ public:
+  static constexpr const char* kType = "test_merge";
+  using Params = NoParams;
+  static void declare(NodeDecl& d) {
+    d.doc("input index * 1e6 + value, one firing per packet").category("test");
+    d.sync(SyncPolicy::kMerge);
+    d.input("a", "TestInt", "");
+    d.input("b", "TestInt", "").make_optional();
+    d.output("out", "TestInt", "");
+  }
+  explicit TestMerge(const Params&) {}
+  Status process(ProcessContext& ctx) override {
+    if (ctx.has("a") == ctx.has("b")) return Status::Error("merge fired with both or no input");
+    const int64_t v =
+        ctx.has("a") ? ctx.get<TestInt>("a").value : 1000000 + ctx.get<TestInt>("b").value;
+    ctx.emit("out", std::make_shared<const TestInt>(TestInt{v}));
+    return Status::Ok();
+  }
+};
+AFFORDFLOW_REGISTER_NODE(TestMerge);
+
 /// Collects a whole stream and emits its count and its sum.
 class TestCollect : public Node {
  public:

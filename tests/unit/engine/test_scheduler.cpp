@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include <thread>
 
 #include "affordflow/engine/graph.h"
@@ -200,6 +202,54 @@ edges:
   ASSERT_EQ(got.size(), 5u);
   for (size_t i = 0; i < got.size(); ++i)
     EXPECT_EQ(got[i].value, 1000 * static_cast<int64_t>(i) + 7);
+}
+
+// kMerge: every packet of both inputs, one per firing, in timestamp order (ties: input a
+// first), the same with any thread count.
+TEST(Scheduler, MergeTakesEveryPacketInTimestampOrder) {
+  const std::string graph = R"(
+nodes:
+  a: {type: test_source, params: {count: 300, step_ns: 10}}
+  b: {type: test_source, params: {count: 100, step_ns: 25, start: 0}}
+  m: {type: test_merge}
+  sink: {type: test_sink}
+edges:
+  - {from: a.out, to: m.a}
+  - {from: b.out, to: m.b}
+  - {from: m.out, to: sink.in}
+)";
+  std::vector<int64_t> first;
+  for (int threads : {1, 2, 4, 8}) {
+    RunSummary s = run(graph, threads);
+    ASSERT_TRUE(s.ok) << s.error;
+    auto got = Recorder::instance().get("sink");
+    ASSERT_EQ(got.size(), 400u) << threads;
+    std::vector<int64_t> values;
+    for (size_t i = 0; i < got.size(); ++i) {
+      values.push_back(got[i].value);
+      if (i > 0) {
+        EXPECT_LE(got[i - 1].timestamp_ns, got[i].timestamp_ns) << i;
+      }
+    }
+    // At t = 50: a's value 5 before b's value 2.
+    const auto a5 = std::find(values.begin(), values.end(), 5);
+    const auto b2 = std::find(values.begin(), values.end(), 1000002);
+    EXPECT_LT(a5, b2);
+    if (first.empty()) first = values;
+    EXPECT_EQ(values, first) << threads << " threads";
+  }
+  // An unconnected optional input does not hold the merge back.
+  RunSummary s = run(R"(
+nodes:
+  a: {type: test_source, params: {count: 50}}
+  m: {type: test_merge}
+  sink: {type: test_sink}
+edges:
+  - {from: a.out, to: m.a}
+  - {from: m.out, to: sink.in}
+)");
+  ASSERT_TRUE(s.ok) << s.error;
+  EXPECT_EQ(Recorder::instance().get("sink").size(), 50u);
 }
 
 TEST(Scheduler, ErrorStopsTheRunNamingNodeTypeAndTimestamp) {
