@@ -197,6 +197,30 @@ Status from_msg(const sensor_msgs::msg::PointCloud2& msg, PointCloud& cloud, int
     return Status::Error("the cloud has no float x, y and z fields");
   const bool normals = nx.present && ny.present && nz.present;
   const bool swap = msg.is_bigendian();
+  // Fast path for the common layout (little-endian float32 x y z, optional float32 normals, each
+  // triple contiguous): memcpy per point, non-finite points compacted out afterwards.
+  const auto packed = [&](const FieldRef& a, const FieldRef& b, const FieldRef& c) {
+    return a.datatype == pf::FLOAT32 && b.datatype == pf::FLOAT32 && c.datatype == pf::FLOAT32 &&
+           b.offset == a.offset + 4 && c.offset == a.offset + 8;
+  };
+  if (!swap && !rgb.present && packed(x, y, z) && (!normals || packed(nx, ny, nz))) {
+    cloud.points.resize(n);
+    if (normals) cloud.normals.resize(n);
+    size_t kept = 0;
+    for (uint64_t r = 0; r < height; ++r) {
+      const uint8_t* row = msg.data().data() + r * msg.row_step();
+      for (uint64_t c = 0; c < width; ++c) {
+        const uint8_t* p = row + c * step;
+        std::memcpy(cloud.points[kept].data(), p + x.offset, 12);
+        if (!cloud.points[kept].allFinite()) continue;
+        if (normals) std::memcpy(cloud.normals[kept].data(), p + nx.offset, 12);
+        ++kept;
+      }
+    }
+    cloud.points.resize(kept);
+    if (normals) cloud.normals.resize(kept);
+    return Status::Ok();
+  }
   cloud.points.reserve(n);
   if (normals) cloud.normals.reserve(n);
   if (rgb.present) cloud.rgb.reserve(n);
