@@ -5,6 +5,7 @@
 
 #include <fastdds/rtps/common/SerializedPayload.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <regex>
@@ -294,6 +295,17 @@ TEST(McapPortCodecs, RoundTrips) {
     EXPECT_EQ(out.timestamp_ns, 1234567890123);
     EXPECT_EQ(out.get<PointCloud>().points, cloud.points);
     EXPECT_EQ(out.get<PointCloud>().frame, "hand");
+    // Packed float32 with normals (the decoder's fast path): a non-finite point is dropped
+    // with its normal.
+    PointCloud holes = cloud;
+    holes.points.insert(holes.points.begin() + 1, Eigen::Vector3f(NAN, 0.f, 0.f));
+    holes.normals = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
+    ASSERT_TRUE(c->encode(make_packet<PointCloud>(holes, 5), bytes).ok());
+    ASSERT_TRUE(c->decode(bytes.data(), bytes.size(), &out).ok());
+    EXPECT_EQ(out.get<PointCloud>().points, cloud.points);
+    ASSERT_EQ(out.get<PointCloud>().normals.size(), 2u);
+    EXPECT_EQ(out.get<PointCloud>().normals[1], Eigen::Vector3f(0, 0, 1));
+    ASSERT_TRUE(c->encode(make_packet<PointCloud>(cloud, 1234567890123), bytes).ok());
     // Damaged CDR: an error, never a crash.
     for (size_t cut = 0; cut < bytes.size(); cut += 7)
       EXPECT_FALSE(c->decode(bytes.data(), cut, &out).ok()) << cut;
