@@ -20,5 +20,5 @@ target_link_libraries(affordflow PRIVATE affordflow::engine affordflow::all_node
                                          affordflow::sim ${OpenCV_LIBS} affordflow_features_algorithms
                                          affordflow_warnings)
 target_compile_definitions(affordflow PRIVATE AFFORDFLOW_VERSION="${PROJECT_VERSION}")
-target_link_libraries(affordflow PRIVATE affordflow_mcap_codecs affordflow::dds)
+target_link_libraries(affordflow PRIVATE affordflow_mcap_codecs affordflow_dds)
 install(TARGETS affordflow RUNTIME DESTINATION bin)

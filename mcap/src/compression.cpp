@@ -3,6 +3,8 @@
 #include <lz4frame.h>
 #include <zstd.h>
 
+#include <new>
+
 namespace affordflow::mcap::detail {
 
 bool known_compression(const std::string& name) {
@@ -71,12 +73,30 @@ Decompressor::~Decompressor() = default;
 bool Decompressor::decompress(const std::string& name, const uint8_t* data, size_t size,
                               uint64_t expected, std::vector<uint8_t>& out, std::string& error) {
   // The size comes from the file: refuse absurd values before allocating.
-  constexpr uint64_t kMaxChunk = uint64_t{1} << 34;  // 16 GiB
+  constexpr uint64_t kMaxChunk = uint64_t{1} << 32;  // 4 GiB
   if (expected > kMaxChunk) {
     error = "uncompressed size " + std::to_string(expected) + " is implausible";
     return false;
   }
-  out.resize(expected);
+  if (name == "zstd") {
+    // A frame that states its size must state the chunk's (checked before allocating).
+    const unsigned long long stated = ZSTD_getFrameContentSize(data, size);
+    if (stated == ZSTD_CONTENTSIZE_ERROR) {
+      error = "zstd: not a zstd frame";
+      return false;
+    }
+    if (stated != ZSTD_CONTENTSIZE_UNKNOWN && stated != expected) {
+      error = "zstd: the frame holds " + std::to_string(stated) + " bytes, the chunk states " +
+              std::to_string(expected);
+      return false;
+    }
+  }
+  try {
+    out.resize(expected);
+  } catch (const std::bad_alloc&) {
+    error = "cannot allocate " + std::to_string(expected) + " bytes for the chunk";
+    return false;
+  }
   if (name == "zstd") {
     if (!state_->zstd) state_->zstd = ZSTD_createDCtx();
     const size_t n = ZSTD_decompressDCtx(state_->zstd, out.data(), out.size(), data, size);

@@ -125,7 +125,9 @@ struct Writer::Impl {
     if (out.empty()) return true;
     const uint64_t need = offset + out.size() + options.tail_reserve;
     if (can_reserve && need > reserved_end) {
-      const uint64_t grow = std::max<uint64_t>(out.size(), 16 << 20);
+      // Grow the allocation geometrically (small files stay cheap), by at most 16 MiB.
+      const uint64_t grow = std::max<uint64_t>(
+          out.size(), std::min<uint64_t>(16 << 20, std::max<uint64_t>(offset, 64 << 10)));
       int err = file->reserve(offset, need + grow - offset);
       if (err == ENOSPC) err = file->reserve(offset, need - offset);
       if (err == EOPNOTSUPP || err == ENOSYS) {

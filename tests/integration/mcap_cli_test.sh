@@ -32,6 +32,10 @@ check "the features have one row per view (10 + header)" test "$(wc -l <"$TMP/re
 check "replay 1 = replay 2 (bytes)" cmp -s "$TMP/replay1/features.csv" "$TMP/replay2/features.csv"
 check "replay = live run (bytes)" cmp -s "$TMP/live/features.csv" "$TMP/replay1/features.csv"
 check "replayed clouds identical" diff -r -q "$TMP/replay1/clouds" "$TMP/replay2/clouds"
+# --rate keeps the recorded timing (here nanoseconds apart); the outputs are the same.
+code=$(exit_code "$AF" replay "$REC" graphs/examples/replay_views.yaml --rate 2 --out "$TMP/replay-rate" --quiet)
+check "replay --rate exits 0 (got $code: $(tail -n 2 "$TMP/err"))" test "$code" = 0
+check "replay --rate = live run (bytes)" cmp -s "$TMP/live/features.csv" "$TMP/replay-rate/features.csv"
 # --map: the same features from a graph without a source node.
 cat >"$TMP/plain.yaml" <<'YAML'
 name: plain_views

@@ -138,6 +138,7 @@ TEST(McapDdsRecord, ThirtyHertzCloudsLoseNothing) {
   const double span_s = static_cast<double>(last_log - first_log) * 1e-9;
   EXPECT_GT(span_s, 4.0) << span_s;
   EXPECT_LT(span_s, 12.0) << span_s;
+  fs::remove_all(dir);
   std::printf("recorded %d clouds of %d points over %.2f s (%.1f Hz)\n", i, kPoints, span_s,
               (i - 1) / span_s);
 }

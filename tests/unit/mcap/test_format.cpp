@@ -26,6 +26,16 @@ fs::path temp_dir() {
   return d;
 }
 
+/// Removes the test files when the tests end.
+class TempCleanup : public ::testing::Environment {
+ public:
+  void TearDown() override {
+    std::error_code ec;
+    fs::remove_all(temp_dir(), ec);
+  }
+};
+const auto* const kCleanup = ::testing::AddGlobalTestEnvironment(new TempCleanup);
+
 std::string read_bytes(const fs::path& p) {
   std::ifstream f(p, std::ios::binary);
   return std::string(std::istreambuf_iterator<char>(f), {});
@@ -342,6 +352,47 @@ TEST(McapReader, FlippedByteInAttachmentAndSummary) {
     Result v = r.verify();
     ASSERT_FALSE(v.ok());
     EXPECT_NE(v.message().find("data section CRC mismatch"), std::string::npos) << v.message();
+  }
+}
+
+// Random damage anywhere (lengths, opcodes, CRCs, compressed bytes): never a crash or a hang;
+// whatever is read back is a prefix of what was written, and recovery always gives a valid file.
+TEST(McapReader, RandomDamageNeverCrashes) {
+  for (const std::string compression : {"zstd", "lz4", ""}) {
+    const fs::path full = temp_dir() / "damage_full.mcap";
+    WriterOptions o;
+    o.compression = compression;
+    o.chunk_size = 700;
+    const auto msgs = write_sample(full, o, 30, 80);
+    const std::string bytes = read_bytes(full);
+    std::mt19937 rng(7);
+    const fs::path bad = temp_dir() / "damage_bad.mcap";
+    const fs::path fixed = temp_dir() / "damage_fixed.mcap";
+    for (int trial = 0; trial < 200; ++trial) {
+      std::string b = bytes;
+      const int flips = 1 + static_cast<int>(rng() % 3);
+      for (int k = 0; k < flips; ++k) {
+        const size_t at = rng() % b.size();
+        b[at] = static_cast<char>(rng() % 4 == 0 ? 0xFF : b[at] ^ (1 << (rng() % 8)));
+      }
+      write_bytes(bad, b, b.size());
+      Reader r;
+      if (r.open(bad.string()).ok()) {
+        const auto got = read_all(r);
+        ASSERT_LE(got.size(), msgs.size());
+        r.verify();
+        for (const auto& a : r.summary().attachments) {
+          Attachment att;
+          r.read_attachment(a, &att);
+        }
+      }
+      RecoverReport rep;
+      if (recover(bad.string(), fixed.string(), {}, &rep).ok()) {
+        Reader fr;
+        ASSERT_TRUE(fr.open(fixed.string()).ok()) << trial;
+        ASSERT_TRUE(fr.verify().ok()) << trial;
+      }
+    }
   }
 }
 

@@ -37,6 +37,16 @@ fs::path temp_dir() {
   return d;
 }
 
+/// Removes the test files when the tests end.
+class TempCleanup : public ::testing::Environment {
+ public:
+  void TearDown() override {
+    std::error_code ec;
+    fs::remove_all(temp_dir(), ec);
+  }
+};
+const auto* const kCleanup = ::testing::AddGlobalTestEnvironment(new TempCleanup);
+
 template <class PubSub, class Msg>
 std::string cdr(const Msg& m) {
   PubSub ps;
