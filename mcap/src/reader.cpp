@@ -8,7 +8,6 @@
 
 #include <cerrno>
 #include <cstring>
-#include <future>
 
 #include "bytes.h"
 #include "compression.h"
@@ -387,7 +386,6 @@ struct DecodedChunk {
   uint64_t records_size = 0;
   uint32_t record_crc = 0;
   std::string error;
-  std::future<void> done;
 
   /// `map`: the file; the record at `offset` is known to be complete.
   void decode(const uint8_t* map, bool check_crcs) {
@@ -437,7 +435,7 @@ struct DecodedChunk {
 
 struct RecordCursor::Impl {
   const Reader::Impl& r;
-  std::unique_ptr<DecodedChunk> current, ahead;
+  std::unique_ptr<DecodedChunk> current;
   bool check_crcs;
   uint64_t pos = 0;  // next top-level record
   uint64_t good = 0;
@@ -456,35 +454,6 @@ struct RecordCursor::Impl {
   std::map<uint16_t, Channel> channels;
   Attachment attachment;
   Metadata metadata;
-
-  ~Impl() {
-    if (ahead && ahead->done.valid()) ahead->done.wait();
-  }
-
-  /// Starts decoding the chunk that follows `from` (past its Message Index records) on another
-  /// thread, when it is complete in the file.
-  void prefetch(uint64_t from) {
-    if (ahead && ahead->done.valid()) ahead->done.wait();
-    uint64_t p = from;
-    while (r.size - p >= kRecordPrefix) {
-      const uint8_t op = r.map[p];
-      uint64_t len;
-      std::memcpy(&len, r.map + p + 1, 8);
-      if (len > r.size - p - kRecordPrefix) return;
-      if (op == static_cast<uint8_t>(Opcode::kMessageIndex)) {
-        p += kRecordPrefix + len;
-        continue;
-      }
-      if (op != static_cast<uint8_t>(Opcode::kChunk)) return;
-      if (!ahead) ahead = std::make_unique<DecodedChunk>();
-      ahead->offset = p;
-      DecodedChunk* d = ahead.get();
-      const uint8_t* map = r.map;
-      const bool crcs = check_crcs;
-      d->done = std::async(std::launch::async, [d, map, crcs] { d->decode(map, crcs); });
-      return;
-    }
-  }
 
   Impl(const Reader::Impl& reader, bool crcs) : r(reader), check_crcs(crcs) {
     pos = sizeof kMagic;
@@ -623,21 +592,10 @@ struct RecordCursor::Impl {
           done = true;
           return false;
         case Opcode::kChunk: {
-          // The chunk was usually decoded ahead, on another thread, while the previous one was
-          // being read (decompression and CRCs overlap the caller's work: 2x on replay).
-          DecodedChunk* d = nullptr;
-          if (ahead && ahead->offset == at) {
-            ahead->done.wait();
-            std::swap(current, ahead);
-            d = current.get();
-          } else {
-            if (ahead) ahead->done.wait();
-            ahead.reset();
-            if (!current) current = std::make_unique<DecodedChunk>();
-            current->offset = at;
-            current->decode(r.map, check_crcs);
-            d = current.get();
-          }
+          if (!current) current = std::make_unique<DecodedChunk>();
+          current->offset = at;
+          current->decode(r.map, check_crcs);
+          DecodedChunk* d = current.get();
           if (!d->error.empty()) return fail(at, d->error);
           if (check_crcs) {
             advance_crc(at);
@@ -652,7 +610,6 @@ struct RecordCursor::Impl {
           chunk_end_pos = end;
           rpos = 0;
           pos = end;
-          prefetch(end);
           continue;
         }
         case Opcode::kSchema: {
