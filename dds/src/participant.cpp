@@ -231,26 +231,35 @@ Participant::~Participant() {
 
 fdds::Topic* Participant::topic(const std::string& dds_name, const TopicCodec& codec,
                                 Status* status) {
+  return topic(
+      dds_name, codec.dds_type(),
+      [&codec](FailureCounter counter) { return codec.make_type_support(std::move(counter)); },
+      status);
+}
+
+fdds::Topic* Participant::topic(const std::string& dds_name, const std::string& dds_type,
+                                const std::function<fdds::TypeSupport(FailureCounter)>& make,
+                                Status* status) {
   std::lock_guard<std::mutex> lock(mutex_);
   *status = Status::Ok();
   if (auto it = topics_.find(dds_name); it != topics_.end()) {
-    if (it->second->get_type_name() != codec.dds_type()) {
+    if (it->second->get_type_name() != dds_type) {
       *status = Status::Error("topic '" + dds_name + "' is used in this process with type " +
-                              it->second->get_type_name() + ", not " + codec.dds_type());
+                              it->second->get_type_name() + ", not " + dds_type);
       return nullptr;
     }
     return it->second;
   }
-  if (!failures_.count(codec.dds_type())) {
+  if (!failures_.count(dds_type)) {
     auto counter = std::make_shared<std::atomic<uint64_t>>(0);
-    fdds::TypeSupport ts = codec.make_type_support(counter);
+    fdds::TypeSupport ts = make(counter);
     if (ts.register_type(participant_) != ReturnCode_t::RETCODE_OK) {
-      *status = Status::Error("cannot register DDS type " + codec.dds_type());
+      *status = Status::Error("cannot register DDS type " + dds_type);
       return nullptr;
     }
-    failures_[codec.dds_type()] = counter;
+    failures_[dds_type] = counter;
   }
-  fdds::Topic* t = participant_->create_topic(dds_name, codec.dds_type(), fdds::TOPIC_QOS_DEFAULT);
+  fdds::Topic* t = participant_->create_topic(dds_name, dds_type, fdds::TOPIC_QOS_DEFAULT);
   if (!t) {
     *status = Status::Error("cannot create DDS topic '" + dds_name + "'");
     return nullptr;

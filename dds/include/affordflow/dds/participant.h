@@ -21,6 +21,7 @@
 
 #include <atomic>
 #include <cstdint>
+#include <functional>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -76,6 +77,10 @@ class Participant {
   /// The topic of a DDS name, created on first use with the codec's type (registered once).
   /// An error when the name is already used here with another type.
   fdds::Topic* topic(const std::string& dds_name, const TopicCodec& codec, Status* status);
+  /// The same for a type without a port codec (e.g. the simulator service's messages): `make`
+  /// builds its type support, counting undecodable samples in the counter it is given.
+  fdds::Topic* topic(const std::string& dds_name, const std::string& dds_type,
+                     const std::function<fdds::TypeSupport(FailureCounter)>& make, Status* status);
   /// Samples of a type whose CDR could not be deserialised, on this participant.
   uint64_t undecodable(const std::string& dds_type) const;
 
