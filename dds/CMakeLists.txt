@@ -53,6 +53,21 @@ target_link_libraries(affordflow_dds
 target_sources(affordflow_nodes PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/nodes/dds_nodes.cpp)
 target_link_libraries(affordflow_nodes PUBLIC affordflow_dds PRIVATE spdlog::spdlog)
 
+# The simulator as a DDS service (affordflow sim serve) and its client, the "dds" executor of
+# sim_action_trials.
+if(TARGET affordflow_sim)
+  add_library(affordflow_sim_service STATIC src/sim_service.cpp)
+  target_link_libraries(affordflow_sim_service
+    PUBLIC affordflow_dds affordflow::sim
+    PRIVATE spdlog::spdlog affordflow_warnings)
+  target_sources(affordflow_nodes PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/nodes/sim_executor.cpp)
+  target_link_libraries(affordflow_nodes PUBLIC affordflow_sim_service)
+  if(TARGET affordflow_learning_algorithms)
+    # Action selection on the servers: the learning nodes' executor "sim_dds".
+    target_sources(affordflow_nodes PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/nodes/sim_dds_action_executor.cpp)
+  endif()
+endif()
+
 install(FILES ${AFFORDFLOW_SCHEMA_DIR}/builtin_interfaces.idl ${AFFORDFLOW_SCHEMA_DIR}/std_msgs.idl
               ${AFFORDFLOW_SCHEMA_DIR}/sensor_msgs.idl ${AFFORDFLOW_SCHEMA_DIR}/geometry_msgs.idl
               ${AFFORDFLOW_SCHEMA_DIR}/affordflow_msgs.idl

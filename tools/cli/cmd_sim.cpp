@@ -7,6 +7,7 @@
 #include <fstream>
 #include <iostream>
 
+#include "affordflow/dds/sim_service.h"
 #include "affordflow/sim/camera.h"
 #include "affordflow/sim/world.h"
 #include "cli/commands.h"
@@ -190,6 +191,34 @@ void add_sim_command(CLI::App& app, int* exit_code) {
         std::ofstream(stem + ".json") << meta.dump(2) << "\n";
         std::cout << "wrote " << stem << "_{depth_mm,color,label}.png and " << stem << ".json\n";
       });
+    });
+  }
+
+  {
+    auto* cmd = sim->add_subcommand(
+        "serve",
+        "answer action requests over DDS (topics rt/affordflow/sim/{request,result,servers}) "
+        "until SIGINT/SIGTERM");
+    struct ServeArgs {
+      int workers = 1;
+      int domain = -1;
+      std::string profile, name;
+    };
+    auto a = std::make_shared<ServeArgs>();
+    cmd->add_option("--workers", a->workers,
+                    "server processes (the simulator runs one step at a time per process)")
+        ->check(CLI::Range(1, 256));
+    cmd->add_option("--domain", a->domain, "DDS domain id (default AFFORDFLOW_DDS_DOMAIN or 0)")
+        ->check(CLI::Range(0, 232));
+    cmd->add_option("--dds-profile", a->profile,
+                    "local (default: this machine only), network, or a Fast DDS XML file");
+    cmd->add_option("--name", a->name, "server name (default hostname:pid; workers add /k)");
+    cmd->callback([=]() {
+      dds::SimServerOptions o;
+      o.domain = a->domain;
+      o.profile = a->profile;
+      o.name = a->name;
+      *exit_code = dds::serve_simulator(o, a->workers);
     });
   }
 
