@@ -10,6 +10,7 @@ description: >
 params:
   seed: {default: 1, doc: seed of every random draw (simulation and learning)}
   trials: {default: 4, doc: drag trials per tool-pose and direction}
+  executor: {default: local, doc: "where the drags run: local (in this process) or dds (simulator servers started with affordflow sim serve; domain from --dds-domain); the same records either way"}
   runs: {default: 50, doc: RAND splits}
   epochs: {default: 100, doc: batch epochs of both SOMs}
   samples: {default: 30, doc: augmented OMS-EGI vectors per tool-pose and preset}
@@ -22,7 +23,7 @@ nodes:
     params: {phis: [-90, 0, 90]}
   drag:
     type: sim_action_trials
-    params: {action: drag, trials: "${trials}", seed: "${seed}"}
+    params: {action: drag, trials: "${trials}", seed: "${seed}", executor: "${executor}"}
   trials_table:
     type: csv_sink
     params: {path: drag_trials.csv}

@@ -1,11 +1,14 @@
 // Engine nodes of the simulator: tool-pose sweeps and action trials.
+#include <spdlog/spdlog.h>
 #include <charconv>
+#include <deque>
 #include <filesystem>
 #include <memory>
 
 #include "affordflow/engine/registry.h"
 #include "affordflow/sim/camera.h"
 #include "affordflow/sim/parallel.h"
+#include "affordflow/sim/remote.h"
 #include "affordflow/sim/tool_pose.h"
 #include "affordflow/sim/world.h"
 #include "affordflow/types/record.h"
@@ -141,7 +144,24 @@ struct TrialsParams {
     v("values", values,
       "action parameters; empty = the thesis's: drag theta 0..315 step 45, pull alpha -5..5 cm");
     v("seed", seed, "base seed; every action's seed derives from it and the action's identity");
+    v("executor", executor,
+      "local (the simulator in this process) or dds (simulator servers, affordflow sim serve; "
+      "built-in tools only; same records)",
+      one_of({"local", "dds"}));
+    v("domain", domain, "executor dds: DDS domain id; -1 = AFFORDFLOW_DDS_DOMAIN or 0",
+      range(-1, 232));
+    v("window", window, "executor dds: requests in flight per server; 0 = 4", range(0, 4096));
+    v("server_timeout_s", server_timeout_s,
+      "executor dds: a server silent this long is dead and its requests go to another",
+      range(0.1, 600.0));
+    v("wait_servers_s", wait_servers_s, "executor dds: fail when no server is alive for this long",
+      range(0.0, 86400.0));
   }
+  std::string executor = "local";
+  int64_t domain = -1;
+  int64_t window = 0;
+  double server_timeout_s = 2.0;
+  double wait_servers_s = 60.0;
 };
 
 /// Runs every action of a tool-pose (trials x values) in the simulator; emits one Record per
@@ -171,10 +191,74 @@ class ActionTrials : public Node {
     }
     columns_ = std::make_shared<const std::vector<std::string>>(trial_columns());
   }
+  Status open(const NodeEnvironment& env) override {
+    name_ = env.name;
+    if (p_.executor != "dds") return Status::Ok();
+    RemoteOptions o;
+    o.domain = static_cast<int>(p_.domain);
+    o.window = static_cast<int>(p_.window);
+    o.server_timeout_s = p_.server_timeout_s;
+    o.wait_servers_s = p_.wait_servers_s;
+    try {
+      remote_ = make_remote_executor("dds", o);
+    } catch (const std::exception& e) {
+      return Status::Error(std::string("executor dds: ") + e.what());
+    }
+    return Status::Ok();
+  }
   Status process(ProcessContext& ctx) override {
     const ToolPose& tp = ctx.get<ToolPose>("pose");
     const size_t n = static_cast<size_t>(p_.trials) * p_.values.size();
+    std::vector<uint64_t> seeds = action_seeds(tp);
+    if (remote_) {
+      // Every action goes to the servers at once; records leave in the in-process order, each
+      // tool-pose's once all its results are back, while later tool-poses are in flight.
+      if (tp.tool->source != "procedural")
+        return Status::Error("executor dds: tool " + tp.tool->name + " comes from " +
+                             tp.tool->source + "; simulator servers know the built-in tools only");
+      InFlight f{ctx.input("pose"), ctx.timestamp(), std::move(seeds), {}};
+      for (size_t i = 0; i < n; ++i)
+        f.tickets.push_back(remote_->submit(RemoteAction{
+            tp.tool->name, tp.grasp, p_.action, p_.values[i % p_.values.size()], f.seeds[i]}));
+      queued_ += n;
+      in_flight_.push_back(std::move(f));
+      while (!in_flight_.empty() && queued_ - in_flight_.front().tickets.size() >= kMaxQueued) {
+        Status s = emit_oldest(ctx);
+        if (!s.ok()) return s;
+      }
+      return Status::Ok();
+    }
     std::vector<ActionResult> results(n);
+    parallel_for(n, 1, [&](size_t i) {
+      const double v = p_.values[i % p_.values.size()];
+      results[i] = p_.action == "drag" ? drag(*tp.tool, tp.grasp, v, seeds[i])
+                                       : pull(*tp.tool, tp.grasp, v, seeds[i]);
+    });
+    emit_records(ctx, tp, ctx.timestamp(), results, seeds);
+    return Status::Ok();
+  }
+  Status finish(ProcessContext& ctx) override {
+    while (!in_flight_.empty()) {
+      Status s = emit_oldest(ctx);
+      if (!s.ok()) return s;
+    }
+    if (remote_) spdlog::info("{}: executor dds: {}", name_, remote_->summary());
+    return Status::Ok();
+  }
+
+ private:
+  /// Actions queued at the executor beyond the oldest tool-pose's (the executor bounds what is
+  /// on the wire; this bounds what waits in this process).
+  static constexpr size_t kMaxQueued = 256;
+  struct InFlight {
+    Packet pose;
+    int64_t timestamp;
+    std::vector<uint64_t> seeds;
+    std::vector<uint64_t> tickets;
+  };
+
+  std::vector<uint64_t> action_seeds(const ToolPose& tp) const {
+    const size_t n = static_cast<size_t>(p_.trials) * p_.values.size();
     std::vector<uint64_t> seeds(n);
     const std::string id =
         tp.tool->name + "/" + fmt(tp.grasp.phi_deg) + "/" + fmt(tp.grasp.delta_cm);
@@ -182,11 +266,30 @@ class ActionTrials : public Node {
       seeds[i] = derive_seed(static_cast<uint64_t>(p_.seed),
                              p_.action + "/" + id + "/" + std::to_string(i / p_.values.size()) +
                                  "/" + fmt(p_.values[i % p_.values.size()]));
-    parallel_for(n, 1, [&](size_t i) {
-      const double v = p_.values[i % p_.values.size()];
-      results[i] = p_.action == "drag" ? drag(*tp.tool, tp.grasp, v, seeds[i])
-                                       : pull(*tp.tool, tp.grasp, v, seeds[i]);
-    });
+    return seeds;
+  }
+
+  Status emit_oldest(ProcessContext& ctx) {
+    InFlight f = std::move(in_flight_.front());
+    in_flight_.pop_front();
+    queued_ -= f.tickets.size();
+    std::vector<ActionResult> results;
+    std::string error;
+    for (uint64_t t : f.tickets) {
+      try {
+        results.push_back(remote_->wait(t));  // every ticket is waited for once
+      } catch (const std::exception& e) {
+        if (error.empty()) error = e.what();
+      }
+    }
+    if (!error.empty()) return Status::Error("executor dds: " + error);
+    emit_records(ctx, f.pose.get<ToolPose>(), f.timestamp, results, f.seeds);
+    return Status::Ok();
+  }
+
+  void emit_records(ProcessContext& ctx, const ToolPose& tp, int64_t timestamp,
+                    const std::vector<ActionResult>& results, const std::vector<uint64_t>& seeds) {
+    const size_t n = results.size();
     for (size_t i = 0; i < n; ++i) {
       const ActionResult& r = results[i];
       auto rec = std::make_shared<Record>();
@@ -209,14 +312,16 @@ class ActionTrials : public Node {
                      r.object_start.y(),
                      std::to_string(seeds[i])};
       ctx.emit<Record>("trials", std::move(rec),
-                       ctx.timestamp() * static_cast<int64_t>(n) + static_cast<int64_t>(i));
+                       timestamp * static_cast<int64_t>(n) + static_cast<int64_t>(i));
     }
-    return Status::Ok();
   }
 
- private:
   Params p_;
   std::shared_ptr<const std::vector<std::string>> columns_;
+  std::string name_;
+  std::unique_ptr<RemoteExecutor> remote_;
+  std::deque<InFlight> in_flight_;
+  size_t queued_ = 0;
 };
 AFFORDFLOW_REGISTER_NODE(ActionTrials);
 
