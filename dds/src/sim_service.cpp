@@ -228,9 +228,9 @@ struct SimServer::Impl {
       res.error(error);
       spdlog::warn("sim server {}: request {}: {}", name, req.correlation_id(), error);
     }
+    served.fetch_add(1);  // before the write: a client that has the answer sees it counted
     if (!results->write(&res))
       spdlog::error("sim server {}: cannot write the result of {}", name, req.correlation_id());
-    served.fetch_add(1);
   }
 
   void run() {

@@ -35,7 +35,7 @@ struct SimServerOptions {
 };
 
 struct SimServerStats {
-  uint64_t served = 0;     ///< results written (errors included)
+  uint64_t served = 0;     ///< requests answered (errors included)
   uint64_t errors = 0;     ///< requests answered with an error (unknown tool, bad action ...)
   uint64_t malformed = 0;  ///< samples that could not be decoded
   uint64_t others = 0;     ///< requests addressed to other servers
