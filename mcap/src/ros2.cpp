@@ -72,15 +72,19 @@ const std::map<std::string, Definition>& definitions() {
         "uint8 state\nfloat64 wall_s\nuint64 firings\nuint64 drops\nstring error\n",
         {"std_msgs/msg/Header"}}},
       {"affordflow_msgs/msg/ActionRequest",
-       {"string correlation_id\nstring tool\nfloat64 phi_deg\nfloat64 delta_cm\nstring action\n"
-        "float64 param\nuint64 seed\nbool want_depth\nstd_msgs/Header header\n",
+       {"string correlation_id\nstring server\nstring tool\nfloat64 phi_deg\nfloat64 delta_cm\n"
+        "string action\nfloat64 param\nuint64 seed\nstd_msgs/Header header\n",
         {"std_msgs/msg/Header"}}},
       {"affordflow_msgs/msg/ActionResult",
-       {"string correlation_id\nstring server\nbool feasible\nfloat64 effect_m\nfloat64 dx_m\n"
-        "float64 dy_m\nfloat64 direction_deg\nfloat64 rotation_deg\nbool touched\n"
-        "float64 object_x_m\nfloat64 object_y_m\nstring error\nsensor_msgs/Image[] depth_frames\n"
+       {"string correlation_id\nstring server\nbool feasible\nstring reason\nfloat64 effect_m\n"
+        "float64 dx_m\nfloat64 dy_m\nfloat64 direction_deg\nfloat64 rotation_deg\nbool touched\n"
+        "float64 object_x_m\nfloat64 object_y_m\nfloat64 object_z_m\nstring error\n"
         "std_msgs/Header header\n",
-        {"sensor_msgs/msg/Image", "std_msgs/msg/Header"}}},
+        {"std_msgs/msg/Header"}}},
+      {"affordflow_msgs/msg/SimServerStatus",
+       {"string server\nuint32 workers\nuint64 served\nuint64 dropped\nbool stopping\n"
+        "std_msgs/Header header\n",
+        {"std_msgs/msg/Header"}}},
   };
   return defs;
 }

@@ -166,19 +166,29 @@ std::map<std::string, std::string> samples() {
   {
     affordflow_msgs::msg::ActionRequest m;
     m.correlation_id("c1");
+    m.server("s1");
     m.tool("hoe1");
     m.seed(42);
-    m.want_depth(true);
     out["affordflow_msgs/msg/ActionRequest"] =
         cdr<affordflow_msgs::msg::ActionRequestPubSubType>(m);
   }
   {
     affordflow_msgs::msg::ActionResult m;
     m.correlation_id("c1");
-    m.feasible(true);
+    m.feasible(false);
+    m.reason("out of reach");
     m.effect_m(0.05);
-    m.depth_frames({sample_image()});
+    m.object_z_m(-0.13);
     out["affordflow_msgs/msg/ActionResult"] = cdr<affordflow_msgs::msg::ActionResultPubSubType>(m);
+  }
+  {
+    affordflow_msgs::msg::SimServerStatus m;
+    m.server("s1");
+    m.workers(2);
+    m.served(7);
+    stamp(m.header(), 10);
+    out["affordflow_msgs/msg/SimServerStatus"] =
+        cdr<affordflow_msgs::msg::SimServerStatusPubSubType>(m);
   }
   {
     affordflow_msgs::msg::CameraView m;
@@ -229,7 +239,7 @@ std::vector<std::string> msg_fields(const std::string& text) {
 
 TEST(McapMessages, EveryTypeRoundTripsThroughAFile) {
   const auto msgs = samples();
-  ASSERT_EQ(msgs.size(), 11u);
+  ASSERT_EQ(msgs.size(), 12u);  // every message type of schemas/*.idl
   const fs::path path = temp_dir() / "types.mcap";
   std::map<std::string, uint16_t> channel;
   {
@@ -268,8 +278,8 @@ TEST(McapMessages, EveryTypeRoundTripsThroughAFile) {
   auto result =
       from_cdr<affordflow_msgs::msg::ActionResultPubSubType, affordflow_msgs::msg::ActionResult>(
           got["affordflow_msgs/msg/ActionResult"]);
-  ASSERT_EQ(result.depth_frames().size(), 1u);
-  EXPECT_EQ(result.depth_frames()[0], sample_image());
+  EXPECT_EQ(result.reason(), "out of reach");
+  EXPECT_EQ(result.object_z_m(), -0.13);
 }
 
 // The ros2msg texts name the IDL's members in the IDL's order (the CDR layout depends on it).
