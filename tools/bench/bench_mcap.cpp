@@ -174,6 +174,11 @@ const std::string& recording() {
   static const std::string path = [] {
     const std::string p = bench_path("bench_mcap_read.mcap");
     write_recording(p, "zstd", nullptr);
+    static const std::string to_remove = p;
+    std::atexit([] {  // the benchmark leaves nothing behind in the directory it measures
+      std::error_code ec;
+      fs::remove(to_remove, ec);
+    });
     return p;
   }();
   return path;
