@@ -68,12 +68,7 @@ Status column_value(const Record& r, const char* name, double* out) {
   const int i = r.column_index(name);
   if (i < 0)
     return Status::Error(std::string("shape2d: anchors record has no column '") + name + "'");
-  const RecordValue& v = r.values[static_cast<size_t>(i)];
-  if (const double* d = std::get_if<double>(&v)) {
-    *out = *d;
-  } else if (const int64_t* n = std::get_if<int64_t>(&v)) {
-    *out = static_cast<double>(*n);
-  } else {
+  if (!record_number(r.values[static_cast<size_t>(i)], out)) {
     return Status::Error(std::string("shape2d: anchors column '") + name + "' is not a number");
   }
   return Status::Ok();

@@ -118,15 +118,7 @@ std::string cell_text(const RecordValue& v) {
 }
 
 bool cell_number(const RecordValue& v, double& out) {
-  if (const auto* d = std::get_if<double>(&v)) {
-    out = *d;
-    return true;
-  }
-  if (const auto* i = std::get_if<int64_t>(&v)) {
-    out = static_cast<double>(*i);
-    return true;
-  }
-  return false;
+  return record_number(v, &out);
 }
 
 std::string where(const std::string& name, size_t row, const std::string& tool) {

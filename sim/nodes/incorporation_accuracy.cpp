@@ -212,25 +212,8 @@ struct AccuracyParams {
   }
 };
 
-double number(const Record& r, const char* column) {
-  const int i = r.column_index(column);
-  if (i < 0) throw std::invalid_argument(std::string("record has no column '") + column + "'");
-  const RecordValue& v = r.values[static_cast<size_t>(i)];
-  if (const double* d = std::get_if<double>(&v)) return *d;
-  if (const int64_t* n = std::get_if<int64_t>(&v)) return static_cast<double>(*n);
-  throw std::invalid_argument(std::string("column '") + column + "' is not a number");
-}
-
-std::string text(const Record& r, const char* column) {
-  const int i = r.column_index(column);
-  if (i < 0) return "";
-  const std::string* s = std::get_if<std::string>(&r.values[static_cast<size_t>(i)]);
-  return s ? *s : "";
-}
-
 Eigen::Vector3d vec(const Record& r, const std::string& prefix) {
-  return {number(r, (prefix + "_x").c_str()), number(r, (prefix + "_y").c_str()),
-          number(r, (prefix + "_z").c_str())};
+  return {r.number(prefix + "_x"), r.number(prefix + "_y"), r.number(prefix + "_z")};
 }
 
 template <class T>
@@ -393,26 +376,27 @@ class IncorporationAccuracy : public Node {
       const PointCloud* rec = find(recs, ts);
       if (rec) r.nn_mm = 1000 * mean_surface_distance(tool, tp->grasp, rec->points);
       if (const Record* rep = find(reports, ts)) {
-        r.rec_rejected = static_cast<int>(number(*rep, "rejected"));
+        r.rec_rejected = static_cast<int>(rep->number("rejected"));
       }
       Eigen::Vector3d tip_rec, tip_pose;
       const Record* frame = find(frames, ts);
       if (frame) {
         tip_rec = vec(*frame, "tooltip");
         r.rec_tip_mm = 1000 * (tip_rec - tip).norm();
-        r.rec_phi_err = phi_error_deg(number(*frame, "phi_deg"), r.phi, r.symmetry_period);
+        r.rec_phi_err = phi_error_deg(frame->number("phi_deg"), r.phi, r.symmetry_period);
       } else if (ctx.collected("frames").size() > 0) {
         r.error = "no tool frame (reconstruction failed)";
       }
       const Record* est = find(estimates, ts);
       if (est) {
-        r.pose_ok = number(*est, "ok") != 0.0;
+        r.pose_ok = est->number("ok") != 0.0;
         if (r.pose_ok) {
           tip_pose = vec(*est, "tooltip");
           r.pose_tip_mm = 1000 * (tip_pose - tip).norm();
-          r.pose_phi_err = phi_error_deg(number(*est, "phi_deg"), r.phi, r.symmetry_period);
+          r.pose_phi_err = phi_error_deg(est->number("phi_deg"), r.phi, r.symmetry_period);
         } else {
-          r.error += (r.error.empty() ? "" : "; ") + text(*est, "error");
+          r.error += (r.error.empty() ? "" : "; ") +
+                     (est->column_index("error") >= 0 ? est->text("error") : std::string());
         }
       }
       if (!pictures_.empty()) {

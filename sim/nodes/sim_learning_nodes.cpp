@@ -57,24 +57,6 @@ struct AssembleParams {
   }
 };
 
-double number_of(const Record& r, const char* column, const std::string& where) {
-  const int i = r.column_index(column);
-  if (i < 0) throw std::invalid_argument(where + ": no column '" + column + "'");
-  const RecordValue& v = r.values[static_cast<size_t>(i)];
-  if (const double* d = std::get_if<double>(&v)) return *d;
-  if (const int64_t* n = std::get_if<int64_t>(&v)) return static_cast<double>(*n);
-  throw std::invalid_argument(where + ": column '" + column + "' is not a number");
-}
-
-std::string text_of(const Record& r, const char* column, const std::string& where) {
-  const int i = r.column_index(column);
-  if (i < 0) throw std::invalid_argument(where + ": no column '" + column + "'");
-  if (const std::string* s = std::get_if<std::string>(&r.values[static_cast<size_t>(i)])) {
-    return *s;
-  }
-  throw std::invalid_argument(where + ": column '" + column + "' is not text");
-}
-
 /// Collects the streams of a gathering run and builds the dataset: one row per (tool-pose,
 /// trial), effects by action value in increasing order, every tool-pose's feature vectors
 /// (one per preset, from any number of feature nodes) on each of its trials.
@@ -139,22 +121,22 @@ class AssembleDataset : public Node {
     for (const Packet& p : ctx.collected("trials")) {
       const Record& r = p.get<Record>();
       const std::string where = "trials record " + std::to_string(row++);
-      const PoseKey key{text_of(r, "tool", where), number_of(r, "phi_deg", where),
-                        number_of(r, "delta_cm", where)};
+      const PoseKey key{r.text("tool", where), r.number("phi_deg", where),
+                        r.number("delta_cm", where)};
       auto it = pose_ts.find(key);
       if (it == pose_ts.end()) {
         throw std::invalid_argument(where + " (tool " + std::get<0>(key) +
                                     "): its tool-pose is not among the 'pose' inputs");
       }
-      const auto trial = static_cast<int64_t>(number_of(r, "trial", where));
-      const double value = number_of(r, "param", where);
-      const double effect = number_of(r, p_.effect_column.c_str(), where);
+      const auto trial = static_cast<int64_t>(r.number("trial", where));
+      const double value = r.number("param", where);
+      const double effect = r.number(p_.effect_column, where);
       if (!std::isfinite(effect)) {
         throw std::invalid_argument(where + " (tool " + std::get<0>(key) + "): effect '" +
                                     p_.effect_column + "' is not finite");
       }
       if (r.column_index("action") >= 0) {
-        const std::string a = text_of(r, "action", where);
+        const std::string a = r.text("action", where);
         if (!action.empty() && a != action) {
           throw std::invalid_argument(where + ": action '" + a + "' after '" + action +
                                       "': one dataset holds one action");
