@@ -152,14 +152,36 @@ void estimate_normals(PointCloud& cloud, int k, const Eigen::Vector3f& viewpoint
   }
 }
 
+namespace {
+/// The indices subsample keeps: evenly strided.
+std::vector<size_t> subsample_indices(size_t n, size_t max_points) {
+  std::vector<size_t> out;
+  out.reserve(max_points);
+  const double step = static_cast<double>(n) / static_cast<double>(max_points);
+  for (size_t i = 0; i < max_points; ++i)
+    out.push_back(static_cast<size_t>(static_cast<double>(i) * step));
+  return out;
+}
+}  // namespace
+
 std::vector<Eigen::Vector3f> subsample(const std::vector<Eigen::Vector3f>& points,
                                        size_t max_points) {
   if (points.size() <= max_points || max_points == 0) return points;
   std::vector<Eigen::Vector3f> out;
   out.reserve(max_points);
-  const double step = static_cast<double>(points.size()) / static_cast<double>(max_points);
-  for (size_t i = 0; i < max_points; ++i)
-    out.push_back(points[static_cast<size_t>(static_cast<double>(i) * step)]);
+  for (size_t i : subsample_indices(points.size(), max_points)) out.push_back(points[i]);
+  return out;
+}
+
+PointCloud subsample(const PointCloud& cloud, size_t max_points) {
+  if (cloud.size() <= max_points || max_points == 0) return cloud;
+  PointCloud out;
+  out.frame = cloud.frame;
+  for (size_t i : subsample_indices(cloud.size(), max_points)) {
+    out.points.push_back(cloud.points[i]);
+    if (cloud.has_normals()) out.normals.push_back(cloud.normals[i]);
+    if (cloud.has_colors()) out.rgb.push_back(cloud.rgb[i]);
+  }
   return out;
 }
 

@@ -39,5 +39,7 @@ void estimate_normals(PointCloud& cloud, int k, const Eigen::Vector3f& viewpoint
 /// Every `stride`-th point so that at most `max_points` remain (deterministic, no RNG).
 std::vector<Eigen::Vector3f> subsample(const std::vector<Eigen::Vector3f>& points,
                                        size_t max_points);
+/// The same points of a cloud, with their normals and colours.
+PointCloud subsample(const PointCloud& cloud, size_t max_points);
 
 }  // namespace affordflow

@@ -43,10 +43,25 @@ IcpResult evaluate_alignment(const std::vector<Eigen::Vector3f>& source, const I
 
 IcpResult icp(const std::vector<Eigen::Vector3f>& source, const IcpTarget& target,
               const Eigen::Isometry3d& init, const IcpParams& params) {
+  return icp(source, {}, target, init, params);
+}
+
+IcpResult icp(const std::vector<Eigen::Vector3f>& source,
+              const std::vector<Eigen::Vector3f>& source_normals, const IcpTarget& target,
+              const Eigen::Isometry3d& init, const IcpParams& params) {
   IcpResult result;
   result.transform = init;
   if (source.empty() || target.tree().size() == 0) return result;
   const bool plane = params.point_to_plane && target.has_normals();
+  const bool check_normals = params.max_normal_angle_deg > 0 && target.has_normals() &&
+                             source_normals.size() == source.size();
+  const float min_cos =
+      static_cast<float>(std::cos(params.max_normal_angle_deg * 0.017453292519943295));
+  const auto& tnormals = target.normals();
+  // Whether source point i (normal turned by R) may pair with target point idx.
+  const auto compatible = [&](const Eigen::Matrix3f& R, size_t i, uint32_t idx) {
+    return !check_normals || (R * source_normals[i]).dot(tnormals[idx]) >= min_cos;
+  };
   const float max_d2 =
       static_cast<float>(params.max_correspondence_m * params.max_correspondence_m);
   const auto& tpts = target.tree().points();
@@ -61,11 +76,11 @@ IcpResult icp(const std::vector<Eigen::Vector3f>& source, const IcpTarget& targe
       Eigen::Matrix<double, 6, 1> b = Eigen::Matrix<double, 6, 1>::Zero();
       size_t used = 0;
       const double w = params.point_weight;
-      for (const auto& s : source) {
-        const Eigen::Vector3f pf = R * s + T;
+      for (size_t i = 0; i < source.size(); ++i) {
+        const Eigen::Vector3f pf = R * source[i] + T;
         uint32_t idx;
         float d2;
-        if (!target.tree().nearest(pf, idx, d2) || d2 > max_d2) continue;
+        if (!target.tree().nearest(pf, idx, d2) || d2 > max_d2 || !compatible(R, i, idx)) continue;
         const Eigen::Vector3d p = pf.cast<double>();
         const Eigen::Vector3d q = tpts[idx].cast<double>();
         const Eigen::Vector3d n = target.normals()[idx].cast<double>();
@@ -96,11 +111,11 @@ IcpResult icp(const std::vector<Eigen::Vector3f>& source, const IcpTarget& targe
       Eigen::Matrix3d H = Eigen::Matrix3d::Zero();
       size_t used = 0;
       // Two passes would need the pairs stored; accumulate raw sums instead.
-      for (const auto& s : source) {
-        const Eigen::Vector3f pf = R * s + T;
+      for (size_t i = 0; i < source.size(); ++i) {
+        const Eigen::Vector3f pf = R * source[i] + T;
         uint32_t idx;
         float d2;
-        if (!target.tree().nearest(pf, idx, d2) || d2 > max_d2) continue;
+        if (!target.tree().nearest(pf, idx, d2) || d2 > max_d2 || !compatible(R, i, idx)) continue;
         const Eigen::Vector3d p = pf.cast<double>();
         const Eigen::Vector3d q = tpts[idx].cast<double>();
         ms += p;

@@ -20,6 +20,10 @@ struct IcpParams {
   double rotation_epsilon_rad = 1e-4;   ///< ... and turns less than this
   bool point_to_plane = false;          ///< needs target normals
   double point_weight = 0.05;           ///< point-to-plane: weight of the point-to-point term
+  /// Pairs whose normals (the source's turned by the current estimate, and the target's) differ
+  /// by more than this are not used; 0 = off. Needs source and target normals. Two views of a
+  /// bar that see different faces then do not pull one face onto the other.
+  double max_normal_angle_deg = 0;
 };
 
 struct IcpResult {
@@ -47,6 +51,10 @@ class IcpTarget {
 /// Aligns `source` (starting from `init`, source -> target) to `target`. Empty inputs give a
 /// result with 0 inliers and converged false.
 IcpResult icp(const std::vector<Eigen::Vector3f>& source, const IcpTarget& target,
+              const Eigen::Isometry3d& init, const IcpParams& params);
+/// The same with source normals (one per source point), used by `max_normal_angle_deg`.
+IcpResult icp(const std::vector<Eigen::Vector3f>& source,
+              const std::vector<Eigen::Vector3f>& source_normals, const IcpTarget& target,
               const Eigen::Isometry3d& init, const IcpParams& params);
 
 /// Inliers and RMS distance of `source` mapped by `t` against the target (no iteration).

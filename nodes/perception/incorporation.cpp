@@ -45,7 +45,7 @@ float depth_at(const Image& depth, int u, int v) {
 /// Fraction of model points (hand frame) the camera sees through: in front of the measured
 /// depth by more than `margin` along the pixel's ray.
 double free_space_violation(const std::vector<Eigen::Vector3f>& hand_points,
-                            const DepthFrame& frame, double margin) {
+                            const DepthFrame& frame, double margin, int window_px) {
   const Eigen::Isometry3d T_camera_hand = frame.T_robot_camera.inverse() * frame.T_robot_hand;
   const Eigen::Matrix3f R = T_camera_hand.linear().cast<float>();
   const Eigen::Vector3f T = T_camera_hand.translation().cast<float>();
@@ -57,7 +57,16 @@ double free_space_violation(const std::vector<Eigen::Vector3f>& hand_points,
     const int u = static_cast<int>(std::lround(in.fx * c.x() / c.z() + in.cx));
     const int v = static_cast<int>(std::lround(in.fy * c.y() / c.z() + in.cy));
     if (u < 0 || v < 0 || u >= frame.depth.width || v >= frame.depth.height) continue;
-    const float d = depth_at(frame.depth, u, v);
+    // The nearest measurement around the pixel: a point on the silhouette's rim projects next
+    // to pixels that see the tool, and is not free space because its own pixel sees past it.
+    float d = 0;
+    for (int dv = -window_px; dv <= window_px; ++dv)
+      for (int du = -window_px; du <= window_px; ++du) {
+        const int uu = u + du, vv = v + dv;
+        if (uu < 0 || vv < 0 || uu >= frame.depth.width || vv >= frame.depth.height) continue;
+        const float z = depth_at(frame.depth, uu, vv);
+        if (z > 0 && (d <= 0 || z < d)) d = z;
+      }
     if (d <= 0) continue;
     ++checked;
     if (c.z() < d - margin) ++violations;
@@ -86,6 +95,8 @@ ViewCloud view_to_cloud(const DepthFrame& view, const ViewCloudParams& p) {
   cloud = remove_sphere(cloud, Eigen::Vector3f::Zero(), p.hand_radius_m);
   if (p.voxel_m > 0) cloud = voxel_grid(cloud, p.voxel_m);
   if (p.sor_k > 0) cloud = statistical_outlier_removal(cloud, p.sor_k, p.sor_std);
+  if (p.normals_k > 0)
+    estimate_normals(cloud, p.normals_k, T_hand_camera.translation().cast<float>());
   out.cloud = std::move(cloud);
   out.cloud.frame = "hand";
   if (out.cloud.size() < p.min_points)
@@ -116,11 +127,12 @@ Reconstruction merge_clouds(const std::vector<PointCloud>& clouds, const Reconst
       continue;
     }
     const IcpTarget target(rec.model);
-    const std::vector<Eigen::Vector3f> source = subsample(view.points, p.icp_max_source);
+    const PointCloud source = subsample(view, p.icp_max_source);
     std::string last;
     for (double s : p.scales) {
       ++report.tries;
-      const IcpResult r = icp(scaled(source, s), target, Eigen::Isometry3d::Identity(), p.icp);
+      const IcpResult r = icp(scaled(source.points, s), source.normals, target,
+                              Eigen::Isometry3d::Identity(), p.icp);
       const double t = r.transform.translation().cwiseAbs().maxCoeff();
       const double rot = max_axis_rotation_deg(r.transform.linear());
       if (t > p.max_translation_m) {
@@ -138,6 +150,19 @@ Reconstruction merge_clouds(const std::vector<PointCloud>& clouds, const Reconst
         break;
       }
     }
+    if (!report.accepted && p.keep_kinematic_pose) {
+      // Every correction was implausible: keep the view where the kinematics put it when it
+      // already fits the model there (ICP slid along a symmetric shape, e.g. turned a bar
+      // about its axis, rather than correcting an error).
+      const IcpResult r0 = evaluate_alignment(source.points, target, Eigen::Isometry3d::Identity(),
+                                              p.icp.max_correspondence_m);
+      if (r0.inlier_fraction >= p.kinematic_min_inliers && r0.rmse_m <= p.max_rmse_m) {
+        report.accepted = true;
+        report.kinematic = true;
+        report.rmse_m = r0.rmse_m;
+        report.reason = "ICP corrections implausible (" + last + "); kept the kinematic pose";
+      }
+    }
     if (!report.accepted) {
       report.reason = "rejected after " + std::to_string(report.tries) + " tries: " + last;
       rec.views.push_back(report);
@@ -146,11 +171,16 @@ Reconstruction merge_clouds(const std::vector<PointCloud>& clouds, const Reconst
     }
     Eigen::Isometry3d t = report.correction;
     t.linear() *= report.scale;  // scale first, then the rigid correction
-    PointCloud moved;
-    moved.points.reserve(view.size());
-    for (const auto& q : view.points) moved.points.push_back((t * q.cast<double>()).cast<float>());
-    rec.model.points.insert(rec.model.points.end(), moved.points.begin(), moved.points.end());
-    rec.model.normals.clear();
+    const bool normals = view.has_normals() && rec.model.has_normals();
+    rec.model.points.reserve(rec.model.size() + view.size());
+    for (const auto& q : view.points)
+      rec.model.points.push_back((t * q.cast<double>()).cast<float>());
+    if (normals) {
+      const Eigen::Matrix3f R = report.correction.linear().cast<float>();
+      for (const auto& n : view.normals) rec.model.normals.push_back(R * n);
+    } else {
+      rec.model.normals.clear();
+    }
     rec.model.rgb.clear();
     rec.model = voxel_grid(rec.model, p.merge_voxel_m);
     rec.views.push_back(report);
@@ -265,7 +295,8 @@ PoseEstimate PoseEstimator::estimate_cloud(const PointCloud& view, const DepthFr
         hp.reserve(model_sparse.size());
         const Eigen::Affine3d Ps = Eigen::Scaling(s) * f.e.P;
         for (const auto& m : model_sparse) hp.push_back((Ps * m.cast<double>()).cast<float>());
-        f.e.free_space_fraction = free_space_violation(hp, *frame, p_.free_space_margin_m);
+        f.e.free_space_fraction =
+            free_space_violation(hp, *frame, p_.free_space_margin_m, p_.free_space_window_px);
       }
       f.score = score_of(r) + p_.free_space_weight_m * f.e.free_space_fraction;
       const double t = f.e.P.translation().cwiseAbs().maxCoeff();

@@ -27,14 +27,19 @@ struct ViewCloudParams {
   SegmentParams segment;
   /// Crop box in the hand frame. The thesis's box (0..0.35, -0.3..0, -0.15..0.15) assumes a tool
   /// along hand +X; in this project's hand frame tools hang along -Y down to -0.38 m and their
-  /// effectors point to +-X or +-Z, so the default box is wider (see the report).
+  /// effectors point to +-X or +-Z, so the default box is wider (see the report). Its top stops
+  /// 8 mm below the hand origin: the palm's underside lies at y = 0 and, with the depth noise,
+  /// reaches a few millimetres below it (the thesis removes the hand with an 8-10 cm sphere
+  /// around the hand origin instead, `hand_radius_m`, which also removes the handle's top).
   Eigen::Vector3f crop_min{-0.20f, -0.45f, -0.20f};
-  Eigen::Vector3f crop_max{0.20f, 0.0f, 0.20f};
+  Eigen::Vector3f crop_max{0.20f, -0.008f, 0.20f};
   float hand_radius_m = 0.0f;  ///< points this near the hand origin are removed; 0 = off
   float voxel_m = 0.002f;      ///< per-view voxel grid (before the outlier filter); 0 = off
   int sor_k = 10;              ///< statistical outlier removal (thesis code: mean-K 10 ...)
   double sor_std = 3.0;        ///< ... std 3.0); k = 0 = off
   size_t min_points = 300;     ///< fewer points left = the view has no usable tool
+  /// Normals from this many neighbours, facing the camera; 0 = none (pose estimation's views).
+  int normals_k = 0;
 };
 
 struct ViewCloud {
@@ -48,13 +53,23 @@ struct ViewCloud {
 ViewCloud view_to_cloud(const DepthFrame& view, const ViewCloudParams& params);
 
 struct ReconstructParams {
-  ViewCloudParams view;
-  IcpParams icp{30, 0.01, 1e-5, 1e-4, false, 0.05};
+  /// Views get normals: the merge pairs only points whose normals agree within 45 degrees.
+  ViewCloudParams view = [] {
+    ViewCloudParams v;
+    v.normals_k = 10;
+    return v;
+  }();
+  IcpParams icp{30, 0.01, 1e-5, 1e-4, false, 0.05, 45.0};
   size_t icp_max_source = 1500;     ///< source points per ICP (deterministic subsample)
   double max_translation_m = 0.10;  ///< plausibility: per axis
   double max_rotation_deg = 30.0;   ///< plausibility: about any axis
   double max_rmse_m = 0.005;        ///< an alignment worse than this is also rejected
   std::vector<double> scales{1.0, 0.99, 1.01, 0.98, 1.02, 0.97, 1.03, 0.96, 1.04, 0.95};
+  /// A view whose every ICP correction is implausible is kept uncorrected when it fits the
+  /// model as it is (at least this fraction of its points within the correspondence distance,
+  /// RMS within max_rmse_m); otherwise it is rejected.
+  bool keep_kinematic_pose = true;
+  double kinematic_min_inliers = 0.8;
   float merge_voxel_m = 0.002f;
   float final_radius_m = 0.01f;  ///< final radius outlier removal ...
   int final_min_neighbors = 12;  ///< ... neighbours needed; 0 = off
@@ -67,6 +82,7 @@ struct ViewReport {
   std::string reason;  ///< why a view was rejected
   size_t points = 0;
   int tries = 0;
+  bool kinematic = false;  ///< accepted without a correction (see keep_kinematic_pose)
   double scale = 1.0;
   double rmse_m = 0;
   Eigen::Isometry3d correction = Eigen::Isometry3d::Identity();
@@ -85,7 +101,13 @@ Reconstruction reconstruct(const std::vector<DepthFrame>& views, const Reconstru
 Reconstruction merge_clouds(const std::vector<PointCloud>& clouds, const ReconstructParams& params);
 
 struct PoseParams {
-  ViewCloudParams view;
+  /// The view is filtered at the alignment's own 3 mm voxel size (the outlier filter then has
+  /// half the points of the reconstruction's 2 mm).
+  ViewCloudParams view = [] {
+    ViewCloudParams v;
+    v.voxel_m = 0.003f;
+    return v;
+  }();
   float view_voxel_m = 0.003f;  ///< the view is voxelised for alignment
   size_t coarse_points = 250;   ///< source points in the coarse multi-start stage
   size_t fine_points = 700;     ///< ... and in the refinement
@@ -101,6 +123,7 @@ struct PoseParams {
   double max_rmse_m = 0.004;
   double min_inlier_fraction = 0.8;
   double free_space_margin_m = 0.01;  ///< model points this far in front of the measured depth
+  int free_space_window_px = 2;       ///< ... nearest measured depth within this many pixels
   double free_space_weight_m = 0.02;  ///< ... weigh this much (per unit fraction) in the score
   double max_free_space_fraction = 0.10;
   std::vector<double> scales{1.0, 0.98, 1.02};

@@ -36,7 +36,7 @@ std::shared_ptr<const std::vector<std::string>> columns(std::vector<std::string>
 /// Filter parameters shared by the nodes that turn views into hand-frame clouds.
 struct ViewFilterParams {
   std::vector<double> crop_min{-0.20, -0.45, -0.20};
-  std::vector<double> crop_max{0.20, 0.0, 0.20};
+  std::vector<double> crop_max{0.20, -0.008, 0.20};
   double hand_radius = 0.0;
   double near_range = 0.20;
 
@@ -46,13 +46,13 @@ struct ViewFilterParams {
     v("crop_max", crop_max, "hand-frame crop box corner [x, y, z], metres", list_size(3, 3));
     v("hand_radius", hand_radius,
       "points within this radius of the hand origin are removed (metres; 0 = off: the "
-      "simulator's palm lies above y = 0, outside the crop box)",
+      "simulator's palm lies above y = 0, and the crop box stops 8 mm below it)",
       range(0, 0.3));
     v("near_range", near_range, "segmentation: depths kept behind the closest one, metres",
       range(0.01, 2.0));
   }
-  ViewCloudParams view_params() const {
-    ViewCloudParams p;
+  /// `p` with this node's filter parameters (the rest, e.g. voxel size and normals, as given).
+  ViewCloudParams view_params(ViewCloudParams p) const {
     p.crop_min = Eigen::Vector3f(static_cast<float>(crop_min[0]), static_cast<float>(crop_min[1]),
                                  static_cast<float>(crop_min[2]));
     p.crop_max = Eigen::Vector3f(static_cast<float>(crop_max[0]), static_cast<float>(crop_max[1]),
@@ -89,7 +89,7 @@ class DepthToHandCloud : public Node {
     d.output("cloud", "PointCloud", "the tool's points, metres, hand frame").frame("hand");
     d.output("mask", "Image", "segmentation mask (255 = blob)").frame("camera");
   }
-  explicit DepthToHandCloud(const Params& p) : p_(p.view_params()) {}
+  explicit DepthToHandCloud(const Params& p) : p_(p.view_params(ViewCloudParams{})) {}
   Status process(ProcessContext& ctx) override {
     if (!ctx.has("view")) return Status::Ok();
     const ViewCloud vc = view_to_cloud(to_frame(ctx.get<sim::View>("view")), p_);
@@ -132,7 +132,7 @@ class ReconstructTool : public Node {
              "columns pose, views, accepted, rejected, points, reasons (rejected views)");
   }
   explicit ReconstructTool(const Params& p) : per_pose_(static_cast<size_t>(p.views_per_pose)) {
-    params_.view = p.view_params();
+    params_.view = p.view_params(params_.view);
     columns_ = columns({"pose", "views", "accepted", "rejected", "points", "reasons"});
   }
   Status process(ProcessContext& ctx) override {
@@ -289,7 +289,7 @@ class EstimatePose : public Node {
     d.output("oriented", "PointCloud", "the model as held, hand frame").frame("hand");
   }
   explicit EstimatePose(const Params& p) : p_(p), columns_(columns(pose_columns())) {
-    params_.view = p.view_params();
+    params_.view = p.view_params(params_.view);
     params_.max_views = static_cast<int>(p.views_per_pose);
   }
   Status open(const NodeEnvironment& env) override {

@@ -126,7 +126,12 @@ ToolFrame estimate_tool_frame(const PointCloud& cloud, const ToolFrameParams& pa
     else
       han_half_x.push_back(d.dot(eff));
   }
-  const double axis_x = quantile(han_half_x, 0.5);
+  // The handle's axis across: the middle of its extent. The median of a partly seen bar's
+  // surface lies on the side the camera saw; the extent's middle does not.
+  const auto middle = [](const std::vector<double>& v) {
+    return 0.5 * (quantile(v, 0.02) + quantile(v, 0.98));
+  };
+  double axis_x = middle(han_half_x);
   for (double x : han_half_x) han_half_width.push_back(std::abs(x - axis_x));
   const double half_width = std::max(quantile(han_half_width, 0.95), 0.002);
   const double reach_pos = quantile(eff_half, 0.995) - axis_x;
@@ -147,13 +152,43 @@ ToolFrame estimate_tool_frame(const PointCloud& cloud, const ToolFrameParams& pa
     const Eigen::Vector3d d = p.cast<double>() - o;
     (d.dot(han) < ymid ? eff_side : han_side).push_back(d.dot(sym));
   }
-  const double side_axis = quantile(han_side, 0.5);
+  const double side_axis = middle(han_side);
   for (double& z : han_side) z = std::abs(z - side_axis);
   const double side_half_width = std::max(quantile(han_side, 0.95), 0.002);
   const double side_reach =
       std::max(quantile(eff_side, 0.995) - side_axis, side_axis - quantile(eff_side, 0.005));
   f.stick = std::max(reach_pos, reach_neg) < params.stick_ratio * half_width &&
             side_reach < params.stick_ratio * side_half_width;
+  // A stick's cross-section has no principal axes worth the name (a square bar's covariance is
+  // the same in every direction across it). With normals, its faces give the axes instead: the
+  // normals' directions across the handle, folded modulo 90 degrees, agree on the faces' turn.
+  if (f.stick && cloud.has_normals() && cloud.normals.size() == cloud.points.size()) {
+    double re = 0, im = 0, wsum = 0;
+    for (size_t i = 0; i < cloud.size(); ++i) {
+      if (!cloud.points[i].allFinite() || !cloud.normals[i].allFinite()) continue;
+      const Eigen::Vector3d n = cloud.normals[i].cast<double>();
+      const double a = n.dot(eff), b = n.dot(sym), w = a * a + b * b;
+      if (w < 0.25) continue;  // a normal along the handle (its end): no information
+      const double th = std::atan2(b, a);
+      re += w * std::cos(4 * th);
+      im += w * std::sin(4 * th);
+      wsum += w;
+    }
+    if (wsum > 0 && std::hypot(re, im) > params.stick_face_agreement * wsum) {
+      // The face direction nearest the current effector axis (which keeps its sign rule).
+      const double face = std::atan2(im, re) / 4;  // in (-45, 45] degrees from eff
+      const Eigen::Vector3d turned = std::cos(face) * eff + std::sin(face) * sym;
+      eff = turned.normalized();
+      sym = eff.cross(han);
+      f.axes.col(0) = eff;
+      f.axes.col(2) = sym;
+      f.eigenvalues = Eigen::Vector3d(eff.dot(cov * eff), han.dot(cov * han), sym.dot(cov * sym));
+      std::vector<double> x;
+      for (const auto& p : pts)
+        if ((p.cast<double>() - o).dot(han) >= ymid) x.push_back((p.cast<double>() - o).dot(eff));
+      axis_x = middle(x);
+    }
+  }
 
   // Frame coordinates relative to o.
   std::vector<Eigen::Vector3d> c(pts.size());
@@ -162,7 +197,7 @@ ToolFrame estimate_tool_frame(const PointCloud& cloud, const ToolFrameParams& pa
     std::vector<double> z;
     for (const auto& v : c)
       if (v.y() >= ymid) z.push_back(v.z());
-    return quantile(z, 0.5);
+    return middle(z);
   }();
   // Base frame b: orientation of f, origin on the handle axis at its most positive point.
   f.base.linear() = f.axes;
@@ -178,7 +213,7 @@ ToolFrame estimate_tool_frame(const PointCloud& cloud, const ToolFrameParams& pa
     std::vector<double> ys;
     for (const auto& v : c) ys.push_back(v.y());
     const double yend = quantile(ys, 0.002);
-    f.tooltip = o + f.axes * Eigen::Vector3d(axis_x, yend, 0.0);
+    f.tooltip = o + f.axes * Eigen::Vector3d(axis_x, yend, axis_z);
   } else {
     std::vector<std::pair<double, size_t>> cand;
     for (size_t i = 0; i < c.size(); ++i) {
@@ -198,7 +233,7 @@ ToolFrame estimate_tool_frame(const PointCloud& cloud, const ToolFrameParams& pa
       }
     }
     Eigen::Vector3d tip = c[chosen];
-    tip.z() = 0.0;  // onto the symmetry plane (through o)
+    tip.z() = axis_z;  // onto the symmetry plane (through the handle's axis)
     f.tooltip = o + f.axes * tip;
   }
   f.ok = true;

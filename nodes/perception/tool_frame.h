@@ -17,6 +17,9 @@ struct ToolFrameParams {
   /// A tool whose effector reaches less than this many handle half-widths in front of the
   /// handle axis has no effector (a stick): its tooltip is the handle's end.
   double stick_ratio = 2.5;
+  /// A stick's axes follow its faces (from the cloud's normals, when it has them) when the
+  /// normals across the handle agree this well modulo 90 degrees (0..1).
+  double stick_face_agreement = 0.3;
 };
 
 struct ToolFrame {

@@ -53,10 +53,11 @@ struct Builder {
   }
 };
 
-void sample_cloud(ToolModel& t, uint64_t seed) {
+void sample_cloud(ToolModel& t, uint64_t seed, int points = 0) {
   double area = 0;
   for (const auto& b : t.boxes) area += b.area();
-  const int n = std::clamp(static_cast<int>(std::lround(area * 90000.0)), 1500, 5000);
+  const int n =
+      points > 0 ? points : std::clamp(static_cast<int>(std::lround(area * 90000.0)), 1500, 5000);
   std::mt19937_64 rng(seed);
   std::uniform_real_distribution<double> u(-1.0, 1.0), pick(0.0, area);
   t.cloud = PointCloud{};
@@ -253,6 +254,13 @@ ToolModel make_tool(const std::string& family, int index) {
   std::string known;
   for (const auto& f : all_families()) known += (known.empty() ? "" : ", ") + f;
   throw std::invalid_argument("unknown tool family '" + family + "' (known: " + known + ")");
+}
+
+void resample_cloud(ToolModel& tool, int points, uint64_t seed) {
+  if (tool.boxes.empty())
+    throw std::invalid_argument("resample_cloud: tool '" + tool.name + "' has no boxes");
+  if (points < 1) throw std::invalid_argument("resample_cloud: points must be at least 1");
+  sample_cloud(tool, seed, points);
 }
 
 std::vector<ToolModel> default_library() {

@@ -1,4 +1,4 @@
-// Tool incorporation benchmarks: pose estimation from one 640x480 view against a ~5k-point
+// Tool incorporation benchmarks: pose estimation from one 640x480 view against a 5000-point
 // model, reconstruction from 5 views, and this project's ICP against PCL's
 // IterativeClosestPoint on the same clouds with the same limits (point-to-point, 30 iterations,
 // 2 cm correspondence distance, target k-d tree built inside each run for both).
@@ -45,6 +45,8 @@ const Scene& scene() {
         Eigen::AngleAxisd(0.08, Eigen::Vector3d(0.3, 1, 0.2).normalized()).toRotationMatrix();
     d.translation() = Eigen::Vector3d(0.008, -0.006, 0.004);
     sc.view_cloud = transform_cloud(voxel_grid(vc.cloud, 0.003f), d, "hand");
+    // The model pose estimation aligns: the same tool's surface with 5000 points.
+    sim::resample_cloud(sc.tool, 5000, 7);
     sc.target = sim::oriented_cloud(sc.tool, sc.grasp);
     return sc;
   }();
@@ -65,6 +67,40 @@ void BM_PoseEstimation(benchmark::State& state) {
   state.counters["ok_fraction"] = static_cast<double>(ok) / static_cast<double>(state.iterations());
 }
 BENCHMARK(BM_PoseEstimation)->Unit(benchmark::kMillisecond)->MinTime(2.0);
+
+// The stages of pose estimation on their own: one view to a filtered hand-frame cloud (of it,
+// the segmentation), then the alignment of that cloud to the model.
+void BM_ViewToCloud(benchmark::State& state) {
+  const Scene& s = scene();
+  size_t n = 0;
+  for (auto _ : state) {
+    ViewCloud vc = view_to_cloud(s.views[0], {});
+    n = vc.cloud.size();
+    benchmark::DoNotOptimize(vc.cloud.points.data());
+  }
+  state.counters["points"] = static_cast<double>(n);
+}
+BENCHMARK(BM_ViewToCloud)->Unit(benchmark::kMillisecond)->MinTime(1.0);
+
+void BM_Segmentation(benchmark::State& state) {
+  const Scene& s = scene();
+  for (auto _ : state) {
+    SegmentResult r = segment_closest_blob(s.views[0].depth, {});
+    benchmark::DoNotOptimize(r.mask.data.data());
+  }
+}
+BENCHMARK(BM_Segmentation)->Unit(benchmark::kMillisecond)->MinTime(1.0);
+
+void BM_PoseFromCloud(benchmark::State& state) {
+  const Scene& s = scene();
+  const PoseEstimator est(s.tool.cloud);
+  const PointCloud view = view_to_cloud(s.views[0], {}).cloud;
+  for (auto _ : state) {
+    PoseEstimate e = est.estimate_cloud(view, &s.views[0]);
+    benchmark::DoNotOptimize(e.P);
+  }
+}
+BENCHMARK(BM_PoseFromCloud)->Unit(benchmark::kMillisecond)->MinTime(1.0);
 
 void BM_Reconstruct5Views(benchmark::State& state) {
   const Scene& s = scene();

@@ -198,25 +198,44 @@ TEST(ToolFrame, TooltipRuleOnEveryLibraryToolAndOnlySticksAreSticks) {
   std::printf("worst tooltip error over the 50 tools: %.1f mm\n", worst * 1000);
 }
 
-// Disabled: this is an open acceptance gap of issue 8, not a passing check. Today hook4 at
-// phi 90 reconstructs with a 3.4 mm mean surface distance (limit 3 mm) and the tooltip and phi
-// taken from reconstructed models are not yet reliable. Re-enable when the merge step is fixed.
-TEST(Reconstruction, DISABLED_FiveViewsCloseToTheTrueSurface) {
-  const sim::ToolModel tool = sim::make_tool("hook", 4);
-  const sim::Grasp g{90, 0};
-  std::vector<DepthFrame> views;
-  for (int k = 0; k < 5; ++k) views.push_back(frame_of(sim::render_view(tool, g, k, 20 + k)));
-  const Reconstruction rec = reconstruct(views, {});
-  ASSERT_TRUE(rec.error.empty()) << rec.error;
-  EXPECT_EQ(rec.accepted + rec.rejected, 5);
-  EXPECT_GE(rec.accepted, 4);
-  double sum = 0;
-  for (const auto& p : rec.model.points) sum += surface_distance(tool, g, p.cast<double>());
-  EXPECT_LT(sum / rec.model.size(), 0.003);
-  const ToolFrame f = estimate_tool_frame(rec.model);
-  ASSERT_TRUE(f.ok);
-  EXPECT_LT((f.tooltip - sim::tooltip_in_hand(tool, g)).norm(), 0.01);
-  EXPECT_NEAR(grasp_angles(f.base).phi_deg, 90, 10);
+// Five exploration views of tools that used to go wrong: a hook whose effector points away
+// from the camera, a square stick whose views see different faces (ICP turned them about the
+// bar and the views were rejected; the palm's underside also pulled them), a rake and a hoe.
+TEST(Reconstruction, FiveViewsCloseToTheTrueSurface) {
+  struct Case {
+    const char* family;
+    int index;
+    double phi;
+  };
+  for (const Case c :
+       {Case{"hook", 4, 90}, Case{"stick", 0, 0}, Case{"rake", 1, -90}, Case{"hoe", 3, 0}}) {
+    const sim::ToolModel tool = sim::make_tool(c.family, c.index);
+    const sim::Grasp g{c.phi, 0};
+    SCOPED_TRACE(tool.name + " phi " + std::to_string(c.phi));
+    std::vector<DepthFrame> views;
+    for (int k = 0; k < 5; ++k) views.push_back(frame_of(sim::render_view(tool, g, k, 20 + k)));
+    const Reconstruction rec = reconstruct(views, {});
+    ASSERT_TRUE(rec.error.empty()) << rec.error;
+    EXPECT_EQ(rec.accepted, 5);
+    EXPECT_EQ(rec.rejected, 0);
+    ASSERT_TRUE(rec.model.has_normals());
+    double sum = 0;
+    for (const auto& p : rec.model.points) sum += surface_distance(tool, g, p.cast<double>());
+    EXPECT_LT(sum / rec.model.size(), 0.003);
+    // The palm (6 x 4 cm, its underside at y = 0) is not in the model: near the hand origin
+    // only the handle (at most 12 mm from its axis) remains.
+    for (const auto& p : rec.model.points)
+      if (p.y() > -0.01) {
+        ASSERT_LT(std::hypot(p.x(), p.z()), 0.015) << "a point of the palm";
+      }
+    const ToolFrame f = estimate_tool_frame(rec.model);
+    ASSERT_TRUE(f.ok);
+    EXPECT_EQ(f.stick, tool.family == "stick");
+    EXPECT_LT((f.tooltip - sim::tooltip_in_hand(tool, g)).norm(), 0.01);
+    if (!f.stick) {
+      EXPECT_NEAR(grasp_angles(f.base).phi_deg, c.phi, 10);
+    }
+  }
 }
 
 TEST(PoseEstimation, RecoversGraspOfKnownTool) {

@@ -57,6 +57,10 @@ const std::vector<std::string>& all_families();
 /// Variant `index` (0-based, any value) of a family; deterministic. Throws std::invalid_argument
 /// for an unknown family.
 ToolModel make_tool(const std::string& family, int index);
+/// Replaces the surface cloud of a procedural tool by `points` points (with normals) drawn
+/// uniformly over its boxes' visible surface with `seed`, e.g. a denser model for a benchmark.
+/// Throws std::invalid_argument for a tool without boxes or points < 1.
+void resample_cloud(ToolModel& tool, int points, uint64_t seed);
 /// The default library: 10 variants of each experiment family (50 tools), names family0..9.
 std::vector<ToolModel> default_library();
 /// A tool of the default library (or any family+index name such as "star2"); throws
