@@ -109,12 +109,21 @@ ViewCloud view_to_cloud(const DepthFrame& view, const ViewCloudParams& p) {
 Reconstruction merge_clouds(const std::vector<PointCloud>& clouds, const ReconstructParams& p) {
   Reconstruction rec;
   rec.model.frame = "hand";
-  for (const PointCloud& view : clouds) {
-    ViewReport report;
+  rec.views.resize(clouds.size());
+  // The largest view first: ICP registering a view that sees more than the model so far can
+  // slide it along the model (turn a hook's arm about the handle); a fuller start leaves less
+  // room for that. Reports stay in the views' order.
+  std::vector<size_t> order(clouds.size());
+  for (size_t i = 0; i < order.size(); ++i) order[i] = i;
+  if (p.largest_view_first)
+    std::stable_sort(order.begin(), order.end(),
+                     [&](size_t a, size_t b) { return clouds[a].size() > clouds[b].size(); });
+  for (size_t vi : order) {
+    const PointCloud& view = clouds[vi];
+    ViewReport& report = rec.views[vi];
     report.points = view.size();
     if (view.size() < p.view.min_points) {
       report.reason = "too few points (" + std::to_string(view.size()) + ")";
-      rec.views.push_back(report);
       ++rec.rejected;
       continue;
     }
@@ -122,7 +131,6 @@ Reconstruction merge_clouds(const std::vector<PointCloud>& clouds, const Reconst
       rec.model = view;
       rec.model.frame = "hand";
       report.accepted = true;
-      rec.views.push_back(report);
       ++rec.accepted;
       continue;
     }
@@ -165,7 +173,6 @@ Reconstruction merge_clouds(const std::vector<PointCloud>& clouds, const Reconst
     }
     if (!report.accepted) {
       report.reason = "rejected after " + std::to_string(report.tries) + " tries: " + last;
-      rec.views.push_back(report);
       ++rec.rejected;
       continue;
     }
@@ -183,7 +190,6 @@ Reconstruction merge_clouds(const std::vector<PointCloud>& clouds, const Reconst
     }
     rec.model.rgb.clear();
     rec.model = voxel_grid(rec.model, p.merge_voxel_m);
-    rec.views.push_back(report);
     ++rec.accepted;
   }
   if (rec.accepted == 0) {

@@ -69,6 +69,7 @@ struct ReconstructParams {
   /// model as it is (at least this fraction of its points within the correspondence distance,
   /// RMS within max_rmse_m); otherwise it is rejected.
   bool keep_kinematic_pose = true;
+  bool largest_view_first = true;  ///< merge order: by decreasing points (else as given)
   double kinematic_min_inliers = 0.8;
   float merge_voxel_m = 0.002f;
   float final_radius_m = 0.01f;  ///< final radius outlier removal ...

@@ -37,6 +37,28 @@ double mirror_distance(const KdTree& tree, const std::vector<Eigen::Vector3f>& s
   return sample.empty() ? 0 : sum / static_cast<double>(sample.size());
 }
 
+/// How much further the effector half reaches to one side of the handle's axis than to the
+/// other along direction c (metres): large along f_eff (a rake's tines, a hook's arm, a leaning
+/// blade), small along f_sym. Extents survive partial views; mirrored distances do not.
+double reach_asymmetry(const std::vector<Eigen::Vector3f>& pts, const Eigen::Vector3d& o,
+                       const Eigen::Vector3d& han, const Eigen::Vector3d& c) {
+  double ymin = 1e9, ymax = -1e9;
+  for (const auto& p : pts) {
+    const double y = (p.cast<double>() - o).dot(han);
+    ymin = std::min(ymin, y);
+    ymax = std::max(ymax, y);
+  }
+  const double ymid = 0.5 * (ymin + ymax);
+  std::vector<double> handle, effector;
+  for (const auto& p : pts) {
+    const Eigen::Vector3d d = p.cast<double>() - o;
+    (d.dot(han) >= ymid ? handle : effector).push_back(d.dot(c));
+  }
+  if (handle.empty() || effector.empty()) return 0;
+  const double axis = 0.5 * (quantile(handle, 0.02) + quantile(handle, 0.98));
+  return std::abs((quantile(effector, 0.995) - axis) - (axis - quantile(effector, 0.005)));
+}
+
 }  // namespace
 
 ToolFrame estimate_tool_frame(const PointCloud& cloud, const ToolFrameParams& params) {
@@ -106,6 +128,15 @@ ToolFrame estimate_tool_frame(const PointCloud& cloud, const ToolFrameParams& pa
   const double m1 = mirror_distance(tree, sample, o, c1);
   Eigen::Vector3d sym = m0 <= m1 ? c0 : c1;
   Eigen::Vector3d eff = m0 <= m1 ? c1 : c0;
+  // ... unless the effector clearly reaches out to one side along one candidate only: that
+  // candidate is f_eff (a partly seen model can look mirror-symmetric about the wrong plane,
+  // e.g. a wide rake seen from the front, or a thin blade about its own mid-plane).
+  const double a0 = reach_asymmetry(pts, o, han, c0), a1 = reach_asymmetry(pts, o, han, c1);
+  if (std::max(a0, a1) >= params.min_asymmetry_m &&
+      std::max(a0, a1) >= params.asymmetry_ratio * std::min(a0, a1)) {
+    eff = a0 > a1 ? c0 : c1;
+    sym = a0 > a1 ? c1 : c0;
+  }
   f.symmetry_mirror_m = std::min(m0, m1);
   f.other_mirror_m = std::max(m0, m1);
   // 6. Sign of f_eff: the side of the handle axis the effector half reaches further towards

@@ -20,6 +20,11 @@ struct ToolFrameParams {
   /// A stick's axes follow its faces (from the cloud's normals, when it has them) when the
   /// normals across the handle agree this well modulo 90 degrees (0..1).
   double stick_face_agreement = 0.3;
+  /// f_eff is the candidate axis along which the effector reaches out to one side of the handle
+  /// when it does so by at least min_asymmetry_m and asymmetry_ratio times more than along the
+  /// other candidate; otherwise the mirrored distances decide.
+  double min_asymmetry_m = 0.01;
+  double asymmetry_ratio = 2.0;
 };
 
 struct ToolFrame {
