@@ -17,6 +17,9 @@ params:
   observation_deg: {default: 0.0, doc: "per-trial observation noise: each trial's features are of the oriented model rotated by up to this many degrees about each hand axis (0 = the exact model)"}
   augmentation: {default: false, doc: "train the tool-pose SOM on the augmented vectors too (the thesis's setting; on exact simulated models it lowers every figure, see the README)"}
   threads: {default: 0, doc: "learning threads (0 = all cores)"}
+  models: {default: truth, doc: "the oriented models the features are computed on: truth (the simulator's), estimated (pose estimation of the known canonical model from a simulated depth view) or reconstructed (merged from five depth views); see graphs/experiments/models/"}
+include:
+  - {file: "models/${models}.yaml", as: model, params: {seed: "${seed}"}}
 nodes:
   poses:
     type: sim_tool_poses
@@ -66,14 +69,16 @@ nodes:
       report: .
       title: "Drag affordances of 50 simulated tools (thesis 6.4)"
 edges:
+  - {from: poses.pose, to: model/pose.in}
+  - {from: poses.oriented, to: model/truth.in}
   - {from: poses.pose, to: drag.pose}
   - {from: drag.trials, to: trials_table.record}
-  - {from: poses.oriented, to: balan.cloud}
-  - {from: poses.oriented, to: egi.cloud}
-  - {from: poses.oriented, to: occup.cloud}
-  - {from: poses.oriented, to: balan_aug.cloud}
-  - {from: poses.oriented, to: egi_aug.cloud}
-  - {from: poses.oriented, to: occup_aug.cloud}
+  - {from: model/oriented.out, to: balan.cloud}
+  - {from: model/oriented.out, to: egi.cloud}
+  - {from: model/oriented.out, to: occup.cloud}
+  - {from: model/oriented.out, to: balan_aug.cloud}
+  - {from: model/oriented.out, to: egi_aug.cloud}
+  - {from: model/oriented.out, to: occup_aug.cloud}
   - {from: poses.pose, to: dataset.pose}
   - {from: drag.trials, to: dataset.trials}
   - {from: balan.features, to: dataset.features}

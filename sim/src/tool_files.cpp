@@ -60,14 +60,15 @@ void cloud_from_mesh(ToolModel& t, int n) {
   }
 }
 
-/// Collision boxes for a cloud: 1 cm voxels, merged into runs along Y (the handle axis).
-void boxes_from_cloud(ToolModel& t, double voxel = 0.01) {
+/// Boxes covering a cloud's voxels, merged into runs along Y (the handle axis).
+std::vector<Box> voxel_boxes(const PointCloud& cloud, double voxel) {
   std::map<std::tuple<int, int, int>, bool> occupied;
-  for (const auto& p : t.cloud.points)
+  for (const auto& p : cloud.points)
     occupied[{static_cast<int>(std::floor(p.x() / voxel)),
               static_cast<int>(std::floor(p.z() / voxel)),
               static_cast<int>(std::floor(p.y() / voxel))}] = true;
   // Keys are ordered (x, z, y): runs of consecutive y within one (x, z) column become one box.
+  std::vector<Box> boxes;
   auto it = occupied.begin();
   while (it != occupied.end()) {
     auto [x, z, y0] = it->first;
@@ -81,10 +82,18 @@ void boxes_from_cloud(ToolModel& t, double voxel = 0.01) {
     Box b;
     b.half = Eigen::Vector3d(voxel / 2, (y1 - y0 + 1) * voxel / 2, voxel / 2);
     b.center = Eigen::Vector3d((x + 0.5) * voxel, (y0 + y1 + 1) * voxel / 2, (z + 0.5) * voxel);
-    t.boxes.push_back(b);
+    boxes.push_back(b);
     it = next;
   }
-  for (const auto& b : t.boxes) t.mesh.append_box(b);
+  return boxes;
+}
+
+/// A cloud's geometry: collision boxes of 1 cm voxels (few boxes for ODE), and a render mesh
+/// of 4 mm voxels, so the simulated camera sees a surface within 2 mm of the cloud's points
+/// rather than the 1 cm blocks (pose estimation against the cloud was off by the blocks).
+void boxes_from_cloud(ToolModel& t) {
+  t.boxes = voxel_boxes(t.cloud, 0.01);
+  for (const auto& b : voxel_boxes(t.cloud, 0.004)) t.mesh.append_box(b);
 }
 
 }  // namespace

@@ -15,10 +15,16 @@ exit_code() { "$@" >"$TMP/out" 2>"$TMP/err"; echo $?; }
 
 check "--version" test "$(exit_code "$AF" --version)" = 0
 
-# Every shipped graph validates.
-mapfile -t shipped < <(find graphs -name '*.yaml' | sort)
+# Every shipped graph validates. The model sources in graphs/experiments/models/ are
+# sub-graphs (their inputs come from the including graph): each validates as included.
+mapfile -t shipped < <(find graphs -name '*.yaml' -not -path 'graphs/experiments/models/*' | sort)
 check "shipped graphs exist" test "${#shipped[@]}" -gt 0
 check "validate shipped graphs" test "$(exit_code "$AF" validate "${shipped[@]}")" = 0
+for m in graphs/experiments/models/*.yaml; do
+  m=$(basename "$m" .yaml)
+  check "drag_affordances validates with models=$m" \
+    test "$(exit_code "$AF" validate graphs/experiments/drag_affordances.yaml --set models="$m")" = 0
+done
 
 # Golden invalid cases: exit 1 and the pinned text.
 for f in tests/data/graphs/invalid-*.yaml; do

@@ -82,16 +82,16 @@ elif grep -q "missing column 'tool'" "$TMP/out"; then ok "missing column rejecte
 
 # The graphs of the thesis's first two architectures run too (smaller settings), and their
 # models beat their no-learning baselines.
-other() {  # other NAME RESULTS... -- run options
-  local name=$1; shift
+other() {  # other NAME[:LABEL] RESULTS... -- run options
+  local name=${1%%:*} label=${1#*:}; shift
   local files=()
   while [ "$1" != "--" ]; do files+=("$1"); shift; done
   shift
-  if ! "$AF" run "graphs/experiments/$name.yaml" --out "$TMP/$name" --quiet "$@" >"$TMP/log" 2>&1; then
-    bad "$name runs"; cat "$TMP/log"; return
+  if ! "$AF" run "graphs/experiments/$name.yaml" --out "$TMP/$label" --quiet "$@" >"$TMP/log" 2>&1; then
+    bad "$label runs"; cat "$TMP/log"; return
   fi
   for f in "${files[@]}"; do
-    if python3 - "$TMP/$name/$f" <<'PY'; then ok "$name $f: PI > 0"; else bad "$name $f"; fi
+    if python3 - "$TMP/$label/$f" <<'PY'; then ok "$label $f: PI > 0"; else bad "$label $f"; fi
 import json, sys
 r = json.load(open(sys.argv[1]))
 pis = [m["pi_pct"] for split in r["splits"].values() for m in split.values()]
@@ -103,5 +103,13 @@ PY
 other pull_effect_categories results.json -- --set trials=3 --set runs=4
 other multi_model results_oriented.json results_canonical.json -- --set runs=4 \
   --set learn_oriented.tool_runs=5 --set learn_canonical.tool_runs=5
+
+# The main experiment on perceived models (pose estimation; reconstruction from five views)
+# instead of the simulator's, with smaller learning settings; the drags are the same.
+for m in estimated reconstructed; do
+  other "drag_affordances:models_$m" results.json -- --set models=$m --set runs=4 --set epochs=20
+  if cmp -s "$RUN/drag_trials.csv" "$TMP/models_$m/drag_trials.csv"; then
+    ok "models=$m: the same drag trials"; else bad "models=$m: drag trials differ"; fi
+done
 
 exit $fail

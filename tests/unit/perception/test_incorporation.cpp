@@ -7,6 +7,8 @@
 
 #include <cmath>
 #include <limits>
+#include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
 #include <random>
 
 #include "affordflow/sim/camera.h"
@@ -131,6 +133,93 @@ TEST(Segmentation, MaskFollowsTheToolAndHand) {
     }
   EXPECT_GT(static_cast<double>(hit) / total, 0.9);
   EXPECT_LT(table, total / 50);
+}
+
+/// The segmentation's definition computed the plain way: every valid depth sorted for the
+/// quantile, the clean-up and the components on the whole image.
+SegmentResult reference_segment(const Image& depth, const SegmentParams& p) {
+  SegmentResult r;
+  cv::Mat d(depth.height, depth.width, CV_32F);
+  std::vector<float> valid;
+  for (int y = 0; y < depth.height; ++y)
+    for (int x = 0; x < depth.width; ++x) {
+      const float z = depth.row<float>(y)[x];
+      d.at<float>(y, x) = std::isfinite(z) && z > 0 ? z : 0.f;
+      if (d.at<float>(y, x) >= p.min_depth_m && d.at<float>(y, x) <= p.max_depth_m)
+        valid.push_back(d.at<float>(y, x));
+    }
+  if (valid.empty()) return r;
+  std::sort(valid.begin(), valid.end());
+  r.closest_m =
+      valid[std::min(valid.size() - 1, static_cast<size_t>(p.closest_quantile * valid.size()))];
+  const float lo = static_cast<float>(std::max(p.min_depth_m, r.closest_m - 0.01));
+  const float hi = static_cast<float>(r.closest_m + p.near_range_m);
+  const float jump = static_cast<float>(p.depth_jump_m);
+  cv::Mat mask(d.rows, d.cols, CV_8U, cv::Scalar(0));
+  auto at = [&](int y, int x) { return d.at<float>(y, x); };
+  for (int y = 0; y < d.rows; ++y)
+    for (int x = 0; x < d.cols; ++x) {
+      const float z = at(y, x);
+      if (z < lo || z > hi) continue;
+      bool edge = false;
+      for (auto [dy, dx] : {std::pair{0, -1}, std::pair{0, 1}, std::pair{-1, 0}, std::pair{1, 0}}) {
+        const int yy = y + dy, xx = x + dx;
+        if (yy < 0 || xx < 0 || yy >= d.rows || xx >= d.cols) continue;
+        if (at(yy, xx) > 0 && at(yy, xx) < z - jump) edge = true;
+      }
+      if (!edge) mask.at<uint8_t>(y, x) = 255;
+    }
+  const int k = 2 * p.morph_radius_px + 1;
+  const cv::Mat se = cv::getStructuringElement(cv::MORPH_RECT, cv::Size(k, k));
+  cv::morphologyEx(mask, mask, cv::MORPH_OPEN, se);
+  cv::morphologyEx(mask, mask, cv::MORPH_CLOSE, se);
+  cv::Mat labels, stats, centroids;
+  const int n = cv::connectedComponentsWithStats(mask, labels, stats, centroids, 8, CV_32S);
+  int best = 0, best_area = 0;
+  for (int i = 1; i < n; ++i)
+    if (stats.at<int>(i, cv::CC_STAT_AREA) > best_area) {
+      best_area = stats.at<int>(i, cv::CC_STAT_AREA);
+      best = i;
+    }
+  if (best == 0 || best_area < p.min_pixels) return r;
+  r.mask = Image(depth.width, depth.height, PixelFormat::kGray8);
+  for (int y = 0; y < d.rows; ++y)
+    for (int x = 0; x < d.cols; ++x)
+      if (labels.at<int>(y, x) == best) r.mask.row<uint8_t>(y)[x] = 255;
+  return r;
+}
+
+// The histogram quantile and the bounding-box clean-up give the plain computation's result,
+// on rendered views and on a noisy image with NaN, zeros and out-of-range depths.
+TEST(Segmentation, SameAsThePlainComputation) {
+  std::vector<Image> depths;
+  for (const char* name : {"hook3", "rake7", "stick2"})
+    for (int k : {0, 2, 4})
+      depths.push_back(sim::render_view(sim::tool_by_name(name), {0, 0}, k, 9).depth);
+  Image noisy(200, 150, PixelFormat::kDepth32F);
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<float> u(0.0f, 1.0f);
+  for (int y = 0; y < noisy.height; ++y)
+    for (int x = 0; x < noisy.width; ++x) {
+      // A blob at about 0.5 m with a nearer bump, a far background reaching past the range, and
+      // scattered near speckles.
+      float z = 0.8f + 1.7f * u(rng);
+      if (x > 60 && x < 120 && y > 40 && y < 100) z = 0.5f + 0.02f * u(rng) - (x > 100) * 0.05f;
+      if ((x * 13 + y * 11) % 1009 == 0) z = 0.05f + 0.6f * u(rng);
+      if ((x * 7 + y * 3) % 41 == 0) z = std::numeric_limits<float>::quiet_NaN();
+      if ((x + y * 5) % 37 == 0) z = 0;
+      noisy.row<float>(y)[x] = z;
+    }
+  depths.push_back(noisy);
+  for (size_t i = 0; i < depths.size(); ++i) {
+    SCOPED_TRACE("image " + std::to_string(i));
+    const SegmentResult a = segment_closest_blob(depths[i], {});
+    const SegmentResult b = reference_segment(depths[i], {});
+    ASSERT_TRUE(a.error.empty()) << a.error;
+    EXPECT_EQ(a.closest_m, b.closest_m);
+    ASSERT_EQ(a.mask.data.size(), b.mask.data.size());
+    EXPECT_TRUE(a.mask.data == b.mask.data);
+  }
 }
 
 TEST(BadInput, EmptyAllBackgroundAndNaNViewsGiveClearErrors) {

@@ -1,0 +1,22 @@
+name: models_estimated
+description: >
+  Oriented models for the experiments from pose estimation (methods.md 1.5): each tool-pose is
+  shown to the simulated depth camera, and the tool's canonical model is aligned to the view;
+  the model as held in the estimated pose goes downstream. The actions themselves still run
+  with the true tool and grasp. Included by drag_affordances.yaml when models=estimated.
+params:
+  seed: {default: 1, doc: seed of the depth noise}
+  views: {default: [0, 1, 2], doc: "exploration views offered to pose estimation (it uses the first that gives a feasible pose)"}
+nodes:
+  pose: {type: pass_through, doc: tool-poses}
+  truth: {type: pass_through, doc: "the simulator's oriented models (unused here)"}
+  camera: {type: sim_camera_views, params: {views: "${views}", seed: "${seed}"}}
+  model: {type: tool_canonical_cloud}
+  estimate: {type: estimate_pose, params: {views_per_pose: 3}}
+  oriented: {type: pass_through, doc: the posed canonical models}
+edges:
+  - {from: pose.out, to: camera.pose}
+  - {from: pose.out, to: model.pose}
+  - {from: camera.view, to: estimate.view}
+  - {from: model.model, to: estimate.model}
+  - {from: estimate.oriented, to: oriented.in}

@@ -1,0 +1,18 @@
+name: models_reconstructed
+description: >
+  Oriented models for the experiments reconstructed from five exploration views of the held
+  tool (methods.md 1.2: segmentation, seg2cloud, filters, ICP merge), without any model of the
+  tool. The actions themselves still run with the true tool and grasp. Included by
+  drag_affordances.yaml when models=reconstructed.
+params:
+  seed: {default: 1, doc: seed of the depth noise}
+nodes:
+  pose: {type: pass_through, doc: tool-poses}
+  truth: {type: pass_through, doc: "the simulator's oriented models (unused here)"}
+  camera: {type: sim_camera_views, params: {views: [0, 1, 2, 3, 4], seed: "${seed}"}}
+  reconstruct: {type: reconstruct_tool, params: {views_per_pose: 5}}
+  oriented: {type: pass_through, doc: the reconstructed models}
+edges:
+  - {from: pose.out, to: camera.pose}
+  - {from: camera.view, to: reconstruct.view}
+  - {from: reconstruct.model, to: oriented.in}
