@@ -202,7 +202,19 @@ struct SimServer::Impl {
     std::string error = req.correlation_id().empty() ? "empty correlation_id" : check_request(req);
     if (error.empty()) {
       try {
-        const std::shared_ptr<const sim::ToolModel> tool = sim::find_tool(req.tool());
+        // "name" or "name#fingerprint": the client's tool must be the server's.
+        const std::string& spec = req.tool();
+        const size_t hash = spec.find('#');
+        const std::string tool_name = spec.substr(0, hash);
+        const std::shared_ptr<const sim::ToolModel> tool = sim::find_tool(tool_name);
+        if (hash != std::string::npos) {
+          const std::string mine = sim::tool_fingerprint(*tool);
+          if (spec.compare(hash + 1, std::string::npos, mine) != 0)
+            throw std::runtime_error(
+                "tool '" + tool_name + "' of this server (" + tool->source + ", fingerprint " +
+                mine + ") is not the client's (" + spec.substr(hash + 1) +
+                "): start the server with --tools and the client's tool files");
+        }
         const sim::Grasp g{req.phi_deg(), req.delta_cm()};
         const sim::ActionResult r = req.action() == "drag"
                                         ? sim::drag(*tool, g, req.param(), req.seed())
@@ -537,11 +549,30 @@ struct SimClient::Impl {
     }
   }
 
+  /// The fingerprint of a tool this process knows by name (cached; the servers check it).
+  std::string fingerprint_of(const std::string& tool) const {
+    std::lock_guard<std::mutex> lock(fingerprint_mutex);
+    auto it = fingerprints.find(tool);
+    if (it == fingerprints.end()) {
+      std::string fp;
+      try {
+        fp = sim::tool_fingerprint(*sim::find_tool(tool));
+      } catch (const std::exception&) {
+        // Unknown here too: the request goes by name and the server says what it knows.
+      }
+      it = fingerprints.emplace(tool, fp).first;
+    }
+    return it->second;
+  }
+  mutable std::mutex fingerprint_mutex;
+  mutable std::map<std::string, std::string> fingerprints;
+
   msg::ActionRequest request(uint64_t ticket, const Pending& p) const {
     msg::ActionRequest r;
     r.correlation_id(prefix + std::to_string(ticket));
     r.server(p.server);
-    r.tool(p.action.tool);
+    const std::string fp = fingerprint_of(p.action.tool);
+    r.tool(fp.empty() ? p.action.tool : p.action.tool + "#" + fp);
     r.phi_deg(p.action.grasp.phi_deg);
     r.delta_cm(p.action.grasp.delta_cm);
     r.action(p.action.action);

@@ -74,18 +74,8 @@ class ToolPoses : public Node {
       for (const auto& name : p_.tools)
         tools_.push_back(std::make_shared<const ToolModel>(tool_by_name(name)));
       for (const auto& f : p_.tool_files) {
-        const std::string path = env.read_path(f);
-        if (fs::is_directory(path)) {
-          std::vector<std::string> files;
-          for (const auto& e : fs::directory_iterator(path))
-            if (e.is_regular_file()) files.push_back(e.path().string());
-          std::sort(files.begin(), files.end());
-          if (files.empty()) return Status::Error(path + ": no tool files in this directory");
-          for (const auto& file : files)
-            tools_.push_back(std::make_shared<const ToolModel>(load_tool_file(file)));
-        } else {
-          tools_.push_back(std::make_shared<const ToolModel>(load_tool_file(path)));
-        }
+        for (auto& t : load_tool_files(env.read_path(f)))
+          tools_.push_back(std::make_shared<const ToolModel>(std::move(t)));
       }
       if (p_.tools.empty() && p_.tool_files.empty())
         for (auto& t : default_library())
@@ -146,7 +136,7 @@ struct TrialsParams {
     v("seed", seed, "base seed; every action's seed derives from it and the action's identity");
     v("executor", executor,
       "local (the simulator in this process) or dds (simulator servers, affordflow sim serve; "
-      "built-in tools only; same records)",
+      "tools from files need servers started with --tools and the same files; same records)",
       one_of({"local", "dds"}));
     v("domain", domain, "executor dds: DDS domain id; -1 = AFFORDFLOW_DDS_DOMAIN or 0",
       range(-1, 232));
@@ -213,9 +203,8 @@ class ActionTrials : public Node {
     if (remote_) {
       // Every action goes to the servers at once; records leave in the in-process order, each
       // tool-pose's once all its results are back, while later tool-poses are in flight.
-      if (tp.tool->source != "procedural")
-        return Status::Error("executor dds: tool " + tp.tool->name + " comes from " +
-                             tp.tool->source + "; simulator servers know the built-in tools only");
+      // Tools from files go by name with their fingerprint: servers started with `--tools` and
+      // the same files execute them, others refuse them with an error naming the tool.
       InFlight f{ctx.input("pose"), ctx.timestamp(), std::move(seeds), {}};
       for (size_t i = 0; i < n; ++i)
         f.tickets.push_back(remote_->submit(RemoteAction{

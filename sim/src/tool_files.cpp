@@ -165,6 +165,40 @@ ToolModel load_tool_file(const std::string& path) {
   return t;
 }
 
+std::vector<ToolModel> load_tool_files(const std::string& path) {
+  std::error_code ec;
+  std::vector<ToolModel> tools;
+  if (fs::is_directory(path, ec)) {
+    std::vector<std::string> files;
+    for (const auto& e : fs::directory_iterator(path))
+      if (e.is_regular_file()) files.push_back(e.path().string());
+    std::sort(files.begin(), files.end());
+    if (files.empty()) throw std::runtime_error(path + ": no tool files in this directory");
+    for (const auto& f : files) tools.push_back(load_tool_file(f));
+  } else {
+    tools.push_back(load_tool_file(path));
+  }
+  return tools;
+}
+
+std::string tool_fingerprint(const ToolModel& tool) {
+  uint64_t h = 1469598103934665603ull;  // FNV-1a over the bytes of the geometry
+  const auto mix = [&h](const void* data, size_t n) {
+    const auto* b = static_cast<const unsigned char*>(data);
+    for (size_t i = 0; i < n; ++i) h = (h ^ b[i]) * 1099511628211ull;
+  };
+  for (const auto& p : tool.cloud.points) mix(p.data(), 3 * sizeof(float));
+  for (const auto& b : tool.boxes) {
+    mix(b.center.data(), 3 * sizeof(double));
+    mix(b.half.data(), 3 * sizeof(double));
+    mix(b.rotation.data(), 9 * sizeof(double));
+  }
+  mix(tool.tooltip.data(), 3 * sizeof(double));
+  char buf[17];
+  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h));
+  return buf;
+}
+
 void export_tool(const ToolModel& tool, const std::string& path) {
   const std::string ext = lower_ext(path);
   if (ext == ".pcd") {

@@ -1,4 +1,5 @@
 // `affordflow sim ...`: the simulator from the command line.
+#include <spdlog/spdlog.h>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -9,6 +10,7 @@
 
 #include "affordflow/dds/sim_service.h"
 #include "affordflow/sim/camera.h"
+#include "affordflow/sim/tool_model.h"
 #include "affordflow/sim/world.h"
 #include "cli/commands.h"
 
@@ -203,6 +205,7 @@ void add_sim_command(CLI::App& app, int* exit_code) {
       int workers = 1;
       int domain = -1;
       std::string profile, name;
+      std::vector<std::string> tools;
     };
     auto a = std::make_shared<ServeArgs>();
     cmd->add_option("--workers", a->workers,
@@ -213,7 +216,22 @@ void add_sim_command(CLI::App& app, int* exit_code) {
     cmd->add_option("--dds-profile", a->profile,
                     "local (default: this machine only), network, or a Fast DDS XML file");
     cmd->add_option("--name", a->name, "server name (default hostname:pid; workers add /k)");
+    cmd->add_option("--tools", a->tools,
+                    "tool files or directories the server knows besides the built-in tools "
+                    "(as sim_tool_poses's tool_files; clients send each tool's fingerprint and "
+                    "a server with another tool of that name answers with an error)");
     cmd->callback([=]() {
+      try {
+        for (const auto& path : a->tools)
+          for (auto& t : sim::load_tool_files(path)) {
+            spdlog::info("sim serve: tool {} from {}", t.name, t.source);
+            sim::remember_tool(std::make_shared<const sim::ToolModel>(std::move(t)));
+          }
+      } catch (const std::exception& e) {
+        std::fprintf(stderr, "error: sim serve: %s\n", e.what());
+        *exit_code = 2;
+        return;
+      }
       dds::SimServerOptions o;
       o.domain = a->domain;
       o.profile = a->profile;

@@ -409,5 +409,49 @@ cat $D/dds.log $D/serve.log
   if (code == 0 && !HasFailure()) fs::remove_all(dir);
 }
 
+/// A tool loaded from a file under a built-in tool's name: a server that knows only the built-in
+/// one refuses the requests (instead of simulating another tool), and `--tools` fixes it.
+TEST(SimServiceProcesses, ServersCheckTheClientsToolAndLoadToolFiles) {
+  if (!fs::exists(AFFORDFLOW_CLI)) GTEST_SKIP() << "the affordflow CLI is not built";
+  const fs::path dir =
+      fs::temp_directory_path() / ("affordflow_simsvc_tools_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir / "tools");
+  const std::string d = dir.string();
+  std::ofstream(d + "/g.yaml") << R"(name: file_tool_gather
+params:
+  executor: {default: local}
+nodes:
+  poses: {type: sim_tool_poses, params: {tool_files: [tools], phis: [0]}}
+  drag: {type: sim_action_trials, params: {action: drag, trials: 1, executor: "${executor}"}}
+  table: {type: csv_sink, params: {path: t.csv}}
+edges:
+  - {from: poses.pose, to: drag.pose}
+  - {from: drag.trials, to: table.record}
+)";
+  auto [code, out] = run_script(d, R"(
+$CLI sim export --tool rake1 --out $D/tools/hoe0.pcd > /dev/null || echo "export failed"
+$CLI run $D/g.yaml --out $D/local --quiet > $D/local.log 2>&1; L=$?
+$CLI sim serve --domain 68 --name plain > $D/plain.log 2>&1 &
+S=$!
+$CLI run $D/g.yaml --out $D/wrong --quiet --set executor=dds --dds-domain 68 > $D/wrong.log 2>&1; W=$?
+kill -TERM $S; wait $S
+$CLI sim serve --domain 68 --name loaded --tools $D/tools > $D/loaded.log 2>&1 &
+S=$!
+$CLI run $D/g.yaml --out $D/right --quiet --set executor=dds --dds-domain 68 > $D/right.log 2>&1; R=$?
+kill -TERM $S; wait $S
+$CLI sim serve --domain 68 --tools $D/missing > $D/missing.log 2>&1; M=$?
+echo "codes local=$L wrong=$W right=$R missing=$M"
+cmp $D/local/t.csv $D/right/t.csv && echo "records identical"
+cat $D/wrong.log $D/missing.log
+)");
+  EXPECT_EQ(code, 0) << out;
+  EXPECT_NE(out.find("codes local=0 wrong=1 right=0 missing=2"), std::string::npos) << out;
+  EXPECT_NE(out.find("records identical"), std::string::npos) << out;
+  EXPECT_NE(out.find("is not the client's"), std::string::npos) << out;
+  EXPECT_NE(out.find("missing"), std::string::npos) << out;
+  if (code == 0 && !HasFailure()) fs::remove_all(dir);
+}
+
 }  // namespace
 }  // namespace affordflow::dds

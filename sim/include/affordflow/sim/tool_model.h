@@ -85,6 +85,14 @@ ToolModel load_tool_file(const std::string& path);
 /// along +X) + 0.2 * (distance from the hand origin), projected onto the symmetry plane.
 Eigen::Vector3d tooltip_by_rule(const PointCloud& canonical);
 
+/// Loads a tool file, or every regular file of a directory (sorted by name), as load_tool_file
+/// does. Throws std::runtime_error naming the file, or an empty directory.
+std::vector<ToolModel> load_tool_files(const std::string& path);
+
+/// 16 hex digits identifying a tool's geometry (its cloud, boxes and tooltip, bit for bit): two
+/// processes that know a tool by the same name can check that they mean the same tool.
+std::string tool_fingerprint(const ToolModel& tool);
+
 /// Writes the tool's mesh as .obj/.ply/.stl (by extension) through assimp, or its cloud as .pcd.
 void export_tool(const ToolModel& tool, const std::string& path);
 
