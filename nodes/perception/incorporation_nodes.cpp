@@ -123,13 +123,17 @@ class ReconstructTool : public Node {
     d.category("perception")
         .doc(
             "Merges the exploration views of each held tool into an oriented model (methods.md "
-            "1.2): per view seg2cloud + filters, ICP to the model so far with the plausibility "
-            "limits (10 cm, 30 deg) and scale retries, 2 mm voxel grid, final outlier filters. "
-            "Rejected views are counted in the report. Emits at timestamp = tool-pose index.");
+            "1.2): per view seg2cloud + filters + normals facing the camera; the largest view "
+            "first, then ICP of each view to the model so far (pairs only where the normals "
+            "agree within 45 deg) with the plausibility limits (10 cm, 30 deg) and scale "
+            "retries; a view whose every correction is implausible stays at its kinematic pose "
+            "when it fits there, else it is rejected and counted in the report; 2 mm voxel grid, "
+            "final outlier filters. Emits at timestamp = tool-pose index.");
     d.input("view", "CameraView", "exploration views, grouped by timestamp / 16");
     d.output("model", "PointCloud", "oriented model, metres, hand frame").frame("hand");
     d.output("report", "Record",
-             "columns pose, views, accepted, rejected, points, reasons (rejected views)");
+             "columns pose, views, accepted, rejected, points, reasons (of rejected views and of "
+             "views kept at their kinematic pose)");
   }
   explicit ReconstructTool(const Params& p) : per_pose_(static_cast<size_t>(p.views_per_pose)) {
     params_.view = p.view_params(params_.view);
@@ -154,7 +158,7 @@ class ReconstructTool : public Node {
     const Reconstruction rec = reconstruct(frames_, params_);
     std::string reasons;
     for (size_t i = 0; i < rec.views.size(); ++i)
-      if (!rec.views[i].accepted)
+      if (!rec.views[i].accepted || rec.views[i].kinematic)
         reasons += (reasons.empty() ? "" : "; ") + ("view " + std::to_string(i) + ": ") +
                    rec.views[i].reason;
     auto r = std::make_shared<Record>();
