@@ -41,6 +41,7 @@ set_target_properties(affordflow_dds_types PROPERTIES POSITION_INDEPENDENT_CODE 
 add_library(affordflow_dds STATIC
   src/codecs.cpp
   src/participant.cpp
+  src/placement.cpp
   src/topic_names.cpp
 )
 add_library(affordflow::dds ALIAS affordflow_dds)
@@ -50,7 +51,8 @@ target_link_libraries(affordflow_dds
   PRIVATE spdlog::spdlog affordflow_warnings)
 
 # Node adapters join the whole-archive node library.
-target_sources(affordflow_nodes PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/nodes/dds_nodes.cpp)
+target_sources(affordflow_nodes PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/nodes/dds_nodes.cpp
+                                        ${CMAKE_CURRENT_SOURCE_DIR}/nodes/edge_nodes.cpp)
 target_link_libraries(affordflow_nodes PUBLIC affordflow_dds PRIVATE spdlog::spdlog)
 
 # The simulator as a DDS service (affordflow sim serve) and its client, the "dds" executor of
@@ -78,5 +80,5 @@ install(FILES profiles/local_only.xml profiles/discovery_client.xml DESTINATION 
 # Benchmark: it spawns its own subscriber process).
 if(AFFORDFLOW_BUILD_BENCH)
   add_executable(bench_dds ${PROJECT_SOURCE_DIR}/tools/bench/bench_dds.cpp)
-  target_link_libraries(bench_dds PRIVATE affordflow::dds affordflow_warnings)
+  target_link_libraries(bench_dds PRIVATE affordflow::dds affordflow::all_nodes affordflow_warnings)
 endif()

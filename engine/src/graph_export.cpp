@@ -70,6 +70,7 @@ std::string graph_to_yaml(const Graph& g) {
   for (const auto& n : g.nodes) {
     os << "  " << n.name << ":\n    type: " << n.type << "\n";
     if (n.on_error == ErrorPolicy::kSkip) os << "    on_error: skip\n";
+    if (n.process != kMainProcess) os << "    process: " << n.process << "\n";
     if (!n.params.empty()) {
       os << "    params:\n";
       for (const auto& [k, v] : n.params)

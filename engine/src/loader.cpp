@@ -9,6 +9,7 @@
 #include <fstream>
 #include <functional>
 #include <map>
+#include <mutex>
 #include <regex>
 #include <set>
 #include <sstream>
@@ -645,10 +646,17 @@ class Loader {
         }
       }
       if (const YAML::Node proc = body["process"]) {
-        error(at(file, proc), "unsupported",
-              "node '" + name +
-                  "': 'process' placement needs the DDS transport, which this "
-                  "build does not implement yet");
+        if (auto v = substitute(proc, scope, file)) {
+          if (!v->IsScalar() || !valid_name_part(v->Scalar())) {
+            error(at(file, proc), "bad-value",
+                  "node '" + name + "': 'process' must name a process (an identifier such as " +
+                      "perception), got " +
+                      (v->IsScalar() ? "'" + v->Scalar() + "'" : std::string("a list or map")),
+                  std::string("nodes without 'process' run in process '") + kMainProcess + "'");
+          } else {
+            node.process = v->Scalar();
+          }
+        }
       }
       load_node_params(*info, node, body["params"], file, scope, at(file, key));
       graph_.nodes.push_back(std::move(node));
@@ -1005,6 +1013,37 @@ class Loader {
       }
     }
 
+    // Edges between processes: their type needs a codec of the transport.
+    const ProcessTransport* transport = process_transport();
+    for (const auto& w : wires) {
+      const GraphNode& from = graph_.nodes[w.from.node];
+      const GraphNode& to = graph_.nodes[w.to.node];
+      if (from.process == to.process || cyclic[w.from.node] || cyclic[w.to.node]) continue;
+      const std::string& type = outputs[w.from.node][w.from.port].type;
+      const std::string label = "edge " + w.raw->from.node + "." + w.raw->from.port + " -> " +
+                                w.raw->to.node + "." + w.raw->to.port + " crosses processes ('" +
+                                from.process + "' -> '" + to.process + "')";
+      if (!transport) {
+        error(w.raw->where, "no-codec",
+              label + " but this build has no transport between processes",
+              "place both nodes in one process");
+        continue;
+      }
+      if (type.empty()) {
+        error(
+            w.raw->where, "no-codec",
+            label + " but the type it carries is unknown (nothing feeds " + w.raw->from.node + ")");
+        continue;
+      }
+      if (std::find(transport->port_types.begin(), transport->port_types.end(), type) ==
+          transport->port_types.end()) {
+        error(w.raw->where, "no-codec",
+              label + " but its type " + type + " has no " + transport->name + " codec",
+              "types that cross processes: " + join(transport->port_types, ", ") + "; or place " +
+                  w.raw->from.node + " and " + w.raw->to.node + " in one process");
+      }
+    }
+
     for (const auto& w : wires) {
       GraphEdge ge;
       ge.from_node = w.raw->from.node;
@@ -1013,6 +1052,7 @@ class Loader {
       ge.to_port = w.raw->to.port;
       ge.queue_capacity = w.raw->queue_capacity;
       ge.queue_policy = w.raw->queue_policy;
+      ge.type = outputs[w.from.node][w.from.port].type;
       ge.where = w.raw->where;
       graph_.edges.push_back(std::move(ge));
     }
@@ -1167,6 +1207,35 @@ const GraphNode* Graph::find_node(const std::string& node_name) const {
   for (const auto& n : nodes)
     if (n.name == node_name) return &n;
   return nullptr;
+}
+
+std::vector<std::string> Graph::processes() const {
+  std::vector<std::string> out{kMainProcess};
+  for (const auto& n : nodes)
+    if (std::find(out.begin(), out.end(), n.process) == out.end()) out.push_back(n.process);
+  return out;
+}
+
+namespace {
+std::mutex& transport_mutex() {
+  static std::mutex m;
+  return m;
+}
+std::optional<ProcessTransport>& transport_slot() {
+  static std::optional<ProcessTransport> t;
+  return t;
+}
+}  // namespace
+
+void register_process_transport(ProcessTransport transport) {
+  std::sort(transport.port_types.begin(), transport.port_types.end());
+  std::lock_guard lock(transport_mutex());
+  transport_slot() = std::move(transport);
+}
+
+const ProcessTransport* process_transport() {
+  std::lock_guard lock(transport_mutex());
+  return transport_slot() ? &*transport_slot() : nullptr;
 }
 
 }  // namespace affordflow

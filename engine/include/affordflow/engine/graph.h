@@ -17,14 +17,19 @@ struct GraphNode {
   std::string type;
   ParamValues params;  ///< complete (defaults filled), checked against the type's schema
   ErrorPolicy on_error = ErrorPolicy::kStop;
-  std::string graph_dir;  ///< directory of the file that declared this node
+  std::string graph_dir;         ///< directory of the file that declared this node
+  std::string process = "main";  ///< the process it runs in (`process:`; default kMainProcess)
   SourceLocation where;
 };
+
+/// The process of nodes without a `process:` key (the one `affordflow run` itself runs).
+inline constexpr const char* kMainProcess = "main";
 
 struct GraphEdge {
   std::string from_node, from_port, to_node, to_port;
   std::optional<size_t> queue_capacity;  ///< overrides the input's declared capacity
   std::optional<QueuePolicy> queue_policy;
+  std::string type;  ///< the port type the edge carries (after same_as resolution)
   SourceLocation where;
 };
 
@@ -43,7 +48,20 @@ struct Graph {
   std::vector<GraphEdge> edges;
 
   const GraphNode* find_node(const std::string& name) const;
+  /// The processes the nodes run in: kMainProcess first, then the others in declaration order.
+  std::vector<std::string> processes() const;
 };
+
+/// What carries edges between processes: the transport (the DDS area registers itself at
+/// static-initialisation time) and the port types it has a codec for. The loader rejects an edge
+/// between processes whose type is not among them.
+struct ProcessTransport {
+  std::string name;                     ///< e.g. "DDS"
+  std::vector<std::string> port_types;  ///< sorted
+};
+void register_process_transport(ProcessTransport transport);
+/// nullptr when this build has none.
+const ProcessTransport* process_transport();
 
 /// --set overrides: "param=value" (graph parameter) or "node.param=value" (node parameter).
 struct Override {
