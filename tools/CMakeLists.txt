@@ -4,6 +4,7 @@ add_executable(affordflow
   cli/cmd_learn.cpp
   cli/cmd_nodes.cpp
   cli/cmd_run.cpp
+  cli/supervisor.cpp
   cli/cmd_sim.cpp
   cli/cmd_features.cpp
   cli/cmd_topics.cpp

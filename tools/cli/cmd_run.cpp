@@ -1,4 +1,6 @@
-// `affordflow run GRAPH [--set k=v]... [--out DIR] [--threads N]`.
+// `affordflow run GRAPH [--set k=v]... [--out DIR] [--threads N]`. A graph whose nodes name
+// several processes (`process:`) runs as one child per extra process (this executable with the
+// hidden --process NAME), supervised by this one, which runs the nodes of process "main".
 #include <spdlog/spdlog.h>
 #include <unistd.h>
 #include <cstdlib>
@@ -9,10 +11,14 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <nlohmann/json.hpp>
+#include <thread>
 
+#include "affordflow/dds/placement.h"
 #include "affordflow/engine/graph.h"
 #include "affordflow/engine/scheduler.h"
 #include "cli/commands.h"
+#include "cli/supervisor.h"
 
 namespace affordflow::cli {
 
@@ -77,6 +83,11 @@ void add_run_command(CLI::App& app, int* exit_code) {
   cmd->add_option("--dds-domain", *dds_domain,
                   "DDS domain id of the graph's DDS nodes that set none (default 0)")
       ->check(CLI::Range(0, 232));
+  auto process = std::make_shared<std::string>();
+  auto run_id = std::make_shared<std::string>();
+  // Hidden: how the supervisor starts the other processes of a graph.
+  cmd->add_option("--process", *process, "run only this process's nodes")->group("");
+  cmd->add_option("--run-id", *run_id, "names the run's edge topics")->group("");
   cmd->callback([=]() {
     if (!check_registry_or_report()) {
       *exit_code = 3;
@@ -111,6 +122,24 @@ void add_run_command(CLI::App& app, int* exit_code) {
       return;
     }
     const Graph& graph = *r.graph;
+    const std::vector<std::string> processes = graph.processes();
+    const bool child = !process->empty();
+    const bool supervising = !child && processes.size() > 1;
+    std::string id = *run_id;
+    if (id.empty())
+      id = std::to_string(::getpid()) + "_" + std::to_string(std::time(nullptr) % 1000000);
+    Graph part;
+    const std::string own = child ? *process : std::string(kMainProcess);
+    if (child || supervising) {
+      Status s = dds::graph_for_process(graph, own, id, &part);
+      if (!s.ok()) {
+        std::cerr << "error: " << *file << ": " << s.message() << "\n";
+        *exit_code = 2;
+        return;
+      }
+    } else {
+      part = graph;
+    }
     std::string run_dir = out->empty() ? default_run_dir(graph.name) : *out;
     std::error_code ec;
     fs::create_directories(run_dir, ec);
@@ -120,12 +149,41 @@ void add_run_command(CLI::App& app, int* exit_code) {
       *exit_code = 1;
       return;
     }
-    if (!write_file(fs::path(run_dir) / "graph.resolved.yaml", graph_to_yaml(graph))) {
+    if (!child && !write_file(fs::path(run_dir) / "graph.resolved.yaml", graph_to_yaml(graph))) {
       std::cerr << "error: cannot write to run directory '" << run_dir << "'\n";
       *exit_code = 1;
       return;
     }
 
+    Supervisor supervisor;
+    if (supervising) {
+      std::vector<ChildProcess> children;
+      for (size_t i = 1; i < processes.size(); ++i) {
+        ChildProcess c;
+        c.name = processes[i];
+        c.args = {"run", *file, "--process", c.name, "--run-id", id, "--out", run_dir};
+        for (const auto& set : *sets) c.args.insert(c.args.end(), {"--set", set});
+        if (*threads > 0) c.args.insert(c.args.end(), {"--threads", std::to_string(*threads)});
+        if (*quiet) c.args.push_back("--quiet");
+        if (const char* p = std::getenv("AFFORDFLOW_DDS_PROFILE"))
+          c.args.insert(c.args.end(), {"--dds-profile", p});
+        if (const char* d = std::getenv("AFFORDFLOW_DDS_DOMAIN"))
+          c.args.insert(c.args.end(), {"--dds-domain", d});
+        children.push_back(std::move(c));
+      }
+      std::string error;
+      if (!supervisor.start(std::move(children), &error)) {
+        std::cerr << "error: " << error << "\n";
+        *exit_code = 1;
+        return;
+      }
+      if (!*quiet) {
+        std::cerr << "processes:";
+        for (const auto& c : supervisor.children())
+          std::cerr << " " << c.name << " (pid " << c.pid << ")";
+        std::cerr << ", and " << kMainProcess << " (this one, pid " << ::getpid() << ")\n";
+      }
+    }
     install_signal_handlers();
     RunOptions options;
     options.threads = *threads;
@@ -156,15 +214,61 @@ void add_run_command(CLI::App& app, int* exit_code) {
         }
       };
     }
-    RunSummary summary = run_graph(graph, options);
+    std::thread supervision;
+    if (supervising)
+      supervision =
+          std::thread([&] { supervisor.run(&g_stop_requests, std::chrono::milliseconds(10000)); });
+    RunSummary summary = run_graph(part, options);
     if (progress_shown) std::cerr << "\n";
-    write_file(fs::path(run_dir) / "summary.json", summary.to_json() + "\n");
+    if (supervising) {
+      if (!summary.ok) supervisor.stop_others();
+      supervision.join();
+    }
+    const std::string summary_name = child ? "summary." + own + ".json" : "summary.json";
+    std::string summary_text = summary.to_json();
+    if (supervising) {
+      nlohmann::json j = nlohmann::json::parse(summary_text);
+      nlohmann::json procs = nlohmann::json::array();
+      procs.push_back({{"name", kMainProcess}, {"ok", summary.ok}, {"pid", ::getpid()}});
+      for (const auto& c : supervisor.children())
+        procs.push_back({{"name", c.name},
+                         {"ok", !c.failed()},
+                         {"pid", c.pid},
+                         {"exit_code", c.exit_code},
+                         {"signal", c.signal},
+                         {"summary", "summary." + c.name + ".json"}});
+      j["processes"] = procs;
+      summary_text = j.dump(2);
+    }
+    write_file(fs::path(run_dir) / summary_name, summary_text + "\n");
     if (!*quiet) {
       std::cout << summary.to_table();
+      if (supervising) {
+        std::cout << "processes: " << kMainProcess << " " << (summary.ok ? "ok" : "failed");
+        for (const auto& c : supervisor.children())
+          std::cout << ", " << c.name << " " << (c.failed() ? c.status_text() : "ok");
+        std::cout << "\n";
+      }
       std::cout << "run directory: " << run_dir << "\n";
     }
-    if (!summary.ok) {
-      std::cerr << "error: " << summary.error << "\n";
+    bool children_ok = true;
+    for (const auto& c : supervisor.children()) children_ok = children_ok && !c.failed();
+    if (!summary.ok || !children_ok) {
+      // The cause first: the first process that failed on its own.
+      if (supervisor.any_failed()) {
+        std::cerr << "error: process '" << supervisor.first_failure() << "' failed";
+        for (const auto& c : supervisor.children())
+          if (c.name == supervisor.first_failure()) std::cerr << " (" << c.status_text() << ")";
+        std::cerr << "\n";
+      } else if (!summary.ok) {
+        std::cerr << "error: " << (supervising ? "process '" + own + "': " : "") << summary.error
+                  << "\n";
+      }
+      if (supervising && !summary.ok && supervisor.any_failed())
+        std::cerr << "error: process '" << own << "': " << summary.error << "\n";
+      for (const auto& c : supervisor.children())
+        if (c.failed() && c.name != supervisor.first_failure())
+          std::cerr << "error: process '" << c.name << "' " << c.status_text() << "\n";
       *exit_code = 1;
       return;
     }

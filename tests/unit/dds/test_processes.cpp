@@ -5,13 +5,17 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <csignal>
+
 #include <sys/wait.h>
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
+#include <vector>
 
 namespace {
 
@@ -253,6 +257,156 @@ cat $D/pub.log $D/bad.log
   EXPECT_NE(read_file(dir + "/echo.json").find("\"frame\":\"hand\""), std::string::npos)
       << r.output;
   if (r.status == 0) fs::remove_all(dir);
+}
+
+// --- process placement (`process:`) ---------------------------------------------------------
+
+std::string files_of(const std::string& dir) {
+  std::string list;
+  std::vector<std::string> names;
+  for (const auto& e : fs::recursive_directory_iterator(dir)) {
+    if (!e.is_regular_file()) continue;
+    const std::string rel = fs::relative(e.path(), dir).string();
+    if (rel.rfind("summary", 0) == 0 || rel == "graph.resolved.yaml") continue;
+    names.push_back(rel);
+  }
+  std::sort(names.begin(), names.end());
+  for (const auto& n : names) list += n + "\n";
+  return list;
+}
+
+/// The example graph over 3 processes writes the same bytes as the same graph in one process.
+TEST(ProcessPlacement, ThreeProcessesGiveTheOutputsOfOne) {
+  const std::string dir = work_dir("split");
+  if (!fs::exists(AFFORDFLOW_CLI)) GTEST_SKIP() << "the affordflow CLI is not built";
+  ScriptResult r = run_script(dir, R"SH(
+$CLI run graphs/examples/split_processes.yaml --out $D/split --dds-domain 61 > $D/split.log 2>&1; S=$?
+$CLI run graphs/examples/split_processes.yaml --out $D/one --set features_at=main \
+    --set augment_at=main > $D/one.log 2>&1; O=$?
+echo "codes $S $O"
+cat $D/split.log
+)SH");
+  EXPECT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("codes 0 0"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("[features] "), std::string::npos) << r.output;  // child logs, prefixed
+  EXPECT_NE(r.output.find("[augment] "), std::string::npos) << r.output;
+  const std::string one = files_of(dir + "/one"), split = files_of(dir + "/split");
+  EXPECT_EQ(one, split);
+  EXPECT_GE(count_lines(one), 6u) << one;  // 3 tables + 3 clouds
+  std::istringstream names(one);
+  for (std::string f; std::getline(names, f);) {
+    const std::string a = read_file(dir + "/one/" + f), b = read_file(dir + "/split/" + f);
+    EXPECT_FALSE(a.empty()) << f;
+    EXPECT_TRUE(a == b) << f << " differs between one process and three";
+  }
+  EXPECT_EQ(count_lines(read_file(dir + "/one/omsegi_augmented.csv")), 1u + 3u * 30u);
+  auto summary = nlohmann::json::parse(read_file(dir + "/split/summary.json"));
+  ASSERT_EQ(summary["processes"].size(), 3u) << summary.dump();
+  for (const auto& p : summary["processes"]) EXPECT_TRUE(p["ok"].get<bool>()) << summary.dump();
+  EXPECT_TRUE(fs::exists(dir + "/split/summary.features.json"));
+  EXPECT_TRUE(fs::exists(dir + "/split/summary.augment.json"));
+  if (r.status == 0 && !HasFailure()) fs::remove_all(dir);
+}
+
+void write_endless_graph(const std::string& dir) {
+  std::ofstream(dir + "/endless.yaml") << R"(name: endless
+nodes:
+  tick: {type: counter, params: {count: 0, period_s: 0.01, realtime: true}}
+  middle: {type: pass_through, process: middle}
+  table: {type: csv_sink, params: {path: ticks.csv}, process: sink}
+edges:
+  - {from: tick.record, to: middle.in}
+  - {from: middle.out, to: table.record}
+)";
+}
+
+/// A node error in a child (a corrupt cloud file after a good one) fails the run, naming the
+/// process; the others stop; nothing hangs. Same for a child failing to open.
+TEST(ProcessPlacement, AFailingChildStopsTheRunAndIsNamed) {
+  const std::string dir = work_dir("childfail");
+  if (!fs::exists(AFFORDFLOW_CLI)) GTEST_SKIP() << "the affordflow CLI is not built";
+  fs::create_directories(dir + "/clouds");
+  fs::copy_file("graphs/examples/data/hook.pcd", dir + "/clouds/a_hook.pcd");
+  std::ofstream(dir + "/clouds/b_bad.pcd") << "# .PCD v0.7\nFIELDS x y z\nthis is not a cloud\n";
+  std::ofstream(dir + "/fail.yaml") << R"(name: fail
+params: {clouds: clouds, sink_dir: out}
+nodes:
+  load: {type: cloud_file_source, params: {path: "${clouds}", frame: hand}, process: reader}
+  stats: {type: cloud_stats, process: stats}
+  table: {type: csv_sink, params: {path: "${sink_dir}/stats.csv"}}
+edges:
+  - {from: load.cloud, to: stats.in}
+  - {from: stats.stats, to: table.record}
+)";
+  ScriptResult r = run_script(dir, R"SH(
+S=$(date +%s)
+timeout 60 $CLI run $D/fail.yaml --out $D/run --dds-domain 62 > $D/run.log 2>&1; A=$?
+touch $D/file_not_dir
+timeout 60 $CLI run $D/fail.yaml --out $D/run2 --dds-domain 62 --set sink_dir=$D/file_not_dir \
+    --set clouds=$D/clouds/a_hook.pcd > $D/run2.log 2>&1; B=$?
+echo "codes $A $B seconds $(( $(date +%s) - S ))"
+cat $D/run.log; echo ----; cat $D/run2.log
+)SH");
+  EXPECT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("codes 1 1"), std::string::npos) << r.output;
+  const std::string log = read_file(dir + "/run.log");
+  EXPECT_NE(log.find("error: process 'reader' failed (exit code 1)"), std::string::npos) << log;
+  EXPECT_NE(log.find("[reader] error: node 'load' (cloud_file_source) failed"), std::string::npos)
+      << log;
+  const std::string log2 = read_file(dir + "/run2.log");
+  EXPECT_NE(log2.find("error: process 'main': node 'table' (csv_sink) failed to open"),
+            std::string::npos)
+      << log2;
+  auto summary = nlohmann::json::parse(read_file(dir + "/run/summary.json"));
+  for (const auto& p : summary["processes"]) {
+    EXPECT_NE(::kill(p["pid"].get<int>(), 0), 0) << "process " << p["name"] << " still runs";
+    if (p["name"] == "reader") {
+      EXPECT_FALSE(p["ok"].get<bool>());
+    }
+  }
+  if (r.status == 0 && !HasFailure()) fs::remove_all(dir);
+}
+
+/// SIGINT to `affordflow run` stops every process cleanly; a child killed mid-run (SIGKILL)
+/// fails the run with its name; neither hangs.
+TEST(ProcessPlacement, SigintStopsAllAndAKilledChildIsReported) {
+  const std::string dir = work_dir("sigint");
+  if (!fs::exists(AFFORDFLOW_CLI)) GTEST_SKIP() << "the affordflow CLI is not built";
+  write_endless_graph(dir);
+  ScriptResult r = run_script(dir, R"SH(
+$CLI run $D/endless.yaml --out $D/int --dds-domain 63 > $D/int.log 2>&1 &
+P=$!
+sleep 4
+kill -INT $P
+for i in $(seq 1 300); do kill -0 $P 2>/dev/null || break; sleep 0.1; done
+kill -0 $P 2>/dev/null && { echo "main still runs after SIGINT"; kill -9 $P; }
+wait $P; A=$?
+$CLI run $D/endless.yaml --out $D/kill --dds-domain 63 > $D/kill.log 2>&1 &
+P=$!
+sleep 4
+K=$(pgrep -P $P -f -- '--process sink')
+kill -9 $K
+for i in $(seq 1 300); do kill -0 $P 2>/dev/null || break; sleep 0.1; done
+kill -0 $P 2>/dev/null && { echo "main still runs after the child was killed"; kill -9 $P; }
+wait $P; B=$?
+echo "codes $A $B"
+cat $D/int.log; echo ----; cat $D/kill.log
+)SH");
+  EXPECT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("codes 0 1"), std::string::npos) << r.output;
+  EXPECT_EQ(r.output.find("still runs"), std::string::npos) << r.output;
+  EXPECT_GT(count_lines(read_file(dir + "/int/ticks.csv")), 10u) << r.output;
+  auto summary = nlohmann::json::parse(read_file(dir + "/int/summary.json"));
+  EXPECT_TRUE(summary["interrupted"].get<bool>());
+  ASSERT_EQ(summary["processes"].size(), 3u);
+  for (const auto& p : summary["processes"]) {
+    EXPECT_TRUE(p["ok"].get<bool>()) << summary.dump();
+    EXPECT_NE(::kill(p["pid"].get<int>(), 0), 0) << "process " << p["name"] << " still runs";
+  }
+  EXPECT_NE(read_file(dir + "/kill.log").find("error: process 'sink' failed (killed by signal 9"),
+            std::string::npos)
+      << r.output;
+  if (r.status == 0 && !HasFailure()) fs::remove_all(dir);
 }
 
 }  // namespace
