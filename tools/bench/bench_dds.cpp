@@ -1,13 +1,19 @@
 // bench_dds: DDS streaming between two processes on this machine (local-only profile).
 //
-//   bench_dds [--domain D] [--points N] [--rate HZ] [--seconds S] [--burst M]
+//   bench_dds [--domain D] [--points N] [--rate HZ] [--seconds S] [--burst M] [--reps R]
 //
 // 1. latency: a cloud of N points (with normals) at HZ for S seconds; the subscriber process
 //    decodes each to a PointCloud (what dds_subscribe does) and measures send -> decoded
 //    latency on CLOCK_MONOTONIC (one clock for both processes); median, p99, max, losses.
-// 2. throughput: M clouds as fast as reliable keep-all allows, through the codecs (engine edge:
-//    PointCloud -> PointCloud2 -> PointCloud) and raw (a prepared PointCloud2 sample, no
-//    conversion: a plain Fast DDS publisher/subscriber pair with the same QoS and payload).
+// 2. throughput, R repetitions of each, interleaved, medians reported: M clouds as fast as the
+//    edge QoS (edge_qos.h: reliable, keep-all, bounded history) allows,
+//    - engine: a real engine-to-engine edge: a graph in this process (a cloud source) and a graph
+//      in the child (a sink) joined by the edge process placement makes (process_edge_send ->
+//      DDS -> process_edge_receive), both run by the scheduler;
+//    - codec: the codecs alone on a plain writer/reader (PointCloud -> PointCloud2 -> PointCloud);
+//    - raw: a prepared PointCloud2 sample, no conversion: a plain Fast DDS publisher/subscriber
+//      pair with the same QoS and payload.
+//    Rates are counted at the receiver, from its first to its last cloud.
 // The subscriber is this program re-executed with `--child MODE`.
 #include <spawn.h>
 #include <sys/wait.h>
@@ -26,7 +32,11 @@
 #include <vector>
 
 #include "affordflow/dds/codecs.h"
+#include "affordflow/dds/edge_qos.h"
 #include "affordflow/dds/participant.h"
+#include "affordflow/dds/placement.h"
+#include "affordflow/engine/registry.h"
+#include "affordflow/engine/scheduler.h"
 
 extern char** environ;
 
@@ -48,6 +58,7 @@ struct Options {
   double rate = 30;
   double seconds = 10;
   int burst = 2000;
+  int reps = 5;
 };
 
 PointCloud make_cloud(int n) {
@@ -79,15 +90,119 @@ Endpoint open_endpoint(int domain, const std::string& topic) {
   return e;
 }
 
+/// The QoS of an engine edge between processes (what process_edge_send/receive use).
 template <class Qos>
 void reliable_keep_all(Qos& q) {
-  q.reliability().kind = fdds::RELIABLE_RELIABILITY_QOS;
-  q.history().kind = fdds::KEEP_ALL_HISTORY_QOS;
-  q.reliability().max_blocking_time = eprosima::fastrtps::Duration_t(10, 0);
+  ad::edge_data_qos(q);
 }
 
-/// The subscriber process: mode "latency", "codec" or "raw"; expects `count` messages.
-int child(const std::string& mode, int domain, int count) {
+// --- the engine edge: a source graph here, a sink graph in the child ----------------------
+
+struct BenchSourceParams {
+  int64_t count = 1000;
+  int64_t points = 5000;
+  template <class V>
+  void visit(V& v) {
+    v("count", count, "clouds", affordflow::at_least(1));
+    v("points", points, "points per cloud", affordflow::at_least(1));
+  }
+};
+
+/// Emits one shared cloud `count` times, as fast as back-pressure allows.
+class BenchCloudSource : public affordflow::Node {
+ public:
+  static constexpr const char* kType = "bench_cloud_source";
+  using Params = BenchSourceParams;
+  static void declare(affordflow::NodeDecl& d) {
+    d.output("cloud", "PointCloud", "the same cloud, count times");
+  }
+  explicit BenchCloudSource(const Params& p)
+      : p_(p), cloud_(std::make_shared<const PointCloud>(make_cloud(static_cast<int>(p.points)))) {}
+  affordflow::Status process(affordflow::ProcessContext& ctx) override {
+    ctx.emit<PointCloud>("cloud", cloud_, now_ns());
+    if (++sent_ >= p_.count) ctx.end_of_stream();
+    return affordflow::Status::Ok();
+  }
+
+ private:
+  Params p_;
+  std::shared_ptr<const PointCloud> cloud_;
+  int64_t sent_ = 0;
+};
+AFFORDFLOW_REGISTER_NODE(BenchCloudSource);
+
+struct BenchSinkParams {
+  template <class V>
+  void visit(V&) {}
+};
+
+/// Counts clouds and times the first and the last.
+class BenchCloudSink : public affordflow::Node {
+ public:
+  static constexpr const char* kType = "bench_cloud_sink";
+  using Params = BenchSinkParams;
+  static void declare(affordflow::NodeDecl& d) { d.input("in", "PointCloud", "clouds"); }
+  explicit BenchCloudSink(const Params&) {}
+  affordflow::Status process(affordflow::ProcessContext& ctx) override {
+    if (ctx.get<PointCloud>("in").size() == 0) return affordflow::Status::Error("empty cloud");
+    if (received == 0) first_ns = now_ns();
+    last_ns = now_ns();
+    ++received;
+    return affordflow::Status::Ok();
+  }
+  static inline int received = 0;
+  static inline int64_t first_ns = 0, last_ns = 0;
+};
+AFFORDFLOW_REGISTER_NODE(BenchCloudSink);
+
+std::string engine_graph(int count, int points) {
+  return "name: bench_edge\nnodes:\n  src: {type: bench_cloud_source, params: {count: " +
+         std::to_string(count) + ", points: " + std::to_string(points) +
+         "}}\n  sink: {type: bench_cloud_sink, process: b}\nedges:\n  - {from: src.cloud, to: "
+         "sink.in}\n";
+}
+
+/// Runs `process` of the bench graph; the run id names the edge topic.
+bool run_engine_part(const std::string& process, const std::string& run_id, int count, int points) {
+  affordflow::LoadResult r = affordflow::load_graph_text(engine_graph(count, points), "bench");
+  if (!r.ok()) {
+    std::fprintf(stderr, "bench graph: %s\n", r.diagnostics.front().message.c_str());
+    return false;
+  }
+  affordflow::Graph part;
+  affordflow::Status s = ad::graph_for_process(*r.graph, process, run_id, &part);
+  if (!s.ok()) {
+    std::fprintf(stderr, "%s\n", s.message().c_str());
+    return false;
+  }
+  affordflow::RunOptions options;
+  options.threads = 2;
+  affordflow::RunSummary summary = affordflow::run_graph(part, options);
+  if (!summary.ok) std::fprintf(stderr, "%s: %s\n", process.c_str(), summary.error.c_str());
+  return summary.ok;
+}
+
+/// The child's result, for the parent's medians.
+void write_rate(const std::string& file, double rate) {
+  if (FILE* f = std::fopen(file.c_str(), "w")) {
+    std::fprintf(f, "%.3f\n", rate);
+    std::fclose(f);
+  }
+}
+
+/// The subscriber process: mode "latency", "codec", "raw" or "engine"; expects `count` messages.
+int child(const std::string& mode, int domain, int count, const std::string& result) {
+  if (mode.rfind("engine:", 0) == 0) {
+    ::setenv("AFFORDFLOW_DDS_DOMAIN", std::to_string(domain).c_str(), 1);
+    const bool ok = run_engine_part("b", mode.substr(7), count, 5000);
+    const double s = (BenchCloudSink::last_ns - BenchCloudSink::first_ns) * 1e-9;
+    const double rate = s > 0 ? (BenchCloudSink::received - 1) / s : 0.0;
+    std::printf("throughput engine: %d of %d clouds in %.3f s = %.0f clouds/s\n",
+                BenchCloudSink::received, count, s, rate);
+    std::fflush(stdout);
+    write_rate(result, rate);
+    return ok && BenchCloudSink::received == count ? 0 : 2;
+  }
   Endpoint e = open_endpoint(domain, "rt/bench/" + mode);
   fdds::DataReaderQos qos = e.participant->subscriber()->get_default_datareader_qos();
   reliable_keep_all(qos);
@@ -123,25 +238,48 @@ int child(const std::string& mode, int domain, int count) {
                 received, count, q(0.5), q(0.99), q(1.0), count - received);
   } else {
     const double s = (last_ns - first_ns) * 1e-9;
-    std::printf("throughput %-5s: %d of %d clouds in %.3f s = %.0f clouds/s\n", mode.c_str(),
-                received, count, s, s > 0 ? (received - 1) / s : 0.0);
+    const double rate = s > 0 ? (received - 1) / s : 0.0;
+    std::printf("throughput %-6s: %d of %d clouds in %.3f s = %.0f clouds/s\n", mode.c_str(),
+                received, count, s, rate);
+    write_rate(result, rate);
   }
   std::fflush(stdout);
   e.participant->subscriber()->delete_datareader(reader);
   return received == count ? 0 : 2;
 }
 
+std::string result_file(const std::string& mode) {
+  return "/tmp/bench_dds_" + std::to_string(::getpid()) + "_" + mode.substr(0, mode.find(':'));
+}
+
 pid_t spawn_child(const char* self, const std::string& mode, int domain, int count) {
-  std::string d = std::to_string(domain), c = std::to_string(count);
+  std::string d = std::to_string(domain), c = std::to_string(count), r = result_file(mode);
   std::vector<char*> argv = {const_cast<char*>(self),
                              const_cast<char*>("--child"),
                              const_cast<char*>(mode.c_str()),
                              d.data(),
                              c.data(),
+                             r.data(),
                              nullptr};
   pid_t pid = 0;
   if (posix_spawn(&pid, self, nullptr, nullptr, argv.data(), environ) != 0) return -1;
   return pid;
+}
+
+int wait_child(pid_t pid) {
+  int status = 0;
+  waitpid(pid, &status, 0);
+  return WIFEXITED(status) ? WEXITSTATUS(status) : 1;
+}
+
+/// The engine edge: this process runs the source graph, the child the sink graph.
+int publish_engine(const char* self, const Options& o, int count, int rep) {
+  const std::string run_id = std::to_string(::getpid()) + "_" + std::to_string(rep);
+  pid_t pid = spawn_child(self, "engine:" + run_id, o.domain, count);
+  ::setenv("AFFORDFLOW_DDS_DOMAIN", std::to_string(o.domain).c_str(), 1);
+  const bool ok = run_engine_part("main", run_id, count, o.points);
+  const int rc = wait_child(pid);
+  return ok ? rc : 1;
 }
 
 int publish(const char* self, const std::string& mode, const Options& o, int count) {
@@ -159,6 +297,8 @@ int publish(const char* self, const std::string& mode, const Options& o, int cou
   auto cloud = std::make_shared<const PointCloud>(make_cloud(o.points));
   auto sample = e.codec->new_sample();
   const auto period = std::chrono::duration<double>(1.0 / o.rate);
+  int failed_writes = 0, last_rc = 0;
+  double failed_s = 0;
   const auto start = Clock::now();
   for (int i = 0; i < count; ++i) {
     if (mode == "latency") std::this_thread::sleep_until(start + i * period);
@@ -166,20 +306,53 @@ int publish(const char* self, const std::string& mode, const Options& o, int cou
       auto packet = affordflow::make_packet<PointCloud>(cloud, now_ns());
       if (!e.codec->encode(packet, sample.get()).ok()) return 3;
     }
-    if (!writer->write(sample.get())) std::fprintf(stderr, "write %d failed\n", i);
+    // A full history makes write() fail: retried, as the engine's edge sender does (nothing
+    // may be lost), for up to 30 s.
+    const auto give_up = Clock::now() + std::chrono::seconds(30);
+    for (;;) {
+      const auto t0 = Clock::now();
+      const ReturnCode_t rc = writer->write(sample.get(), fdds::HANDLE_NIL);
+      if (rc == ReturnCode_t::RETCODE_OK) break;
+      ++failed_writes;
+      failed_s += std::chrono::duration<double>(Clock::now() - t0).count();
+      last_rc = rc();
+      if (Clock::now() > give_up) {
+        std::fprintf(stderr, "write %d failed for 30 s\n", i);
+        break;
+      }
+    }
   }
   writer->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(30, 0));
-  int status = 0;
-  waitpid(pid, &status, 0);
+  if (failed_writes > 0)
+    std::printf("  (%s: %d write(s) held back by a full history, %.3f s in them, last rc %d)\n",
+                mode.c_str(), failed_writes, failed_s, last_rc);
+  const int rc = wait_child(pid);
   e.participant->publisher()->delete_datawriter(writer);
-  return WIFEXITED(status) ? WEXITSTATUS(status) : 1;
+  return rc;
+}
+
+double read_rate(const std::string& mode) {
+  double rate = 0;
+  if (FILE* f = std::fopen(result_file(mode).c_str(), "r")) {
+    if (std::fscanf(f, "%lf", &rate) != 1) rate = 0;
+    std::fclose(f);
+  }
+  std::remove(result_file(mode).c_str());
+  return rate;
+}
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v.empty()      ? 0.0
+         : v.size() % 2 ? v[v.size() / 2]
+                        : (v[v.size() / 2 - 1] + v[v.size() / 2]) / 2;
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
-  if (argc == 5 && std::strcmp(argv[1], "--child") == 0)
-    return child(argv[2], std::atoi(argv[3]), std::atoi(argv[4]));
+  if (argc == 6 && std::strcmp(argv[1], "--child") == 0)
+    return child(argv[2], std::atoi(argv[3]), std::atoi(argv[4]), argv[5]);
   Options o;
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string k = argv[i];
@@ -189,11 +362,34 @@ int main(int argc, char** argv) {
     if (k == "--rate") o.rate = v;
     if (k == "--seconds") o.seconds = v;
     if (k == "--burst") o.burst = static_cast<int>(v);
+    if (k == "--reps") o.reps = std::max(1, static_cast<int>(v));
+  }
+  if (!affordflow::NodeRegistry::instance().check().empty()) {
+    std::fprintf(stderr, "bench_dds: bad node declarations\n");
+    return 1;
   }
   std::printf("bench_dds: %d-point clouds with normals (%d bytes), local-only profile, domain %d\n",
               o.points, o.points * 24, o.domain);
   int rc = publish(argv[0], "latency", o, static_cast<int>(o.rate * o.seconds));
-  rc |= publish(argv[0], "codec", o, o.burst);
-  rc |= publish(argv[0], "raw", o, o.burst);
+  std::vector<double> engine, codec, raw;
+  for (int rep = 0; rep < o.reps; ++rep) {
+    rc |= publish_engine(argv[0], o, o.burst, rep);
+    engine.push_back(read_rate("engine"));
+    rc |= publish(argv[0], "codec", o, o.burst);
+    codec.push_back(read_rate("codec"));
+    rc |= publish(argv[0], "raw", o, o.burst);
+    raw.push_back(read_rate("raw"));
+  }
+  const double me = median(engine), mc = median(codec), mr = median(raw);
+  std::vector<double> paired;  // engine/raw of the same repetition (neighbours in time)
+  for (size_t i = 0; i < engine.size(); ++i)
+    if (raw[i] > 0) paired.push_back(100 * engine[i] / raw[i]);
+  std::printf(
+      "medians of %d: engine edge %.0f clouds/s, codec %.0f clouds/s, raw %.0f clouds/s; "
+      "engine/raw %.0f%%, codec/raw %.0f%%; median of the per-repetition engine/raw ratios "
+      "%.0f%% (min %.0f%%, max %.0f%%)\n",
+      o.reps, me, mc, mr, mr > 0 ? 100 * me / mr : 0.0, mr > 0 ? 100 * mc / mr : 0.0,
+      median(paired), paired.empty() ? 0.0 : *std::min_element(paired.begin(), paired.end()),
+      paired.empty() ? 0.0 : *std::max_element(paired.begin(), paired.end()));
   return rc;
 }
