@@ -183,6 +183,9 @@ class ProcessEdgeSend : public Node {
                              " s (is the process running?)");
       std::this_thread::sleep_for(std::chrono::milliseconds(2));
     }
+    if (since(start) > 1.0)
+      spdlog::info("{}: waited {:.1f} s for the reader(s) in process(es) {}", name_, since(start),
+                   p_.to);
     matched_ = true;
     return Status::Ok();
   }

@@ -9,7 +9,7 @@
       <transport_descriptor>
         <transport_id>affordflow_shm</transport_id>
         <type>SHM</type>
-        <segment_size>2097152</segment_size>
+        <segment_size>8388608</segment_size>
       </transport_descriptor>
       <transport_descriptor>
         <transport_id>affordflow_loopback</transport_id>
@@ -26,6 +26,14 @@
           <transport_id>affordflow_loopback</transport_id>
         </userTransports>
         <useBuiltinTransports>false</useBuiltinTransports>
+        <builtin>
+          <discovery_config>
+            <leaseAnnouncement>
+              <sec>0</sec>
+              <nanosec>500000000</nanosec>
+            </leaseAnnouncement>
+          </discovery_config>
+        </builtin>
       </rtps>
     </participant>
   </profiles>

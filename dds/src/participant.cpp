@@ -91,11 +91,19 @@ fdds::DomainParticipantQos local_only_qos() {
   qos.transport().use_builtin_transports = false;
   qos.transport().user_transports.clear();
   auto shm = std::make_shared<SharedMemTransportDescriptor>();
-  shm->segment_size(2 * 1024 * 1024);  // room for a few 5k-point clouds or one VGA depth frame
+  // Room for an edge's history of 5k-point clouds (32 x 120 kB) or a few VGA depth frames: with
+  // 2 MB, writers ran out of shared memory under bursts and throughput halved.
+  shm->segment_size(8 * 1024 * 1024);
   qos.transport().user_transports.push_back(shm);
   auto udp = std::make_shared<UDPv4TransportDescriptor>();
   udp->interfaceWhiteList.emplace_back("127.0.0.1");
   qos.transport().user_transports.push_back(udp);
+  // Processes of one run start within a second or two of each other: after its 5 initial
+  // announcements (0.5 s) a participant announces itself every 3 s by default, so one that
+  // started a little later waited up to 3 s to be matched. Announcing every 0.5 s costs a
+  // packet per second per participant on loopback.
+  qos.wire_protocol().builtin.discovery_config.leaseDuration_announcementperiod =
+      eprosima::fastrtps::Duration_t(0, 500'000'000);
   return qos;
 }
 

@@ -1,6 +1,7 @@
 // bench_dds: DDS streaming between two processes on this machine (local-only profile).
 //
 //   bench_dds [--domain D] [--points N] [--rate HZ] [--seconds S] [--burst M] [--reps R]
+//             [--engine-threads T]
 //
 // 1. latency: a cloud of N points (with normals) at HZ for S seconds; the subscriber process
 //    decodes each to a PointCloud (what dds_subscribe does) and measures send -> decoded
@@ -9,7 +10,7 @@
 //    edge QoS (edge_qos.h: reliable, keep-all, bounded history) allows,
 //    - engine: a real engine-to-engine edge: a graph in this process (a cloud source) and a graph
 //      in the child (a sink) joined by the edge process placement makes (process_edge_send ->
-//      DDS -> process_edge_receive), both run by the scheduler;
+//      DDS -> process_edge_receive), both run by the scheduler with T worker threads (default 2);
 //    - codec: the codecs alone on a plain writer/reader (PointCloud -> PointCloud2 -> PointCloud);
 //    - raw: a prepared PointCloud2 sample, no conversion: a plain Fast DDS publisher/subscriber
 //      pair with the same QoS and payload.
@@ -163,6 +164,9 @@ std::string engine_graph(int count, int points) {
 }
 
 /// Runs `process` of the bench graph; the run id names the edge topic.
+/// Worker threads of each engine graph (--engine-threads; the child gets it on its command line).
+int g_engine_threads = 2;
+
 bool run_engine_part(const std::string& process, const std::string& run_id, int count, int points) {
   affordflow::LoadResult r = affordflow::load_graph_text(engine_graph(count, points), "bench");
   if (!r.ok()) {
@@ -176,7 +180,7 @@ bool run_engine_part(const std::string& process, const std::string& run_id, int 
     return false;
   }
   affordflow::RunOptions options;
-  options.threads = 2;
+  options.threads = g_engine_threads;
   affordflow::RunSummary summary = affordflow::run_graph(part, options);
   if (!summary.ok) std::fprintf(stderr, "%s: %s\n", process.c_str(), summary.error.c_str());
   return summary.ok;
@@ -253,13 +257,15 @@ std::string result_file(const std::string& mode) {
 }
 
 pid_t spawn_child(const char* self, const std::string& mode, int domain, int count) {
-  std::string d = std::to_string(domain), c = std::to_string(count), r = result_file(mode);
+  std::string d = std::to_string(domain), c = std::to_string(count), r = result_file(mode),
+              t = std::to_string(g_engine_threads);
   std::vector<char*> argv = {const_cast<char*>(self),
                              const_cast<char*>("--child"),
                              const_cast<char*>(mode.c_str()),
                              d.data(),
                              c.data(),
                              r.data(),
+                             t.data(),
                              nullptr};
   pid_t pid = 0;
   if (posix_spawn(&pid, self, nullptr, nullptr, argv.data(), environ) != 0) return -1;
@@ -351,8 +357,10 @@ double median(std::vector<double> v) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  if (argc == 6 && std::strcmp(argv[1], "--child") == 0)
+  if (argc == 7 && std::strcmp(argv[1], "--child") == 0) {
+    g_engine_threads = std::atoi(argv[6]);
     return child(argv[2], std::atoi(argv[3]), std::atoi(argv[4]), argv[5]);
+  }
   Options o;
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string k = argv[i];
@@ -363,13 +371,16 @@ int main(int argc, char** argv) {
     if (k == "--seconds") o.seconds = v;
     if (k == "--burst") o.burst = static_cast<int>(v);
     if (k == "--reps") o.reps = std::max(1, static_cast<int>(v));
+    if (k == "--engine-threads") g_engine_threads = std::max(1, static_cast<int>(v));
   }
   if (!affordflow::NodeRegistry::instance().check().empty()) {
     std::fprintf(stderr, "bench_dds: bad node declarations\n");
     return 1;
   }
-  std::printf("bench_dds: %d-point clouds with normals (%d bytes), local-only profile, domain %d\n",
-              o.points, o.points * 24, o.domain);
+  std::printf(
+      "bench_dds: %d-point clouds with normals (%d bytes), local-only profile, domain %d, engine "
+      "graphs on %d worker thread(s)\n",
+      o.points, o.points * 24, o.domain, g_engine_threads);
   int rc = publish(argv[0], "latency", o, static_cast<int>(o.rate * o.seconds));
   std::vector<double> engine, codec, raw;
   for (int rep = 0; rep < o.reps; ++rep) {

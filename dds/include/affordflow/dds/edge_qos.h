@@ -23,6 +23,12 @@ void edge_data_qos(Qos& q, int depth = kEdgeDepth) {
   q.resource_limits().max_samples_per_instance = depth;
   q.resource_limits().allocated_samples = depth;
   q.reliability().max_blocking_time = eprosima::fastrtps::Duration_t(0, 100'000'000);
+  if constexpr (requires { q.reliable_writer_qos(); }) {
+    // A reader whose history was full rejected samples; they are sent again when the writer's
+    // next heartbeat brings the reader's NACK. Fast DDS's default period of 3 s would stall the
+    // edge for seconds each time the consumer falls behind; 20 ms keeps it flowing.
+    q.reliable_writer_qos().times.heartbeatPeriod = eprosima::fastrtps::Duration_t(0, 20'000'000);
+  }
 }
 
 }  // namespace affordflow::dds
