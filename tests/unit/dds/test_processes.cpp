@@ -374,16 +374,19 @@ TEST(ProcessPlacement, SigintStopsAllAndAKilledChildIsReported) {
   if (!fs::exists(AFFORDFLOW_CLI)) GTEST_SKIP() << "the affordflow CLI is not built";
   write_endless_graph(dir);
   ScriptResult r = run_script(dir, R"SH(
+# Signals once records flow through all three processes (start-up takes seconds under load).
+rows() { [ -f "$1" ] && wc -l < "$1" || echo 0; }
+wait_rows() { for i in $(seq 1 600); do [ "$(rows $1)" -ge 20 ] && return; sleep 0.1; done; }
 $CLI run $D/endless.yaml --out $D/int --dds-domain 63 > $D/int.log 2>&1 &
 P=$!
-sleep 4
+wait_rows $D/int/ticks.csv
 kill -INT $P
 for i in $(seq 1 300); do kill -0 $P 2>/dev/null || break; sleep 0.1; done
 kill -0 $P 2>/dev/null && { echo "main still runs after SIGINT"; kill -9 $P; }
 wait $P; A=$?
 $CLI run $D/endless.yaml --out $D/kill --dds-domain 63 > $D/kill.log 2>&1 &
 P=$!
-sleep 4
+wait_rows $D/kill/ticks.csv
 K=$(pgrep -P $P -f -- '--process sink')
 kill -9 $K
 for i in $(seq 1 300); do kill -0 $P 2>/dev/null || break; sleep 0.1; done
@@ -395,7 +398,7 @@ cat $D/int.log; echo ----; cat $D/kill.log
   EXPECT_EQ(r.status, 0) << r.output;
   EXPECT_NE(r.output.find("codes 0 1"), std::string::npos) << r.output;
   EXPECT_EQ(r.output.find("still runs"), std::string::npos) << r.output;
-  EXPECT_GT(count_lines(read_file(dir + "/int/ticks.csv")), 10u) << r.output;
+  EXPECT_GE(count_lines(read_file(dir + "/int/ticks.csv")), 20u) << r.output;
   auto summary = nlohmann::json::parse(read_file(dir + "/int/summary.json"));
   EXPECT_TRUE(summary["interrupted"].get<bool>());
   ASSERT_EQ(summary["processes"].size(), 3u);
