@@ -51,6 +51,10 @@ TEST(GoldenGraphs, EveryInvalidCaseGivesThePinnedDiagnostics) {
   ASSERT_GE(files.size(), 12u);
   const bool update = std::getenv("AFFORDFLOW_UPDATE_GOLDEN") != nullptr;
   for (const auto& f : files) {
+    // Edges between processes are checked against the transport's codecs: without the DDS area
+    // (the asan preset skips it) there is none and the text differs.
+    if (f.filename().string().find("-process") != std::string::npos && !process_transport())
+      continue;
     LoadResult r = load_graph_file(f.string());
     EXPECT_FALSE(r.ok()) << f;
     EXPECT_FALSE(r.diagnostics.empty()) << f;
@@ -88,6 +92,36 @@ TEST(Loader, ParamsSubstitutionAndIncludesResolve) {
   EXPECT_EQ(std::get<std::string>(src->params.at("non_finite")), "drop");
   ASSERT_EQ(g.edges.size(), 4u);
   EXPECT_EQ(g.edges[3].queue_capacity, 4u);
+}
+
+TEST(Loader, ProcessKeyPlacesNodesAndSurvivesTheResolvedGraph) {
+  const std::string text = R"(
+params: {where: tables}
+nodes:
+  tick: {type: counter, params: {count: 3}}
+  pass: {type: pass_through, process: middle}
+  table: {type: csv_sink, params: {path: t.csv}, process: "${where}"}
+edges:
+  - {from: tick.record, to: pass.in}
+  - {from: pass.out, to: table.record}
+)";
+  LoadResult r = load_graph_text(text, "tests/data/graphs/placed.yaml");
+  if (!process_transport()) {  // a build without the DDS area: nothing can cross
+    ASSERT_FALSE(r.ok());
+    EXPECT_NE(format_diagnostics(r.diagnostics).find("no transport between processes"),
+              std::string::npos);
+    return;
+  }
+  ASSERT_TRUE(r.ok()) << format_diagnostics(r.diagnostics);
+  const Graph& g = *r.graph;
+  EXPECT_EQ(g.find_node("tick")->process, kMainProcess);
+  EXPECT_EQ(g.find_node("pass")->process, "middle");
+  EXPECT_EQ(g.find_node("table")->process, "tables");
+  EXPECT_EQ(g.processes(), (std::vector<std::string>{"main", "middle", "tables"}));
+  for (const auto& e : g.edges) EXPECT_EQ(e.type, "Record") << e.from_node;  // same_as resolved
+  LoadResult again = load_graph_text(graph_to_yaml(g), "tests/data/graphs/placed.yaml");
+  ASSERT_TRUE(again.ok()) << format_diagnostics(again.diagnostics);
+  EXPECT_EQ(again.graph->find_node("table")->process, "tables");
 }
 
 TEST(Loader, NodeOverrideFromTheCommandLine) {
