@@ -192,6 +192,11 @@ class ProcessEdgeSend : public Node {
   /// A full history holds write() back for up to 100 ms at a time: retried while the readers
   /// are there.
   Status write(fdds::DataWriter* w, void* sample, ProcessContext& ctx) {
+    // A reader that went away (its process ended or was killed: discovery drops it after the
+    // participant's lease) would silently lose every later sample.
+    if (matched(w) < p_.readers && !ctx.stop_requested())
+      return Status::Error("edge topic " + p_.topic + ": a reader in process(es) " + p_.to +
+                           " is gone (the process ended or failed)");
     for (;;) {
       const auto t0 = Clock::now();
       const ReturnCode_t rc = w->write(sample, fdds::HANDLE_NIL);

@@ -28,6 +28,10 @@
         <useBuiltinTransports>false</useBuiltinTransports>
         <builtin>
           <discovery_config>
+            <leaseDuration>
+              <sec>5</sec>
+              <nanosec>0</nanosec>
+            </leaseDuration>
             <leaseAnnouncement>
               <sec>0</sec>
               <nanosec>500000000</nanosec>

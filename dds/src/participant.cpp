@@ -104,6 +104,9 @@ fdds::DomainParticipantQos local_only_qos() {
   // packet per second per participant on loopback.
   qos.wire_protocol().builtin.discovery_config.leaseDuration_announcementperiod =
       eprosima::fastrtps::Duration_t(0, 500'000'000);
+  // A participant silent for 5 s (10 announcements) is gone: a killed peer is noticed in 5 s,
+  // not the default 20.
+  qos.wire_protocol().builtin.discovery_config.leaseDuration = eprosima::fastrtps::Duration_t(5, 0);
   return qos;
 }
 

@@ -412,4 +412,37 @@ cat $D/int.log; echo ----; cat $D/kill.log
   if (r.status == 0 && !HasFailure()) fs::remove_all(dir);
 }
 
+/// Without a supervisor (each process started by hand with --process), a peer killed mid-run is
+/// an error on both sides within the participant lease (5 s), naming the process: no hang and
+/// no silent loss.
+TEST(ProcessPlacement, APeerKilledWithoutSupervisorIsAnErrorOnBothSides) {
+  const std::string dir = work_dir("peer");
+  if (!fs::exists(AFFORDFLOW_CLI)) GTEST_SKIP() << "the affordflow CLI is not built";
+  write_endless_graph(dir);
+  ScriptResult r = run_script(dir, R"SH(
+run() { exec $CLI run $D/endless.yaml --process $1 --run-id T1 --out $D/o --dds-domain 64 --quiet; }
+run sink > $D/sink.log 2>&1 &
+S=$!
+run middle > $D/middle.log 2>&1 &
+M=$!
+run main > $D/main.log 2>&1 &
+P=$!
+for i in $(seq 1 600); do [ -f $D/o/ticks.csv ] && [ $(wc -l < $D/o/ticks.csv) -ge 20 ] && break; sleep 0.1; done
+kill -9 $M
+T0=$(date +%s)
+for i in $(seq 1 300); do kill -0 $S 2>/dev/null || kill -0 $P 2>/dev/null || break; sleep 0.1; done
+kill -0 $S 2>/dev/null && { echo "sink still runs"; kill -9 $S; }
+kill -0 $P 2>/dev/null && { echo "main still runs"; kill -9 $P; }
+wait $S; SS=$?; wait $P; PS=$?
+echo "codes $SS $PS within $(( $(date +%s) - T0 )) s"
+cat $D/sink.log $D/main.log
+)SH");
+  EXPECT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("codes 1 1"), std::string::npos) << r.output;
+  EXPECT_EQ(r.output.find("still runs"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("process 'middle' (the sender of topic"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("a reader in process(es) middle is gone"), std::string::npos) << r.output;
+  if (r.status == 0 && !HasFailure()) fs::remove_all(dir);
+}
+
 }  // namespace
