@@ -299,15 +299,21 @@ std::pair<int, std::string> run_script(const std::string& dir, const std::string
   return {WIFEXITED(st) ? WEXITSTATUS(st) : -1, output};
 }
 
+/// An empty scratch directory for one test (removed by the test when it passes).
+std::string fresh_dir(const std::string& tag) {
+  const fs::path dir =
+      fs::temp_directory_path() / ("affordflow_simsvc_" + tag + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  return dir.string();
+}
+
 /// The acceptance test: two server processes share a gather; one is SIGKILLed mid-gather; the
 /// gather completes and its CSV is byte-identical to the in-process gather's.
 TEST(SimServiceProcesses, KillingOneOfTwoServersMidGatherKeepsTheRecords) {
   if (!fs::exists(AFFORDFLOW_CLI)) GTEST_SKIP() << "the affordflow CLI is not built";
-  const fs::path dir =
-      fs::temp_directory_path() / ("affordflow_simsvc_" + std::to_string(::getpid()));
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  const std::string d = dir.string();
+  const std::string d = fresh_dir("");
+  const fs::path dir = d;
   auto [code, out] = run_script(d, R"(
 DOM=66
 G=graphs/experiments/gather_drag.yaml
@@ -367,11 +373,8 @@ cat $D/dds.log $D/s1.log $D/s2.log
 /// client; SIGTERM to the supervisor stops both cleanly.
 TEST(SimServiceProcesses, WorkersAreProcessesThatShareTheWork) {
   if (!fs::exists(AFFORDFLOW_CLI)) GTEST_SKIP() << "the affordflow CLI is not built";
-  const fs::path dir =
-      fs::temp_directory_path() / ("affordflow_simsvc_workers_" + std::to_string(::getpid()));
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  const std::string d = dir.string();
+  const std::string d = fresh_dir("workers_");
+  const fs::path dir = d;
   std::ofstream(d + "/g.yaml") << R"(name: small_gather
 params:
   executor: {default: local}
@@ -413,11 +416,9 @@ cat $D/dds.log $D/serve.log
 /// one refuses the requests (instead of simulating another tool), and `--tools` fixes it.
 TEST(SimServiceProcesses, ServersCheckTheClientsToolAndLoadToolFiles) {
   if (!fs::exists(AFFORDFLOW_CLI)) GTEST_SKIP() << "the affordflow CLI is not built";
-  const fs::path dir =
-      fs::temp_directory_path() / ("affordflow_simsvc_tools_" + std::to_string(::getpid()));
-  fs::remove_all(dir);
+  const std::string d = fresh_dir("tools_");
+  const fs::path dir = d;
   fs::create_directories(dir / "tools");
-  const std::string d = dir.string();
   std::ofstream(d + "/g.yaml") << R"(name: file_tool_gather
 params:
   executor: {default: local}
