@@ -5,6 +5,7 @@ target_link_libraries(affordflow_test_nodes PUBLIC affordflow::engine PRIVATE af
 
 add_executable(engine_tests
   unit/engine/test_loader.cpp
+  unit/engine/test_node_api.cpp
   unit/engine/test_scheduler.cpp
 )
 target_link_libraries(engine_tests PRIVATE

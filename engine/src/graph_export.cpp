@@ -44,9 +44,10 @@ std::string edge_type(const Graph& g, const GraphEdge& e) {
   if (!n) return "";
   const NodeTypeInfo* info = NodeRegistry::instance().find(n->type);
   if (!info) return "";
-  int idx = info->decl.output_index(e.from_port);
+  const NodeDecl decl = info->declare(n->params);
+  int idx = decl.output_index(e.from_port);
   if (idx < 0) return "";
-  const auto& out = info->decl.outputs()[idx];
+  const auto& out = decl.outputs()[idx];
   if (out.same_as.empty()) return out.type;
   for (const auto& up : g.edges)
     if (up.to_node == e.from_node && up.to_port == out.same_as) return edge_type(g, up);
@@ -66,6 +67,31 @@ std::string graph_to_yaml(const Graph& g) {
       if (!p.doc.empty()) os << "    doc: " << yaml_quote(p.doc) << "\n";
     }
   }
+  auto write_ports = [&](const char* key, const std::vector<GraphPort>& ports, bool inputs) {
+    if (ports.empty()) return;
+    os << key << ":\n";
+    for (const auto& p : ports) {
+      os << "  " << p.name << ":\n    type: " << p.type << "\n";
+      if (!p.contract.frame.empty()) os << "    frame: " << yaml_quote(p.contract.frame) << "\n";
+      if (!p.contract.fields.empty()) {
+        os << "    fields: [";
+        for (size_t i = 0; i < p.contract.fields.size(); ++i)
+          os << (i ? ", " : "") << yaml_quote(p.contract.fields[i]);
+        os << "]\n";
+      }
+      if (p.optional) os << "    optional: true\n";
+      if (!p.doc.empty()) os << "    doc: " << yaml_quote(p.doc) << "\n";
+      if (inputs) {
+        os << "    to: [";
+        for (size_t i = 0; i < p.targets.size(); ++i) os << (i ? ", " : "") << p.targets[i];
+        os << "]\n";
+      } else {
+        os << "    from: " << p.source << "\n";
+      }
+    }
+  };
+  write_ports("inputs", g.inputs, true);
+  write_ports("outputs", g.outputs, false);
   os << "nodes:\n";
   for (const auto& n : g.nodes) {
     os << "  " << n.name << ":\n    type: " << n.type << "\n";

@@ -63,11 +63,37 @@ struct Endpoint {
   SourceLocation where;
 };
 
+/// A sub-graph's interface port as declared (endpoints already carry the file's prefix).
+struct RawPort {
+  GraphPort port;
+  std::vector<Endpoint> targets;   // inputs
+  std::optional<Endpoint> source;  // outputs
+};
+
+struct RawInterface {
+  std::string file;
+  std::vector<RawPort> inputs, outputs;
+  const RawPort* input(const std::string& name) const {
+    for (const auto& p : inputs)
+      if (p.port.name == name) return &p;
+    return nullptr;
+  }
+  const RawPort* output(const std::string& name) const {
+    for (const auto& p : outputs)
+      if (p.port.name == name) return &p;
+    return nullptr;
+  }
+};
+
 struct RawEdge {
   Endpoint from, to;
   std::optional<size_t> queue_capacity;
   std::optional<QueuePolicy> queue_policy;
   SourceLocation where;
+  std::string prefix;  // of the file that declared the edge ("" = the top file)
+  // Set when the edge reaches a sub-graph's interface: the declared port, for the type check.
+  const RawPort* via_input = nullptr;
+  std::string via_label;  // "AS.port" as the edge wrote it
 };
 
 class Loader {
@@ -97,6 +123,15 @@ class Loader {
       auto kb = std::make_tuple(file_order[b.where.file], b.where.line, b.where.column);
       return ka < kb;
     });
+    // One problem found on two paths (e.g. a nested interface reached twice) is reported once.
+    diags_.erase(std::unique(diags_.begin(), diags_.end(),
+                             [](const Diagnostic& a, const Diagnostic& b) {
+                               return a.where.file == b.where.file &&
+                                      a.where.line == b.where.line &&
+                                      a.where.column == b.where.column && a.code == b.code &&
+                                      a.message == b.message;
+                             }),
+                 diags_.end());
     result.diagnostics = std::move(diags_);
     if (result.diagnostics.empty()) result.graph = std::move(graph_);
     return result;
@@ -406,7 +441,9 @@ class Loader {
     }
     const std::string dir = fs::path(file).parent_path().string();
     include_stack_.push_back(canonical);
-    check_keys(file, root, {"name", "description", "params", "include", "nodes", "edges", "topics"},
+    check_keys(file, root,
+               {"name", "description", "params", "inputs", "outputs", "include", "nodes", "edges",
+                "topics"},
                "the graph");
 
     const bool top = prefix.empty() && !include_site;
@@ -432,7 +469,148 @@ class Loader {
       error(at(file, root), "no-nodes", "the graph declares no 'nodes'");
     }
     if (const YAML::Node edges = root["edges"]) load_edges(edges, file, prefix);
+    if (root["inputs"] || root["outputs"]) load_interface(root, file, prefix, top);
     include_stack_.pop_back();
+  }
+
+  // ---- interfaces (inputs: / outputs:) -----------------------------------------------------
+
+  void load_interface(const YAML::Node& root, const std::string& file, const std::string& prefix,
+                      bool top) {
+    RawInterface iface;
+    iface.file = file;
+    load_interface_ports(root["inputs"], file, prefix, true, iface.inputs);
+    load_interface_ports(root["outputs"], file, prefix, false, iface.outputs);
+    if (top) {
+      for (const auto& p : iface.inputs) graph_.inputs.push_back(p.port);
+      for (const auto& p : iface.outputs) graph_.outputs.push_back(p.port);
+    }
+    // The interface is named like the include: "AS" (nested: "A/B"); the top file's is "".
+    std::string name = prefix.empty() ? "" : prefix.substr(0, prefix.size() - 1);
+    interfaces_[name] = std::move(iface);
+  }
+
+  void load_interface_ports(const YAML::Node& ports, const std::string& file,
+                            const std::string& prefix, bool inputs, std::vector<RawPort>& out) {
+    const char* what = inputs ? "inputs" : "outputs";
+    if (!ports || ports.IsNull()) return;
+    if (!ports.IsMap()) {
+      error(at(file, ports), "bad-interface",
+            std::string("'") + what + "' must be a map of name: {type, " +
+                (inputs ? "to" : "from") + ", frame, doc}");
+      return;
+    }
+    const auto& types = PortTypeRegistry::instance();
+    std::vector<std::string> type_names;
+    for (const auto* t : types.all()) type_names.push_back(t->name);
+    for (auto it = ports.begin(); it != ports.end(); ++it) {
+      const YAML::Node key = it->first;
+      const YAML::Node body = it->second;
+      if (!key.IsScalar() || !valid_name_part(key.Scalar())) {
+        error(at(file, key), "bad-name",
+              std::string("interface ") + (inputs ? "input" : "output") +
+                  " names must be plain identifiers");
+        continue;
+      }
+      const std::string name = key.Scalar();
+      const std::string label = std::string(inputs ? "input" : "output") + " '" + name + "'";
+      bool duplicate = false;
+      for (const auto& p : out) duplicate = duplicate || p.port.name == name;
+      if (duplicate) {
+        error(at(file, key), "bad-interface", label + " is declared twice");
+        continue;
+      }
+      if (!body.IsMap()) {
+        error(body.IsNull() ? at(file, key) : at(file, body), "bad-interface",
+              label + " must be a map {type, " + (inputs ? "to" : "from") + ", frame, doc}");
+        continue;
+      }
+      if (inputs)
+        check_keys(file, body, {"type", "to", "frame", "fields", "doc", "optional"}, label);
+      else
+        check_keys(file, body, {"type", "from", "frame", "fields", "doc"}, label);
+      RawPort rp;
+      rp.port.name = name;
+      rp.port.where = at(file, key);
+      const YAML::Node type = body["type"];
+      if (!type || !type.IsScalar() || type.Scalar().empty()) {
+        error(at(file, key), "bad-interface", label + " has no 'type'");
+        continue;
+      }
+      if (!types.find(type.Scalar())) {
+        std::string near = nearest_name(type.Scalar(), type_names);
+        error(at(file, type), "unknown-type", label + ": unknown port type '" + type.Scalar() + "'",
+              near.empty() ? "port types: " + join(type_names, ", ")
+                           : "did you mean '" + near + "'?");
+        continue;
+      }
+      rp.port.type = type.Scalar();
+      if (const YAML::Node f = body["frame"]) {
+        if (!f.IsScalar() || f.Scalar().empty()) {
+          error(at(file, f), "bad-interface", label + ": 'frame' must name a frame");
+          continue;
+        }
+        rp.port.contract.frame = f.Scalar();
+      }
+      if (const YAML::Node f = body["fields"]) {
+        if (!f.IsSequence()) {
+          error(at(file, f), "bad-interface", label + ": 'fields' must be a list of names");
+          continue;
+        }
+        for (const auto& e : f)
+          if (e.IsScalar()) rp.port.contract.fields.push_back(e.Scalar());
+      }
+      if (const YAML::Node d = body["doc"]; d && d.IsScalar()) rp.port.doc = d.Scalar();
+      if (const YAML::Node o = body["optional"]) {
+        if (o.IsScalar() && (o.Scalar() == "true" || o.Scalar() == "false")) {
+          rp.port.optional = o.Scalar() == "true";
+        } else {
+          error(at(file, o), "bad-interface", label + ": 'optional' must be true or false");
+          continue;
+        }
+      }
+      bool ok = true;
+      if (inputs) {
+        const YAML::Node to = body["to"];
+        if (!to) {
+          error(at(file, key), "bad-interface", label + " has no 'to' (the inputs it feeds)",
+                "write to: NODE.PORT, a list of them, or [] for an input this file ignores");
+          continue;
+        }
+        std::vector<YAML::Node> items;
+        if (to.IsSequence()) {
+          for (const auto& e : to) items.push_back(e);
+        } else {
+          items.push_back(to);
+        }
+        for (const auto& e : items) {
+          auto ep = parse_endpoint(e, file, prefix, "to");
+          if (!ep) {
+            if (!e.IsScalar())
+              error(at(file, e), "bad-endpoint", label + ": 'to' must be NODE.PORT");
+            ok = false;
+            continue;
+          }
+          rp.targets.push_back(*ep);
+          rp.port.targets.push_back(e.Scalar());
+        }
+      } else {
+        const YAML::Node from = body["from"];
+        if (!from) {
+          error(at(file, key), "bad-interface", label + " has no 'from' (the output it gives)");
+          continue;
+        }
+        auto ep = parse_endpoint(from, file, prefix, "from");
+        if (!ep) {
+          if (!from.IsScalar())
+            error(at(file, from), "bad-endpoint", label + ": 'from' must be NODE.PORT");
+          continue;
+        }
+        rp.source = *ep;
+        rp.port.source = from.Scalar();
+      }
+      if (ok) out.push_back(std::move(rp));
+    }
   }
 
   Scope load_params(const YAML::Node& params, const std::string& file, bool top,
@@ -574,6 +752,7 @@ class Loader {
           args[it->first.Scalar()] = RawValue{*v, at(file, it->second)};
         }
       }
+      include_where_[prefix + as.Scalar()] = at(file, as);
       load_document(std::nullopt, path, prefix + as.Scalar() + "/", args, at(file, f));
     }
   }
@@ -724,40 +903,30 @@ class Loader {
       }
     }
     ParamValues values;
+    std::vector<std::string> failed;
+    if (!ok) failed.push_back("");  // an unknown or unreadable parameter: no cross-check
     for (const auto& [pname, rv] : raw) {
       const ParamInfo* pi = info.find_param(pname);
       const std::string label = "node '" + node.name + "': parameter '" + pname + "'";
       auto converted = convert(*pi, rv.node, rv.where, label);
       if (!converted) {
-        ok = false;
-        continue;
-      }
-      if (std::string err = check_param_value(*pi, *converted); !err.empty()) {
-        std::string hint;
-        if (!pi->constraint.one_of.empty()) hint = "allowed: " + join(pi->constraint.one_of, ", ");
-        error(rv.where, "param-range", label + " " + err, hint);
-        ok = false;
+        failed.push_back(pname);
         continue;
       }
       values[pname] = std::move(*converted);
     }
-    // Required parameters: a non_empty string whose default is empty must be given.
-    for (const auto& p : info.params) {
-      if (values.count(p.name) || raw.count(p.name)) continue;
-      if (!check_param_value(p, p.default_value).empty()) {
-        error(node_where, "missing-param",
-              "node '" + node.name + "' (" + info.name + ") needs parameter '" + p.name + "'",
-              p.doc);
-        ok = false;
+    // Ranges, required parameters, defaults and the cross-parameter check: shared with the
+    // test harness so that both reject the same values with the same words.
+    for (const ParamProblem& p : resolve_params(info, node.name, values, failed)) {
+      SourceLocation where = node_where;
+      if (p.param.empty()) {
+        where = params ? at(file, params) : node_where;
+      } else if (auto it = raw.find(p.param); it != raw.end() && p.code != "missing-param") {
+        where = it->second.where;
       }
+      error(where, p.code, p.message, p.hint);
     }
-    node.params = with_defaults(info, std::move(values));
-    if (ok && info.validate) {
-      if (std::string err = info.validate(node.params); !err.empty()) {
-        error(params ? at(file, params) : node_where, "param-range",
-              "node '" + node.name + "' (" + info.name + "): " + err);
-      }
-    }
+    node.params = std::move(values);
   }
 
   std::optional<Endpoint> parse_endpoint(const YAML::Node& n, const std::string& file,
@@ -797,7 +966,7 @@ class Loader {
           error(at(file, e["to"]), "bad-endpoint", "edge 'to' must be NODE.PORT");
         continue;
       }
-      RawEdge edge{*from, *to, std::nullopt, std::nullopt, at(file, e)};
+      RawEdge edge{*from, *to, std::nullopt, std::nullopt, at(file, e), prefix, nullptr, ""};
       if (const YAML::Node q = e["queue"]) {
         auto v = q.IsScalar() ? parse_int(q.Scalar()) : std::nullopt;
         if (!v || *v < 1 || *v > 1'000'000) {
@@ -847,7 +1016,125 @@ class Loader {
     bool resolved = false;
   };
 
+  /// The interface an endpoint names ("AS.port" with AS an include that declares one), or null.
+  const RawInterface* interface_of(const Endpoint& ep) const {
+    if (ep.node.empty() || node_where_.count(ep.node)) return nullptr;
+    auto it = interfaces_.find(ep.node);
+    return it == interfaces_.end() ? nullptr : &it->second;
+  }
+
+  void interface_port_error(const Endpoint& ep, const RawInterface& iface, bool want_output) {
+    std::vector<std::string> names;
+    for (const auto& p : want_output ? iface.outputs : iface.inputs) names.push_back(p.port.name);
+    std::string near = nearest_name(ep.port, names);
+    error(ep.where, "unknown-port",
+          "sub-graph '" + ep.node + "' (" + iface.file + ") has no " +
+              (want_output ? "output" : "input") + " '" + ep.port + "'",
+          !near.empty() ? "did you mean '" + near + "'?"
+          : names.empty()
+              ? "it declares no " + std::string(want_output ? "outputs" : "inputs")
+              : std::string(want_output ? "outputs" : "inputs") + ": " + join(names, ", "));
+  }
+
+  /// An edge that names a node inside an included file that declares an interface must go
+  /// through that interface; reports it and returns true when it does not.
+  bool bypasses_interface(const Endpoint& ep, const std::string& edge_prefix) {
+    for (const auto& [name, iface] : interfaces_) {
+      if (name.empty()) continue;
+      const std::string inside = name + "/";
+      if (ep.node.compare(0, inside.size(), inside) != 0) continue;
+      if (edge_prefix.compare(0, inside.size(), inside) == 0) continue;
+      std::vector<std::string> in, out;
+      for (const auto& p : iface.inputs) in.push_back(p.port.name);
+      for (const auto& p : iface.outputs) out.push_back(p.port.name);
+      error(ep.where, "interface-bypass",
+            "edge reaches inside sub-graph '" + name + "' (" + ep.node + "." + ep.port +
+                "), which declares an interface",
+            "wire it through the interface: inputs " + (in.empty() ? "(none)" : join(in, ", ")) +
+                "; outputs " + (out.empty() ? "(none)" : join(out, ", ")));
+      return true;
+    }
+    return false;
+  }
+
+  /// The inner inputs an edge's 'to' reaches (through nested interfaces).
+  std::vector<Endpoint> expand_to(const Endpoint& ep, int depth = 0) {
+    const RawInterface* iface =
+        depth > static_cast<int>(kMaxIncludeDepth) ? nullptr : interface_of(ep);
+    if (!iface) return {ep};
+    const RawPort* p = iface->input(ep.port);
+    if (!p) {
+      interface_port_error(ep, *iface, false);
+      return {};
+    }
+    std::vector<Endpoint> out;
+    for (const auto& t : p->targets)
+      for (auto& e : expand_to(t, depth + 1)) out.push_back(std::move(e));
+    return out;
+  }
+
+  /// The inner output an edge's 'from' names (through nested interfaces).
+  std::optional<Endpoint> expand_from(const Endpoint& ep, int depth = 0) {
+    const RawInterface* iface =
+        depth > static_cast<int>(kMaxIncludeDepth) ? nullptr : interface_of(ep);
+    if (!iface) return ep;
+    const RawPort* p = iface->output(ep.port);
+    if (!p) {
+      interface_port_error(ep, *iface, true);
+      return std::nullopt;
+    }
+    return expand_from(*p->source, depth + 1);
+  }
+
+  /// Wires the edges through the sub-graphs' interfaces into edges_ (node to node).
+  void expand_edges() {
+    auto& fed = fed_inputs_;
+    for (const auto& e : raw_edges_) {
+      if (bypasses_interface(e.from, e.prefix) || bypasses_interface(e.to, e.prefix)) continue;
+      const RawInterface* to_iface = interface_of(e.to);
+      auto from = expand_from(e.from);
+      std::vector<Endpoint> targets = expand_to(e.to);
+      if (to_iface && to_iface->input(e.to.port)) fed.insert({e.to.node, e.to.port});
+      if (!from) continue;
+      for (const auto& t : targets) {
+        RawEdge x = e;
+        x.from = *from;
+        x.from.where = e.from.where;
+        x.to = t;
+        x.to.where = e.to.where;
+        if (to_iface) {
+          x.via_input = to_iface->input(e.to.port);
+          x.via_label = e.to.node + "." + e.to.port;
+        }
+        edges_.push_back(std::move(x));
+      }
+    }
+    for (const auto& [name, iface] : interfaces_) {
+      if (name.empty()) continue;
+      for (const auto& p : iface.inputs) {
+        if (p.port.optional || fed.count({name, p.port.name})) continue;
+        auto site = include_where_.find(name);
+        error(
+            site == include_where_.end() ? p.port.where : site->second, "missing-input",
+            "sub-graph input '" + name + "." + p.port.name + "' (" + p.port.type + ") has no edge",
+            "add an edge {from: SOME_NODE.PORT, to: " + name + "." + p.port.name + "}");
+      }
+    }
+  }
+
+  /// Does what an output carries meet what an interface port declares (type, frame, fields)?
+  static bool conforms(const ResolvedOutput& out, const GraphPort& port) {
+    if (!out.type.empty() && out.type != port.type) return false;
+    if (!port.contract.frame.empty() && out.contract.frame != port.contract.frame) return false;
+    for (const auto& f : port.contract.fields)
+      if (std::find(out.contract.fields.begin(), out.contract.fields.end(), f) ==
+          out.contract.fields.end())
+        return false;
+    return true;
+  }
+
   void resolve_edges() {
+    expand_edges();
     const auto& registry = NodeRegistry::instance();
     std::map<std::string, size_t> index;
     std::vector<std::string> node_names;
@@ -857,6 +1144,14 @@ class Loader {
     }
     std::vector<const NodeTypeInfo*> infos;
     for (const auto& n : graph_.nodes) infos.push_back(registry.find(n.type));
+    // Each instance's own declaration: its ports may depend on its parameters.
+    std::vector<NodeDecl> decls;
+    for (size_t i = 0; i < graph_.nodes.size(); ++i) {
+      decls.push_back(infos[i]->declare(graph_.nodes[i].params));
+      for (const std::string& problem : check_decl(*infos[i], decls.back()))
+        error(graph_.nodes[i].where, "bad-ports", "node '" + graph_.nodes[i].name + "': " + problem,
+              "the node's parameters name its ports; each name must be unique");
+    }
 
     auto find_node = [&](const Endpoint& ep) -> std::optional<size_t> {
       auto it = index.find(ep.node);
@@ -873,31 +1168,63 @@ class Loader {
       const RawEdge* raw;
     };
     std::vector<Wire> wires;
-    for (const auto& e : raw_edges_) {
+    for (const auto& e : edges_) {
       auto a = find_node(e.from);
       auto b = find_node(e.to);
       if (!a || !b) continue;
-      const NodeDecl& da = infos[*a]->decl;
-      const NodeDecl& db = infos[*b]->decl;
+      const NodeDecl& da = decls[*a];
+      const NodeDecl& db = decls[*b];
       int out = da.output_index(e.from.port);
       int in = db.input_index(e.to.port);
       bool bad = false;
       if (out < 0) {
-        port_error(e.from, *infos[*a], true);
+        port_error(e.from, *infos[*a], da, true);
         bad = true;
       }
       if (in < 0) {
-        port_error(e.to, *infos[*b], false);
+        port_error(e.to, *infos[*b], db, false);
         bad = true;
       }
       if (!bad) wires.push_back(Wire{{*a, out}, {*b, in}, &e});
+    }
+
+    // Interface inputs: the top file's feed their targets from outside with the declared type
+    // (the file validates alone); an included file's are fed by the including graph's edges. An
+    // unfed one is reported at the interface, and inside the sub-graph it stands for its
+    // declared type, so that one missing edge does not show as errors in the sub-graph.
+    std::map<std::pair<size_t, int>, const RawPort*> external;
+    std::set<std::pair<size_t, int>> interface_targets;
+    for (const auto& [name, iface] : interfaces_) {
+      for (const auto& p : iface.inputs) {
+        for (const auto& t0 : p.targets) {
+          for (const auto& t : expand_to(t0)) {
+            auto it = index.find(t.node);
+            if (it == index.end()) {
+              if (!node_where_.count(t.node))
+                error(t.where, "unknown-node",
+                      "interface input '" + p.port.name + "' feeds node '" + t.node +
+                          "', which is not declared");
+              continue;
+            }
+            int in = decls[it->second].input_index(t.port);
+            if (in < 0) {
+              port_error(t, *infos[it->second], decls[it->second], false);
+              continue;
+            }
+            if (name.empty() || !fed_inputs_.count({name, p.port.name}))
+              external[{it->second, in}] = &p;
+            else
+              interface_targets.insert({it->second, in});
+          }
+        }
+      }
     }
 
     // Fan-in and unconnected inputs.
     std::map<std::pair<size_t, int>, std::vector<const Wire*>> feeding;
     for (const auto& w : wires) feeding[{w.to.node, w.to.port}].push_back(&w);
     for (const auto& [key, ws] : feeding) {
-      const auto& in = infos[key.first]->decl.inputs()[key.second];
+      const auto& in = decls[key.first].inputs()[key.second];
       if (ws.size() > 1 && !in.fan_in) {
         for (size_t k = 1; k < ws.size(); ++k) {
           const auto& first = ws[0]->raw->from;
@@ -911,9 +1238,12 @@ class Loader {
       }
     }
     for (size_t i = 0; i < graph_.nodes.size(); ++i) {
-      const auto& ins = infos[i]->decl.inputs();
+      const auto& ins = decls[i].inputs();
       for (size_t k = 0; k < ins.size(); ++k) {
-        if (ins[k].optional || feeding.count({i, static_cast<int>(k)})) continue;
+        const std::pair<size_t, int> key{i, static_cast<int>(k)};
+        if (ins[k].optional || feeding.count(key) || external.count(key) ||
+            interface_targets.count(key))
+          continue;
         error(graph_.nodes[i].where, "missing-input",
               "input '" + graph_.nodes[i].name + "." + ins[k].name + "' (" + ins[k].type +
                   ") has no edge",
@@ -948,19 +1278,30 @@ class Loader {
         if (--indeg[v] == 0) ready.push_back(v);
     }
     std::vector<std::vector<ResolvedOutput>> outputs(n);
-    for (size_t i = 0; i < n; ++i) outputs[i].resize(infos[i]->decl.outputs().size());
+    for (size_t i = 0; i < n; ++i) outputs[i].resize(decls[i].outputs().size());
     auto input_source = [&](size_t node, int port) -> const Wire* {
       auto it = feeding.find({node, port});
       return it == feeding.end() ? nullptr : it->second.front();
     };
     for (size_t u : order) {
-      const NodeDecl& d = infos[u]->decl;
+      const NodeDecl& d = decls[u];
       for (size_t k = 0; k < d.outputs().size(); ++k) {
         const auto& od = d.outputs()[k];
         ResolvedOutput r;
         if (!od.same_as.empty()) {
-          const Wire* w = input_source(u, d.input_index(od.same_as));
-          if (w) r = outputs[w->from.node][w->from.port];
+          const int src = d.input_index(od.same_as);
+          const Wire* w = input_source(u, src);
+          if (w && w->raw->via_input &&
+              !conforms(outputs[w->from.node][w->from.port], w->raw->via_input->port)) {
+            // Reported at the edge; inside, the sub-graph sees what its interface declares.
+            r.type = w->raw->via_input->port.type;
+            r.contract = w->raw->via_input->port.contract;
+          } else if (w) {
+            r = outputs[w->from.node][w->from.port];
+          } else if (auto x = external.find({u, src}); x != external.end()) {
+            r.type = x->second->port.type;
+            r.contract = x->second->port.contract;
+          }
           if (!od.contract.frame.empty()) r.contract.frame = od.contract.frame;
           for (const auto& f : od.contract.fields)
             if (std::find(r.contract.fields.begin(), r.contract.fields.end(), f) ==
@@ -979,38 +1320,122 @@ class Loader {
         outputs[u][k] = r;
       }
     }
+    // Does what `a` carries (type, frame, fields) satisfy what `b` takes? Reports and returns
+    // false when it does not.
+    auto check_feed = [&](const ResolvedOutput& out, const std::string& in_type,
+                          const PortContract& in_contract, const std::string& a,
+                          const std::string& b, const std::string& b_kind,
+                          const SourceLocation& where, const std::string& lead = "edge ") {
+      const std::string edge = lead + a + " -> " + b + ": ";
+      if (in_type != kAnyType && !out.type.empty() && out.type != in_type) {
+        error(where, "type-mismatch",
+              edge + a + " carries " + out.type + " but " + b_kind + b + " takes " + in_type);
+        return false;
+      }
+      bool ok = true;
+      if (!in_contract.frame.empty()) {
+        if (out.contract.frame.empty()) {
+          error(where, "contract-mismatch",
+                edge + b_kind + b + " requires frame '" + in_contract.frame + "' but " + a +
+                    " does not state its frame");
+          ok = false;
+        } else if (out.contract.frame != in_contract.frame) {
+          error(where, "contract-mismatch",
+                edge + b_kind + b + " requires frame '" + in_contract.frame + "' but " + a +
+                    " is in frame '" + out.contract.frame + "'",
+                "transform the data into frame '" + in_contract.frame + "' first");
+          ok = false;
+        }
+      }
+      for (const auto& f : in_contract.fields) {
+        if (std::find(out.contract.fields.begin(), out.contract.fields.end(), f) ==
+            out.contract.fields.end()) {
+          error(where, "contract-mismatch",
+                edge + b_kind + b + " requires field '" + f + "' that " + a + " does not provide");
+          ok = false;
+        }
+      }
+      return ok;
+    };
     for (const auto& w : wires) {
       if (cyclic[w.from.node] || cyclic[w.to.node]) continue;
       const ResolvedOutput& out = outputs[w.from.node][w.from.port];
-      const auto& in = infos[w.to.node]->decl.inputs()[w.to.port];
+      const auto& in = decls[w.to.node].inputs()[w.to.port];
       const std::string a = w.raw->from.node + "." + w.raw->from.port;
-      const std::string b = w.raw->to.node + "." + w.raw->to.port;
-      if (in.type != kAnyType && !out.type.empty() && out.type != in.type) {
-        error(w.raw->where, "type-mismatch",
-              "edge " + a + " -> " + b + ": " + a + " carries " + out.type + " but " + b +
-                  " takes " + in.type);
-        continue;
+      if (w.raw->via_input) {
+        // First against what the sub-graph's interface declares, as the edge was written.
+        const GraphPort& port = w.raw->via_input->port;
+        if (!check_feed(out, port.type, port.contract, a, w.raw->via_label, "sub-graph input ",
+                        w.raw->where))
+          continue;
       }
-      if (!in.contract.frame.empty()) {
-        if (out.contract.frame.empty()) {
-          error(w.raw->where, "contract-mismatch",
-                "edge " + a + " -> " + b + ": " + b + " requires frame '" + in.contract.frame +
-                    "' but " + a + " does not state its frame");
-        } else if (out.contract.frame != in.contract.frame) {
-          error(w.raw->where, "contract-mismatch",
-                "edge " + a + " -> " + b + ": " + b + " requires frame '" + in.contract.frame +
-                    "' but " + a + " is in frame '" + out.contract.frame + "'",
-                "transform the data into frame '" + in.contract.frame + "' first");
+      check_feed(out, in.type, in.contract, a, w.raw->to.node + "." + w.raw->to.port, "",
+                 w.raw->where);
+    }
+    // The top file's interface inputs against the inputs they feed.
+    for (const auto& [key, port] : external) {
+      if (cyclic[key.first]) continue;
+      const auto& in = decls[key.first].inputs()[key.second];
+      ResolvedOutput out{port->port.type, port->port.contract, true};
+      check_feed(out, in.type, in.contract, "'" + port->port.name + "'",
+                 graph_.nodes[key.first].name + "." + in.name, "", port->port.where,
+                 "interface input ");
+    }
+    // Interface outputs against what their sources carry.
+    for (const auto& [name, iface] : interfaces_) {
+      for (const auto& p : iface.outputs) {
+        const std::string label = name.empty()
+                                      ? "output '" + p.port.name + "'"
+                                      : "sub-graph output '" + name + "." + p.port.name + "'";
+        auto src = expand_from(*p.source);
+        if (!src) continue;
+        auto it = index.find(src->node);
+        if (it == index.end()) {
+          if (!node_where_.count(src->node))
+            error(src->where, "unknown-node",
+                  label + " comes from node '" + src->node + "', which is not declared");
+          continue;
+        }
+        int k = decls[it->second].output_index(src->port);
+        if (k < 0) {
+          port_error(*src, *infos[it->second], decls[it->second], true);
+          continue;
+        }
+        if (cyclic[it->second]) continue;
+        const ResolvedOutput& r = outputs[it->second][k];
+        const std::string from = src->node + "." + src->port;
+        if (!r.type.empty() && r.type != p.port.type) {
+          error(p.port.where, "type-mismatch",
+                label + " is declared " + p.port.type + " but " + from + " carries " + r.type);
+          continue;
+        }
+        const std::string& frame = p.port.contract.frame;
+        if (!frame.empty() && r.contract.frame != frame) {
+          error(p.port.where, "contract-mismatch",
+                label + " is declared in frame '" + frame + "' but " + from +
+                    (r.contract.frame.empty() ? " does not state its frame"
+                                              : " is in frame '" + r.contract.frame + "'"));
+        }
+        for (const auto& f : p.port.contract.fields) {
+          if (std::find(r.contract.fields.begin(), r.contract.fields.end(), f) ==
+              r.contract.fields.end())
+            error(p.port.where, "contract-mismatch",
+                  label + " is declared with field '" + f + "' that " + from + " does not provide");
         }
       }
-      for (const auto& f : in.contract.fields) {
-        if (std::find(out.contract.fields.begin(), out.contract.fields.end(), f) ==
-            out.contract.fields.end()) {
-          error(w.raw->where, "contract-mismatch",
-                "edge " + a + " -> " + b + ": " + b + " requires field '" + f + "' that " + a +
-                    " does not provide");
-        }
+    }
+
+    // The top file's interface as the resolved graph states it: node to node.
+    if (auto top = interfaces_.find(""); top != interfaces_.end()) {
+      for (size_t i = 0; i < graph_.inputs.size() && i < top->second.inputs.size(); ++i) {
+        graph_.inputs[i].targets.clear();
+        for (const auto& t0 : top->second.inputs[i].targets)
+          for (const auto& t : expand_to(t0))
+            graph_.inputs[i].targets.push_back(t.node + "." + t.port);
       }
+      for (size_t i = 0; i < graph_.outputs.size() && i < top->second.outputs.size(); ++i)
+        if (auto src = expand_from(*top->second.outputs[i].source))
+          graph_.outputs[i].source = src->node + "." + src->port;
     }
 
     // Edges between processes: their type needs a codec of the transport.
@@ -1058,8 +1483,8 @@ class Loader {
     }
   }
 
-  void port_error(const Endpoint& ep, const NodeTypeInfo& info, bool want_output) {
-    const NodeDecl& d = info.decl;
+  void port_error(const Endpoint& ep, const NodeTypeInfo& info, const NodeDecl& d,
+                  bool want_output) {
     std::vector<std::string> names;
     if (want_output)
       for (const auto& o : d.outputs()) names.push_back(o.name);
@@ -1166,6 +1591,10 @@ class Loader {
   std::vector<std::string> include_stack_;
   std::map<std::string, SourceLocation> node_where_;
   std::vector<RawEdge> raw_edges_;
+  std::map<std::string, RawInterface> interfaces_;       // by include name ("" = the top file)
+  std::map<std::string, SourceLocation> include_where_;  // by include name: its 'as:'
+  std::vector<RawEdge> edges_;                           // raw_edges_ wired through the interfaces
+  std::set<std::pair<std::string, std::string>> fed_inputs_;  // (include, input) with an edge
   Graph graph_;
 };
 

@@ -56,6 +56,7 @@ struct NodeRt {
   std::mutex mu;
   const GraphNode* gnode = nullptr;
   const NodeTypeInfo* info = nullptr;
+  NodeDecl decl;  // for this instance's parameters
   std::unique_ptr<Node> node;
   NodeEnvironment env;
   std::vector<std::unique_ptr<InputRt>> inputs;
@@ -98,10 +99,8 @@ class ContextImpl final : public ProcessContext {
   void end_of_stream() override { eos_ = true; }
   bool stop_requested() const override;
   const NodeEnvironment& env() const override { return n_.env; }
-  int input_index(std::string_view port) const override { return n_.info->decl.input_index(port); }
-  int output_index(std::string_view port) const override {
-    return n_.info->decl.output_index(port);
-  }
+  int input_index(std::string_view port) const override { return n_.decl.input_index(port); }
+  int output_index(std::string_view port) const override { return n_.decl.output_index(port); }
   bool eos() const { return eos_; }
 
  private:
@@ -157,15 +156,8 @@ class Run {
 };
 
 void ContextImpl::emit(int output, Packet packet) {
-  if (output < 0 || output >= static_cast<int>(n_.outputs.size()))
-    throw std::runtime_error("emit on an output port this node does not declare");
-  if (packet.empty()) throw std::runtime_error("emit of an empty packet");
-  const auto& expected = n_.output_types[output];
-  if (expected && *expected != packet.type) {
-    const auto& decl = n_.info->decl.outputs()[output];
-    throw std::runtime_error("emitted a packet of the wrong C++ type on output '" + decl.name +
-                             "' (declared " + decl.type + ")");
-  }
+  if (std::string e = emit_problem(n_.decl, n_.output_types, output, packet); !e.empty())
+    throw std::runtime_error(e);
   packet.sequence = n_.out_seq[output]++;
   n_.packets_out.fetch_add(1, std::memory_order_relaxed);
   for (const Link& l : n_.outputs[output]) run_.deliver(*l.target, l.input, packet);
@@ -177,7 +169,6 @@ bool ContextImpl::stop_requested() const {
 
 bool Run::build(std::string& error) {
   const auto& registry = NodeRegistry::instance();
-  const auto& types = PortTypeRegistry::instance();
   std::map<std::string, NodeRt*> by_name;
   for (const auto& gn : graph_.nodes) {
     auto n = std::make_unique<NodeRt>();
@@ -187,7 +178,8 @@ bool Run::build(std::string& error) {
       error = "node '" + gn.name + "': unknown node type '" + gn.type + "'";
       return false;
     }
-    const NodeDecl& d = n->info->decl;
+    n->decl = n->info->declare(gn.params);
+    const NodeDecl& d = n->decl;
     n->env = NodeEnvironment{gn.name, gn.type, gn.graph_dir, options_.run_dir, threads_};
     for (const auto& in : d.inputs()) {
       auto rt = std::make_unique<InputRt>();
@@ -199,17 +191,13 @@ bool Run::build(std::string& error) {
     }
     n->outputs.resize(d.outputs().size());
     n->out_seq.assign(d.outputs().size(), 0);
-    for (const auto& out : d.outputs()) {
-      if (!out.same_as.empty()) {
-        n->output_types.push_back(std::nullopt);
-      } else {
-        const PortTypeInfo* t = types.find(out.type);
-        if (!t) {
-          error = "node type '" + gn.type + "': output '" + out.name + "' has unregistered type '" +
-                  out.type + "'";
-          return false;
-        }
-        n->output_types.push_back(t->type);
+    n->output_types = output_types(d);
+    for (size_t k = 0; k < d.outputs().size(); ++k) {
+      const auto& out = d.outputs()[k];
+      if (out.same_as.empty() && !n->output_types[k]) {
+        error = "node type '" + gn.type + "': output '" + out.name + "' has unregistered type '" +
+                out.type + "'";
+        return false;
       }
     }
     n->is_source = d.inputs().empty();
@@ -220,8 +208,8 @@ bool Run::build(std::string& error) {
   for (const auto& e : graph_.edges) {
     NodeRt* a = by_name.at(e.from_node);
     NodeRt* b = by_name.at(e.to_node);
-    int out = a->info->decl.output_index(e.from_port);
-    int in = b->info->decl.input_index(e.to_port);
+    int out = a->decl.output_index(e.from_port);
+    int in = b->decl.input_index(e.to_port);
     if (out < 0 || in < 0) {
       error = "edge " + e.from_node + "." + e.from_port + " -> " + e.to_node + "." + e.to_port +
               " names an unknown port";
@@ -320,7 +308,7 @@ Action Run::decide(NodeRt& n, std::vector<NodeRt*>& wake) {
   if (n.connected_inputs == 0) return Action::kFinish;
   if (!has_room(n)) return Action::kNone;
 
-  if (n.info->decl.sync() == SyncPolicy::kSameTimestamp) {
+  if (n.decl.sync() == SyncPolicy::kSameTimestamp) {
     while (true) {
       int64_t ts_max = INT64_MIN;
       for (const auto& in : n.inputs) {
@@ -345,7 +333,7 @@ Action Run::decide(NodeRt& n, std::vector<NodeRt*>& wake) {
     }
   }
 
-  if (n.info->decl.sync() == SyncPolicy::kMerge) {
+  if (n.decl.sync() == SyncPolicy::kMerge) {
     InputRt* next = nullptr;
     int next_index = -1;
     for (size_t i = 0; i < n.inputs.size(); ++i) {

@@ -19,18 +19,16 @@ class NodeHarness::Context final : public ProcessContext {
   }
   int64_t timestamp() const override { return h_.ts_; }
   void emit(int output, Packet packet) override {
-    if (output < 0 || output >= static_cast<int>(h_.outputs_.size()))
-      throw std::runtime_error("emit on an unknown output port");
+    if (std::string e = emit_problem(h_.decl_, h_.output_types_, output, packet); !e.empty())
+      throw std::runtime_error(e);
     packet.sequence = h_.outputs_[output].size();
     h_.outputs_[output].push_back(std::move(packet));
   }
   void end_of_stream() override { h_.ended_ = true; }
   bool stop_requested() const override { return false; }
   const NodeEnvironment& env() const override { return h_.env_; }
-  int input_index(std::string_view port) const override { return h_.info_->decl.input_index(port); }
-  int output_index(std::string_view port) const override {
-    return h_.info_->decl.output_index(port);
-  }
+  int input_index(std::string_view port) const override { return h_.decl_.input_index(port); }
+  int output_index(std::string_view port) const override { return h_.decl_.output_index(port); }
 
  private:
   NodeHarness& h_;
@@ -39,23 +37,22 @@ class NodeHarness::Context final : public ProcessContext {
 NodeHarness::NodeHarness(const std::string& type, ParamValues params, NodeEnvironment env)
     : info_(NodeRegistry::instance().find(type)), env_(std::move(env)) {
   if (!info_) throw std::invalid_argument("unknown node type '" + type + "'");
-  for (const auto& [name, value] : params) {
-    const ParamInfo* p = info_->find_param(name);
-    if (!p) throw std::invalid_argument(type + " has no parameter '" + name + "'");
-    if (value.index() != ParamValue(p->default_value).index())
-      throw std::invalid_argument(type + "." + name + ": wrong kind of value");
-    if (auto e = check_param_value(*p, value); !e.empty())
-      throw std::invalid_argument(type + "." + name + " " + e);
-  }
-  params = with_defaults(*info_, std::move(params));
-  if (info_->validate)
-    if (auto e = info_->validate(params); !e.empty()) throw std::invalid_argument(type + ": " + e);
+  if (env_.name.empty()) env_.name = type;
+  std::string problems;
+  for (const ParamProblem& p : resolve_params(*info_, env_.name, params))
+    problems += (problems.empty() ? "" : "\n") + p.message;
+  if (!problems.empty()) throw std::invalid_argument(problems);
   if (env_.type.empty()) env_.type = type;
   if (env_.name.empty()) env_.name = type;
+  decl_ = info_->declare(params);
+  for (const std::string& problem : check_decl(*info_, decl_))
+    problems += (problems.empty() ? "" : "\n") + problem;
+  if (!problems.empty()) throw std::invalid_argument(problems);
+  output_types_ = output_types(decl_);
   node_ = info_->create(params);
-  current_.resize(info_->decl.inputs().size());
-  collected_.resize(info_->decl.inputs().size());
-  outputs_.resize(info_->decl.outputs().size());
+  current_.resize(decl_.inputs().size());
+  collected_.resize(decl_.inputs().size());
+  outputs_.resize(decl_.outputs().size());
 }
 
 NodeHarness::~NodeHarness() = default;
@@ -67,7 +64,7 @@ Status NodeHarness::open() {
 Status NodeHarness::fire(const std::map<std::string, Packet>& inputs, int64_t ts) {
   for (auto& p : current_) p = Packet{};
   for (const auto& [port, packet] : inputs) {
-    int i = info_->decl.input_index(port);
+    int i = decl_.input_index(port);
     if (i < 0) return Status::Error("no input '" + port + "'");
     current_[i] = packet;
   }
@@ -90,7 +87,7 @@ Status NodeHarness::run_source(size_t max_firings) {
 
 Status NodeHarness::fire_collected(const std::map<std::string, std::vector<Packet>>& streams) {
   for (const auto& [port, packets] : streams) {
-    int i = info_->decl.input_index(port);
+    int i = decl_.input_index(port);
     if (i < 0) return Status::Error("no input '" + port + "'");
     collected_[i] = packets;
   }
@@ -107,7 +104,7 @@ Status NodeHarness::finish() {
 }
 
 const std::vector<Packet>& NodeHarness::outputs(const std::string& port) const {
-  int i = info_->decl.output_index(port);
+  int i = decl_.output_index(port);
   if (i < 0) throw std::invalid_argument("no output '" + port + "'");
   return outputs_[i];
 }

@@ -69,16 +69,16 @@ nodes:
       report: .
       title: "Drag affordances of 50 simulated tools (thesis 6.4)"
 edges:
-  - {from: poses.pose, to: model/pose.in}
-  - {from: poses.oriented, to: model/truth.in}
+  - {from: poses.pose, to: model.pose}
+  - {from: poses.oriented, to: model.truth}
   - {from: poses.pose, to: drag.pose}
   - {from: drag.trials, to: trials_table.record}
-  - {from: model/oriented.out, to: balan.cloud}
-  - {from: model/oriented.out, to: egi.cloud}
-  - {from: model/oriented.out, to: occup.cloud}
-  - {from: model/oriented.out, to: balan_aug.cloud}
-  - {from: model/oriented.out, to: egi_aug.cloud}
-  - {from: model/oriented.out, to: occup_aug.cloud}
+  - {from: model.oriented, to: balan.cloud}
+  - {from: model.oriented, to: egi.cloud}
+  - {from: model.oriented, to: occup.cloud}
+  - {from: model.oriented, to: balan_aug.cloud}
+  - {from: model.oriented, to: egi_aug.cloud}
+  - {from: model.oriented, to: occup_aug.cloud}
   - {from: poses.pose, to: dataset.pose}
   - {from: drag.trials, to: dataset.trials}
   - {from: balan.features, to: dataset.features}

@@ -37,16 +37,21 @@ class CounterSource : public Node {
   static constexpr const char* kType = "counter";
   using Params = CounterParams;
 
-  static void declare(NodeDecl& d) {
+  struct Ports {
+    OutputPort<Record> record;
+  };
+
+  static Ports declare(NodeDecl& d, const Params&) {
     d.category("core");
     d.doc(
         "Emits `count` records {index (int64), time_s (double, seconds)}; record i has "
         "timestamp i * period_s.");
-    d.output("record", "Record", "columns index, time_s");
+    return {d.output<Record>("record", "columns index, time_s")};
   }
 
-  explicit CounterSource(const Params& p)
+  CounterSource(const Params& p, Ports ports)
       : p_(p),
+        ports_(ports),
         period_ns_(static_cast<int64_t>(std::llround(p.period_s * 1e9))),
         columns_(std::make_shared<const std::vector<std::string>>(
             std::vector<std::string>{"index", "time_s"})) {}
@@ -74,7 +79,7 @@ class CounterSource : public Node {
     auto record = std::make_shared<Record>();
     record->columns = columns_;
     record->values = {RecordValue(next_), RecordValue(static_cast<double>(timestamp_ns) * 1e-9)};
-    ctx.emit<Record>("record", std::move(record), timestamp_ns);
+    ctx.emit(ports_.record, std::move(record), timestamp_ns);
     ++next_;
     if (!endless && next_ >= p_.count) ctx.end_of_stream();
     return Status::Ok();
@@ -82,6 +87,7 @@ class CounterSource : public Node {
 
  private:
   Params p_;
+  Ports ports_;
   int64_t period_ns_;
   std::shared_ptr<const std::vector<std::string>> columns_;
   int64_t next_ = 0;

@@ -13,20 +13,28 @@ class PassThrough : public Node {
   static constexpr const char* kType = "pass_through";
   using Params = NoParams;
 
-  static void declare(NodeDecl& d) {
+  struct Ports {
+    InputPort<AnyValue> in;
+    OutputPort<AnyValue> out;
+  };
+
+  static Ports declare(NodeDecl& d, const Params&) {
     d.doc("Forwards every packet unchanged: same shared data, same timestamp.").category("core");
-    d.input("in", kAnyType, "packets of any type");
-    d.output("out", kAnyType, "the input packets, unchanged").same_type_as("in");
+    return {d.input<AnyValue>("in", "packets of any type"),
+            d.output<AnyValue>("out", "the input packets, unchanged").same_type_as("in")};
   }
 
-  explicit PassThrough(const Params&) {}
+  PassThrough(const Params&, Ports ports) : ports_(ports) {}
 
   Status process(ProcessContext& ctx) override {
-    const Packet& packet = ctx.input(0);
+    const Packet& packet = ctx.packet(ports_.in);
     if (packet.empty()) return Status::Ok();
-    ctx.emit(0, packet);  // copies the shared pointer, never the value
+    ctx.emit(ports_.out, packet);  // copies the shared pointer, never the value
     return Status::Ok();
   }
+
+ private:
+  Ports ports_;
 };
 
 }  // namespace

@@ -12,6 +12,7 @@
 #include "affordflow/sim/tool_pose.h"
 #include "affordflow/sim/world.h"
 #include "affordflow/types/record.h"
+#include "sim_port_types.h"
 
 namespace affordflow::sim {
 

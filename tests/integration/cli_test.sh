@@ -15,9 +15,9 @@ exit_code() { "$@" >"$TMP/out" 2>"$TMP/err"; echo $?; }
 
 check "--version" test "$(exit_code "$AF" --version)" = 0
 
-# Every shipped graph validates. The model sources in graphs/experiments/models/ are
-# sub-graphs (their inputs come from the including graph): each validates as included.
-mapfile -t shipped < <(find graphs -name '*.yaml' -not -path 'graphs/experiments/models/*' | sort)
+# Every shipped graph validates alone, the sub-graphs with interfaces (graphs/experiments/models/)
+# included; each of those also validates as included.
+mapfile -t shipped < <(find graphs -name '*.yaml' | sort)
 check "shipped graphs exist" test "${#shipped[@]}" -gt 0
 check "validate shipped graphs" test "$(exit_code "$AF" validate "${shipped[@]}")" = 0
 for m in graphs/experiments/models/*.yaml; do
@@ -25,6 +25,13 @@ for m in graphs/experiments/models/*.yaml; do
   check "drag_affordances validates with models=$m" \
     test "$(exit_code "$AF" validate graphs/experiments/drag_affordances.yaml --set models="$m")" = 0
 done
+
+# A graph with interface inputs validates alone but does not run alone (nothing feeds them).
+check "validate a sub-graph with inputs" test "$(exit_code "$AF" validate tests/data/graphs/valid-interface.yaml)" = 0
+code=$(exit_code "$AF" run tests/data/graphs/valid-interface.yaml --out "$TMP/run-iface")
+check "run of a graph with inputs exits 1" test "$code" = 1
+check "run of a graph with inputs names them" grep -q "declares inputs (cloud, unused)" "$TMP/err"
+check "run of a graph with inputs wrote nothing" test ! -e "$TMP/run-iface"
 
 # Golden invalid cases: exit 1 and the pinned text.
 for f in tests/data/graphs/invalid-*.yaml; do

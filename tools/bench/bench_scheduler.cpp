@@ -15,6 +15,9 @@ namespace {
 struct Blob {
   std::vector<uint8_t> bytes;
 };
+}  // namespace
+AFFORDFLOW_PORT_TYPE_NAME(Blob, "BenchBlob");
+namespace {
 AFFORDFLOW_REGISTER_PORT_TYPE(Blob, "BenchBlob", "bytes (benchmarks only)");
 
 struct BlobSourceParams {

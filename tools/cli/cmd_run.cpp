@@ -122,6 +122,17 @@ void add_run_command(CLI::App& app, int* exit_code) {
       return;
     }
     const Graph& graph = *r.graph;
+    if (!graph.inputs.empty()) {
+      // Nothing would feed them: the nodes behind an interface input would wait forever.
+      std::string names;
+      for (const auto& in : graph.inputs) names += (names.empty() ? "" : ", ") + in.name;
+      std::cerr << *file << ": the graph declares inputs (" << names
+                << ") that only an including graph can feed; nothing was run\n"
+                << "  hint: include it from another graph (include: [{file: ..., as: NAME}]) "
+                   "and wire NAME.INPUT; 'affordflow validate' checks it alone\n";
+      *exit_code = 1;
+      return;
+    }
     const std::vector<std::string> processes = graph.processes();
     const bool child = !process->empty();
     const bool supervising = !child && processes.size() > 1;

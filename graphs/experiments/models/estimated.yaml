@@ -7,6 +7,11 @@ description: >
 params:
   seed: {default: 1, doc: seed of the depth noise}
   views: {default: [0, 1, 2], doc: "exploration views offered to pose estimation (it uses the first that gives a feasible pose)"}
+inputs:
+  pose: {type: ToolPose, to: pose.in, doc: "the tool-poses (tool and grasp) the models are for"}
+  truth: {type: PointCloud, frame: hand, to: truth.in, doc: "the simulator's oriented models: the true tool surface in the true grasp"}
+outputs:
+  oriented: {type: PointCloud, frame: hand, from: oriented.out, doc: "the oriented model of each tool-pose that the features are computed on"}
 nodes:
   pose: {type: pass_through, doc: tool-poses}
   truth: {type: pass_through, doc: "the simulator's oriented models (unused here)"}

@@ -2,10 +2,15 @@ name: models_truth
 description: >
   Oriented models for the experiments: the simulator's own (the true tool surface in the true
   grasp). Included by drag_affordances.yaml when models=truth (the default). Every model source
-  has the same three nodes: pose (tool-poses in), truth (the true oriented models in) and
-  oriented (the models the features are computed on, out).
+  has the same interface: inputs pose (tool-poses) and truth (the true oriented models), output
+  oriented (the models the features are computed on).
 params:
   seed: {default: 1, doc: "unused (the other model sources draw depth noise from it)"}
+inputs:
+  pose: {type: ToolPose, to: pose.in, doc: "the tool-poses (tool and grasp) the models are for"}
+  truth: {type: PointCloud, frame: hand, to: truth.in, doc: "the simulator's oriented models: the true tool surface in the true grasp"}
+outputs:
+  oriented: {type: PointCloud, frame: hand, from: oriented.out, doc: "the oriented model of each tool-pose that the features are computed on"}
 nodes:
   pose: {type: pass_through, doc: "tool-poses (unused here)"}
   truth: {type: pass_through, doc: the simulator's oriented models}

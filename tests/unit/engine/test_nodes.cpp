@@ -296,4 +296,76 @@ class TestAddNormals : public Node {
 AFFORDFLOW_REGISTER_NODE(TestAddNormals);
 
 }  // namespace
+// ---- typed ports and the shared checks (test_node_api.cpp) -------------------------------
+
+struct CheckedParams {
+  double lo = 0.0;
+  double hi = 1.0;
+  std::string label;
+  std::vector<std::string> names{"a"};
+  template <class V>
+  void visit(V& v) {
+    v("lo", lo, "lower bound", range(0.0, 10.0));
+    v("hi", hi, "upper bound", range(0.0, 10.0));
+    v("label", label, "a name that must be given", non_empty());
+    v("names", names, "one input port per name", non_empty());
+  }
+  std::string validate() const { return lo < hi ? "" : "lo must be below hi"; }
+};
+
+/// One input per parameter-named port, summed: declare() sees the parameters.
+class TestPorts : public Node {
+ public:
+  static constexpr const char* kType = "test_ports";
+  using Params = CheckedParams;
+  struct Ports {
+    std::vector<InputPort<TestInt>> in;
+    OutputPort<TestInt> sum;
+  };
+  static Ports declare(NodeDecl& d, const Params& p) {
+    d.doc("sums one value from each input named by 'names'").category("test");
+    Ports ports;
+    for (const auto& n : p.names) ports.in.push_back(d.input<TestInt>(n, "a value"));
+    ports.sum = d.output<TestInt>("sum", "the sum");
+    return ports;
+  }
+  TestPorts(const Params&, Ports ports) : ports_(std::move(ports)) {}
+  Status process(ProcessContext& ctx) override {
+    int64_t s = 0;
+    for (const auto& in : ports_.in)
+      if (ctx.has(in)) s += ctx.get(in).value;
+    ctx.emit(ports_.sum, std::make_shared<const TestInt>(TestInt{s}));
+    return Status::Ok();
+  }
+
+ private:
+  Ports ports_;
+};
+AFFORDFLOW_REGISTER_NODE(TestPorts);
+
+/// A source whose emit breaks its declaration: a packet of another C++ type on a TestInt port.
+class TestBadEmit : public Node {
+ public:
+  static constexpr const char* kType = "test_bad_emit";
+  using Params = NoParams;
+  struct Ports {
+    OutputPort<TestInt> out;
+  };
+  static Ports declare(NodeDecl& d, const Params&) {
+    d.doc("emits a packet of the wrong type").category("test");
+    return {d.output<TestInt>("out", "declared TestInt")};
+  }
+  TestBadEmit(const Params&, Ports ports) : ports_(ports) {}
+  Status process(ProcessContext& ctx) override {
+    // Untyped on purpose: typed emits of the wrong type do not compile.
+    ctx.emit(ports_.out, make_packet<std::string>(std::string("not an int"), 0));
+    ctx.end_of_stream();
+    return Status::Ok();
+  }
+
+ private:
+  Ports ports_;
+};
+AFFORDFLOW_REGISTER_NODE(TestBadEmit);
+
 }  // namespace affordflow::test

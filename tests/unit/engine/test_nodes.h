@@ -9,6 +9,8 @@
 #include <thread>
 #include <vector>
 
+#include "affordflow/engine/port_type_names.h"
+
 namespace affordflow::test {
 
 struct TestInt {
@@ -37,3 +39,7 @@ class Recorder {
 };
 
 }  // namespace affordflow::test
+
+namespace affordflow {
+AFFORDFLOW_PORT_TYPE_NAME(test::TestInt, "TestInt");
+}  // namespace affordflow

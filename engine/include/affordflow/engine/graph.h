@@ -33,6 +33,19 @@ struct GraphEdge {
   SourceLocation where;
 };
 
+/// A port of a graph file's interface (`inputs:` / `outputs:`): how an including graph wires the
+/// file, and what the file needs fed or gives when it is validated alone.
+struct GraphPort {
+  std::string name;
+  std::string type;  ///< registered port type name
+  PortContract contract;
+  std::string doc;
+  bool optional = false;             ///< inputs: may be left unfed by the including graph
+  std::vector<std::string> targets;  ///< inputs: the NODE.PORT inputs it feeds
+  std::string source;                ///< outputs: the NODE.PORT output it gives
+  SourceLocation where;
+};
+
 struct GraphParam {
   std::string name;
   std::string value;  ///< text, after --set
@@ -44,6 +57,8 @@ struct Graph {
   std::string description;
   std::string file;
   std::vector<GraphParam> params;
+  std::vector<GraphPort> inputs;  ///< the top file's interface: fed from outside when included
+  std::vector<GraphPort> outputs;
   std::vector<GraphNode> nodes;
   std::vector<GraphEdge> edges;
 

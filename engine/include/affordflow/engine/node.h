@@ -1,17 +1,26 @@
 // The node API: a node type declares its ports, parameters and synchronisation once; the
-// engine calls process() when the declared policy is met.
+// engine calls process() when the declared policy is met. Ports are typed handles: the port
+// type's name comes from the C++ type (PortType<T>), and reads and emits are checked by the
+// compiler. declare() sees the node's parameters, so a node may have as many ports as they name.
 //
 //   class ScaleCloud : public Node {
 //    public:
 //     static constexpr const char* kType = "scale_cloud";
 //     using Params = ScaleParams;
-//     static void declare(NodeDecl& d) {
+//     struct Ports {
+//       InputPort<PointCloud> in;
+//       OutputPort<PointCloud> out;
+//     };
+//     static Ports declare(NodeDecl& d, const Params&) {
 //       d.doc("Multiplies every coordinate by a factor.");
-//       d.input("in", "PointCloud", "cloud to scale");
-//       d.output("out", "PointCloud", "scaled cloud").same_contract_as("in");
+//       return {d.input<PointCloud>("in", "cloud to scale"),
+//               d.output<PointCloud>("out", "scaled cloud").frame("hand")};
 //     }
-//     explicit ScaleCloud(const Params& p) : p_(p) {}
-//     Status process(ProcessContext& ctx) override;
+//     ScaleCloud(const Params& p, Ports ports) : p_(p), ports_(ports) {}
+//     Status process(ProcessContext& ctx) override {
+//       ctx.emit(ports_.out, scaled(ctx.get(ports_.in), p_.factor));
+//       return Status::Ok();
+//     }
 //   };
 //   AFFORDFLOW_REGISTER_NODE(ScaleCloud);
 #pragma once
@@ -21,9 +30,11 @@
 #include <memory>
 #include <string>
 #include <string_view>
+#include <type_traits>
 #include <vector>
 
 #include "affordflow/engine/packet.h"
+#include "affordflow/engine/port_type_names.h"
 #include "affordflow/engine/status.h"
 
 namespace affordflow {
@@ -112,6 +123,86 @@ struct OutputPortDecl {
   }
 };
 
+/// A node's handle on one of its input ports: the port's index in the declaration and, in the
+/// type, what it carries (AnyValue: whatever feeds it).
+template <class T>
+struct InputPort {
+  int index = -1;
+};
+/// A node's handle on one of its output ports.
+template <class T>
+struct OutputPort {
+  int index = -1;
+};
+
+/// What NodeDecl::input<T>() returns: the declaration's builder, convertible to the handle.
+template <class T>
+class InputBuilder {
+ public:
+  InputBuilder(InputPortDecl& decl, int index) : decl_(decl), index_(index) {}
+  InputBuilder& make_optional() {
+    decl_.make_optional();
+    return *this;
+  }
+  InputBuilder& make_collect() {
+    decl_.make_collect();
+    return *this;
+  }
+  InputBuilder& allow_fan_in() {
+    decl_.allow_fan_in();
+    return *this;
+  }
+  InputBuilder& queue(size_t capacity, QueuePolicy policy = QueuePolicy::kBlock) {
+    decl_.queue(capacity, policy);
+    return *this;
+  }
+  InputBuilder& frame(std::string f) {
+    decl_.frame(std::move(f));
+    return *this;
+  }
+  InputBuilder& fields(std::vector<std::string> f) {
+    decl_.fields(std::move(f));
+    return *this;
+  }
+  operator InputPort<T>() const { return InputPort<T>{index_}; }  // NOLINT: a builder's result
+  InputPort<T> port() const { return InputPort<T>{index_}; }
+
+ private:
+  InputPortDecl& decl_;
+  int index_;
+};
+
+/// What NodeDecl::output<T>() returns.
+template <class T>
+class OutputBuilder {
+ public:
+  OutputBuilder(OutputPortDecl& decl, int index) : decl_(decl), index_(index) {}
+  /// The output carries the contract (frame, fields) of what feeds `input`, and for AnyValue
+  /// outputs its type too.
+  OutputBuilder& same_type_as(std::string input) {
+    decl_.same_type_as(std::move(input));
+    return *this;
+  }
+  OutputBuilder& frame(std::string f) {
+    decl_.frame(std::move(f));
+    return *this;
+  }
+  OutputBuilder& frame_from_param(std::string param) {
+    decl_.frame_from_param(std::move(param));
+    return *this;
+  }
+  OutputBuilder& fields(std::vector<std::string> f) {
+    decl_.fields(std::move(f));
+    return *this;
+  }
+  operator OutputPort<T>() const { return OutputPort<T>{index_}; }  // NOLINT: a builder's result
+  OutputPort<T> port() const { return OutputPort<T>{index_}; }
+
+ private:
+  OutputPortDecl& decl_;
+  int index_;
+};
+
 /// A node type's contract, filled by its static declare().
 class NodeDecl {
  public:
@@ -126,6 +217,18 @@ class NodeDecl {
   NodeDecl& sync(SyncPolicy p) {
     sync_ = p;
     return *this;
+  }
+  /// A typed input port; its type name is PortType<T>::name (AnyValue: "any").
+  template <class T>
+  InputBuilder<T> input(std::string name, std::string doc) {
+    int index = static_cast<int>(inputs_.size());
+    return InputBuilder<T>(input(std::move(name), PortType<T>::name, std::move(doc)), index);
+  }
+  /// A typed output port; AnyValue outputs must say same_type_as(input).
+  template <class T>
+  OutputBuilder<T> output(std::string name, std::string doc) {
+    int index = static_cast<int>(outputs_.size());
+    return OutputBuilder<T>(output(std::move(name), PortType<T>::name, std::move(doc)), index);
   }
   InputPortDecl& input(std::string name, std::string type, std::string doc) {
     InputPortDecl& in = inputs_.emplace_back();
@@ -204,6 +307,41 @@ class ProcessContext {
   template <class T>
   void emit(std::string_view port, std::shared_ptr<const T> value) {
     emit(output_index(port), make_packet<T>(std::move(value), timestamp()));
+  }
+
+  /// Typed access through the handles a node's declare() returned.
+  template <class T>
+  const T& get(InputPort<T> port) const {
+    static_assert(!std::is_same_v<T, AnyValue>, "an AnyValue input is read with packet()");
+    return input(port.index).template get<T>();
+  }
+  template <class T>
+  const Packet& packet(InputPort<T> port) const {
+    return input(port.index);
+  }
+  template <class T>
+  bool has(InputPort<T> port) const {
+    return !input(port.index).empty();
+  }
+  template <class T>
+  const std::vector<Packet>& collected(InputPort<T> port) const {
+    return collected(port.index);
+  }
+  template <class T>
+  void emit(OutputPort<T> port, std::type_identity_t<std::shared_ptr<const T>> value,
+            int64_t timestamp_ns) {
+    static_assert(!std::is_same_v<T, AnyValue>, "an AnyValue output emits a Packet");
+    emit(port.index, make_packet<T>(std::move(value), timestamp_ns));
+  }
+  template <class T>
+  void emit(OutputPort<T> port, std::type_identity_t<std::shared_ptr<const T>> value) {
+    static_assert(!std::is_same_v<T, AnyValue>, "an AnyValue output emits a Packet");
+    emit(port.index, make_packet<T>(std::move(value), timestamp()));
+  }
+  /// A packet as it came (e.g. forwarded from an AnyValue input); checked against the port.
+  template <class T>
+  void emit(OutputPort<T> port, Packet packet) {
+    emit(port.index, std::move(packet));
   }
 
   /// Sources: no more packets will come from this node.

@@ -5,8 +5,11 @@
 #include <map>
 #include <mutex>
 #include <string>
+#include <string_view>
 #include <typeindex>
 #include <vector>
+
+#include "affordflow/engine/port_type_names.h"
 
 namespace affordflow {
 
@@ -42,8 +45,11 @@ struct PortTypeRegistration {
 #define AFFORDFLOW_CONCAT_INNER(a, b) a##b
 #define AFFORDFLOW_CONCAT(a, b) AFFORDFLOW_CONCAT_INNER(a, b)
 
-/// Registers C++ type T under NAME (a string literal) at static-initialisation time.
+/// Registers C++ type T under NAME (a string literal, PortType<T>::name) at static-initialisation
+/// time.
 #define AFFORDFLOW_REGISTER_PORT_TYPE(T, NAME, DOC)                                              \
+  static_assert(std::string_view(::affordflow::PortType<T>::name) == NAME,                       \
+                "a port type registers under its PortType<T>::name");                            \
   static const ::affordflow::PortTypeRegistration<T> AFFORDFLOW_CONCAT(af_port_type_, __LINE__)( \
       NAME, DOC)
 

@@ -7,8 +7,10 @@
 #include <map>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <string>
 #include <type_traits>
+#include <typeindex>
 #include <vector>
 
 #include "affordflow/engine/node.h"
@@ -19,14 +21,46 @@ namespace affordflow {
 
 struct NodeTypeInfo {
   std::string name;
-  NodeDecl decl;
+  NodeDecl decl;  ///< the declaration with default parameters (what `affordflow nodes` lists)
   std::vector<ParamInfo> params;
   /// Cross-parameter checks (e.g. min < max); "" when fine. Values are kind- and range-checked.
   std::function<std::string(const ParamValues&)> validate;
   std::function<std::unique_ptr<Node>(const ParamValues&)> create;
+  /// The declaration for complete, checked parameter values: a node's ports may depend on them.
+  std::function<NodeDecl(const ParamValues&)> declare;
 
   const ParamInfo* find_param(const std::string& param) const;
 };
+
+/// Problems in one declaration (duplicate ports, unregistered types, bad same_as, mixed collect
+/// and streaming inputs, a frame parameter that is not a parameter); empty = fine.
+std::vector<std::string> check_decl(const NodeTypeInfo& info, const NodeDecl& decl);
+
+/// A parameter problem found by resolve_params(): `param` is empty for cross-parameter checks.
+struct ParamProblem {
+  std::string param;
+  std::string code;  ///< unknown-param, param-type, param-range, missing-param
+  std::string message;
+  std::string hint;
+};
+
+/// The one parameter resolver of the loader and the test harness: checks given values (names,
+/// kinds, ranges), required parameters and the type's cross-parameter validate(), and fills the
+/// defaults into `values`. `node` names the instance in the messages. Parameters in
+/// `failed_before` were rejected by the caller already (e.g. unreadable YAML): they are not
+/// reported missing, and the cross-parameter check is skipped while any failed.
+std::vector<ParamProblem> resolve_params(const NodeTypeInfo& info, const std::string& node,
+                                         ParamValues& values,
+                                         const std::vector<std::string>& failed_before = {});
+
+/// The one emit check of the scheduler and the test harness: "" when `packet` may leave on
+/// output `output` of a node declared by `decl` (registered output types in `types`, nullopt for
+/// outputs whose type follows an input), else the error message.
+std::string emit_problem(const NodeDecl& decl,
+                         const std::vector<std::optional<std::type_index>>& types, int output,
+                         const Packet& packet);
+/// The registered C++ type of each output of `decl` (nullopt: same_type_as or unregistered).
+std::vector<std::optional<std::type_index>> output_types(const NodeDecl& decl);
 
 class NodeRegistry {
  public:
@@ -45,14 +79,32 @@ class NodeRegistry {
 /// Fills ParamValues with the declared defaults for every parameter not given.
 ParamValues with_defaults(const NodeTypeInfo& info, ParamValues given);
 
+/// Node types declare themselves in one of two forms:
+///   struct Ports {...}; static Ports declare(NodeDecl&, const Params&); NodeT(const Params&,
+///   Ports) static void declare(NodeDecl&); explicit NodeT(const Params&)   (ports fixed, read by
+///   name)
 template <class NodeT>
 struct NodeRegistration {
+  using P = typename NodeT::Params;
+  static constexpr bool kTyped = requires(NodeDecl & d, const P& p) { NodeT::declare(d, p); };
+
   NodeRegistration() {
     NodeTypeInfo info;
     info.name = NodeT::kType;
-    NodeT::declare(info.decl);
-    using P = typename NodeT::Params;
     info.params = describe_params<P>();
+    info.declare = [](const ParamValues& values) {
+      NodeDecl d;
+      if constexpr (kTyped) {
+        (void)NodeT::declare(d, assign_params<P>(values));
+      } else {
+        (void)values;
+        NodeT::declare(d);
+      }
+      return d;
+    };
+    ParamValues defaults;
+    for (const auto& p : info.params) defaults[p.name] = p.default_value;
+    info.decl = info.declare(defaults);
     info.validate = [](const ParamValues& values) -> std::string {
       if constexpr (requires(const P& p) { p.validate(); }) {
         return assign_params<P>(values).validate();
@@ -62,7 +114,14 @@ struct NodeRegistration {
       }
     };
     info.create = [](const ParamValues& values) -> std::unique_ptr<Node> {
-      return std::make_unique<NodeT>(assign_params<P>(values));
+      if constexpr (kTyped) {
+        P p = assign_params<P>(values);
+        NodeDecl d;
+        auto ports = NodeT::declare(d, p);
+        return std::make_unique<NodeT>(p, std::move(ports));
+      } else {
+        return std::make_unique<NodeT>(assign_params<P>(values));
+      }
     };
     NodeRegistry::instance().add(std::move(info));
   }

@@ -1,10 +1,14 @@
 // Single-node harness: build one registered node, feed it packets, read what it emits.
-// No graph file, no scheduler; used by node tests.
+// No graph file, no scheduler; used by node tests. Parameters and emitted packets go through the
+// same checks as in a graph (resolve_params, emit_problem), so a node that passes here is not
+// rejected at run time for them.
 #pragma once
 
 #include <map>
 #include <memory>
+#include <optional>
 #include <string>
+#include <typeindex>
 #include <vector>
 
 #include "affordflow/engine/registry.h"
@@ -13,7 +17,8 @@ namespace affordflow {
 
 class NodeHarness {
  public:
-  /// Throws std::invalid_argument for an unknown type or parameters the loader would reject.
+  /// Throws std::invalid_argument for an unknown type or parameters the loader would reject,
+  /// with the loader's messages (one per line); `env.name` (default: the type) names the node.
   NodeHarness(const std::string& type, ParamValues params = {}, NodeEnvironment env = {});
   ~NodeHarness();
 
@@ -29,10 +34,14 @@ class NodeHarness {
   const std::vector<Packet>& outputs(const std::string& port) const;
   bool ended() const { return ended_; }
   const NodeTypeInfo& info() const { return *info_; }
+  /// The declaration for this instance's parameters (ports may depend on them).
+  const NodeDecl& decl() const { return decl_; }
 
  private:
   class Context;
   const NodeTypeInfo* info_;
+  NodeDecl decl_;
+  std::vector<std::optional<std::type_index>> output_types_;
   std::unique_ptr<Node> node_;
   NodeEnvironment env_;
   std::vector<Packet> current_;
