@@ -29,6 +29,17 @@ add_test(NAME cli_end_to_end
          WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 set_tests_properties(cli_end_to_end PROPERTIES TIMEOUT 300)
 
+# docs/nodes.md is `affordflow nodes --markdown`; this fails, with the command that regenerates
+# it, when a node's declaration changed without the reference. Only a build of every area has
+# the whole registry, so builds that skip areas do not run it.
+if(NOT AFFORDFLOW_SKIP_AREAS)
+  add_test(NAME docs_nodes_up_to_date
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/docs_nodes_test.sh
+                   $<TARGET_FILE:affordflow>
+           WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+  set_tests_properties(docs_nodes_up_to_date PROPERTIES TIMEOUT 60)
+endif()
+
 # Per-area test suites: tests/unit/<area>/CMakeLists.txt.
 foreach(area features learning sim dds perception mcap)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/unit/${area}/CMakeLists.txt AND NOT area IN_LIST AFFORDFLOW_SKIP_AREAS)

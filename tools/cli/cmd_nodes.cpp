@@ -1,6 +1,9 @@
-// `affordflow nodes [TYPE] [--json]`: every registered node's contract, from the registry.
+// `affordflow nodes [TYPE] [--json | --markdown]`: every registered node's contract, from the
+// registry. `--markdown` is the node reference docs/nodes.md (the test docs_nodes_up_to_date
+// compares the two; tools/nodes_markdown.py writes the same text from `--json`).
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <iostream>
 
 #include "affordflow/engine/registry.h"
@@ -122,14 +125,155 @@ void print_node(const NodeTypeInfo& info) {
   }
 }
 
+// ---- Markdown (docs/nodes.md) ----------------------------------------------------------------
+// The text is a list of blocks separated by one blank line and ended by one newline, with no
+// trailing spaces; table cells escape '|' as '\|' and turn line breaks into spaces; doc texts
+// escape '<' as '\<' (so that "<prefix>" is not read as an HTML tag). Keep
+// tools/nodes_markdown.py in step with any change here.
+
+std::string md_text(const std::string& s) {
+  std::string out;
+  for (char c : s) {
+    if (c == '<') out += '\\';
+    out += c;
+  }
+  return out;
+}
+
+std::string md_cell(const std::string& s) {
+  std::string out;
+  for (char c : s) {
+    if (c == '|')
+      out += "\\|";
+    else if (c == '\n')
+      out += ' ';
+    else
+      out += c;
+  }
+  return out;
+}
+
+std::string md_table(const std::vector<std::string>& header,
+                     const std::vector<std::vector<std::string>>& rows) {
+  auto row_text = [](const std::vector<std::string>& cells) {
+    std::string r = "|";
+    for (const auto& c : cells) r += " " + md_cell(c) + " |";
+    return r;
+  };
+  std::string t = row_text(header) + "\n|";
+  for (size_t i = 0; i < header.size(); ++i) t += " --- |";
+  for (const auto& r : rows) t += "\n" + row_text(r);
+  return t;
+}
+
+std::string contract_text(const PortContract& c) {
+  std::string s;
+  if (!c.frame.empty()) s += " @" + c.frame;
+  if (!c.frame_param.empty()) s += " @<param " + c.frame_param + ">";
+  for (const auto& f : c.fields) s += " +" + f;
+  return s;
+}
+
+std::vector<std::string> markdown_node(const NodeTypeInfo& info) {
+  const NodeDecl& d = info.decl;
+  std::vector<std::string> blocks;
+  blocks.push_back("### `" + info.name + "`");
+  if (!d.doc().empty()) blocks.push_back(md_text(d.doc()));
+  blocks.push_back(std::string("Sync policy: `") + sync_policy_name(d.sync()) + "`.");
+  if (!d.inputs().empty()) {
+    std::vector<std::vector<std::string>> rows;
+    for (const auto& in : d.inputs()) {
+      std::string flags;
+      if (in.optional) flags += "optional";
+      if (in.collect) flags += (flags.empty() ? "" : ", ") + std::string("collect");
+      if (in.fan_in) flags += (flags.empty() ? "" : ", ") + std::string("fan-in");
+      rows.push_back({"`" + in.name + "`", "`" + in.type + contract_text(in.contract) + "`",
+                      std::to_string(in.queue_capacity) + ", " + queue_policy_name(in.queue_policy),
+                      flags, md_text(in.doc)});
+    }
+    blocks.push_back(md_table({"input", "type", "queue", "flags", "doc"}, rows));
+  }
+  if (!d.outputs().empty()) {
+    std::vector<std::vector<std::string>> rows;
+    for (const auto& out : d.outputs()) {
+      std::string contract = contract_text(out.contract);
+      std::string type;
+      if (out.same_as.empty())
+        type = "`" + out.type + contract + "`";
+      else
+        type = "same as `" + out.same_as + "`" +
+               (contract.empty() ? "" : " `" + contract.substr(1) + "`");
+      rows.push_back({"`" + out.name + "`", type, md_text(out.doc)});
+    }
+    blocks.push_back(md_table({"output", "type", "doc"}, rows));
+  }
+  if (!info.params.empty()) {
+    std::vector<std::vector<std::string>> rows;
+    for (const auto& p : info.params)
+      rows.push_back({"`" + p.name + "`", param_kind_name(p.kind),
+                      "`" + param_value_text(p.default_value) + "`", constraint_text(p),
+                      md_text(p.doc)});
+    blocks.push_back(md_table({"parameter", "kind", "default", "constraints", "doc"}, rows));
+  }
+  return blocks;
+}
+
+/// The whole registry: port types, an index by category, then one section per node type sorted
+/// by category, then name.
+std::vector<std::string> markdown_registry(std::vector<const NodeTypeInfo*> infos) {
+  std::stable_sort(infos.begin(), infos.end(), [](const NodeTypeInfo* a, const NodeTypeInfo* b) {
+    return a->decl.category() < b->decl.category();
+  });
+  auto category_name = [](const NodeTypeInfo* i) {
+    return i->decl.category().empty() ? std::string("uncategorised") : i->decl.category();
+  };
+  std::vector<std::string> blocks;
+  blocks.push_back("# Node reference");
+  blocks.push_back(
+      "Every node type of the `affordflow` build, read from the node registry: ports with their "
+      "types and contracts (`@frame`, `+field`), queues, sync policy and parameters with their "
+      "defaults and constraints. Generated by `affordflow nodes --markdown`; do not edit by "
+      "hand. After changing a node's declaration, regenerate it with `build/bin/affordflow nodes "
+      "--markdown > docs/nodes.md` (the test `docs_nodes_up_to_date` fails until then).");
+  std::vector<std::vector<std::string>> types;
+  for (const auto* t : PortTypeRegistry::instance().all())
+    types.push_back({"`" + t->name + "`", md_text(t->doc)});
+  blocks.push_back("## Port types");
+  blocks.push_back(md_table({"type", "what it carries"}, types));
+  blocks.push_back("## Node types by category");
+  std::string listing;
+  for (size_t i = 0; i < infos.size(); ++i) {
+    bool first = i == 0 || category_name(infos[i]) != category_name(infos[i - 1]);
+    if (first) listing += (i == 0 ? "- " : "\n- ") + category_name(infos[i]) + ":";
+    listing += (first ? " `" : ", `") + infos[i]->name + "`";
+  }
+  if (!listing.empty()) blocks.push_back(listing);
+  for (size_t i = 0; i < infos.size(); ++i) {
+    if (i == 0 || category_name(infos[i]) != category_name(infos[i - 1]))
+      blocks.push_back("## " + category_name(infos[i]));
+    std::vector<std::string> node = markdown_node(*infos[i]);
+    blocks.insert(blocks.end(), node.begin(), node.end());
+  }
+  return blocks;
+}
+
+void print_blocks(const std::vector<std::string>& blocks) {
+  for (size_t i = 0; i < blocks.size(); ++i) std::cout << (i ? "\n\n" : "") << blocks[i];
+  std::cout << "\n";
+}
+
 }  // namespace
 
 void add_nodes_command(CLI::App& app, int* exit_code) {
   auto* cmd = app.add_subcommand("nodes", "list node types with their ports and parameters");
   auto type = std::make_shared<std::string>();
   auto json = std::make_shared<bool>(false);
+  auto markdown = std::make_shared<bool>(false);
   cmd->add_option("type", *type, "show one node type in full");
-  cmd->add_flag("--json", *json, "machine-readable output");
+  auto* json_flag = cmd->add_flag("--json", *json, "machine-readable output");
+  cmd->add_flag("--markdown", *markdown,
+                "the reference as Markdown: every node type, or TYPE's section (docs/nodes.md)")
+      ->excludes(json_flag);
   cmd->callback([=]() {
     if (!check_registry_or_report()) {
       *exit_code = 3;
@@ -161,6 +305,8 @@ void add_nodes_command(CLI::App& app, int* exit_code) {
       std::cout << (type->empty() ? nlohmann::json{{"nodes", arr}, {"port_types", types}} : arr[0])
                        .dump(2)
                 << "\n";
+    } else if (*markdown) {
+      print_blocks(type->empty() ? markdown_registry(infos) : markdown_node(*infos[0]));
     } else if (!type->empty()) {
       print_node(*infos[0]);
     } else {
