@@ -1,6 +1,6 @@
 name: crop_clouds
 description: >
-  Reads tool clouds in the hand frame, keeps the thesis's crop box (methods 1.2), writes the
+  Reads tool clouds in the hand frame, keeps the thesis's crop box (thesis 4.3), writes the
   cropped clouds and a table of per-cloud statistics into the run directory.
 params:
   clouds: {default: data, doc: "file or directory of .pcd/.ply clouds (relative to this file)"}

@@ -1,6 +1,6 @@
 name: drag_affordances
 description: >
-  The thesis's main experiment (methods 3.3, thesis 6.4) end to end in simulation: 50 tools x 3
+  The thesis's main experiment (thesis 6.4) end to end in simulation: 50 tools x 3
   grasps x 4 trials x 8 drag directions gathered in the ODE simulator; OMS-EGI of each trial's
   view of the oriented model (the model slightly rotated, as each trial perceives the tool anew)
   in the three presets (BALAN, EGI, OCCUP) with 30 augmented vectors per tool-pose; the
@@ -15,7 +15,7 @@ params:
   epochs: {default: 100, doc: batch epochs of both SOMs}
   samples: {default: 30, doc: augmented OMS-EGI vectors per tool-pose and preset}
   observation_deg: {default: 0.0, doc: "per-trial observation noise: each trial's features are of the oriented model rotated by up to this many degrees about each hand axis (0 = the exact model)"}
-  augmentation: {default: false, doc: "train the tool-pose SOM on the augmented vectors too (the thesis's setting; on exact simulated models it lowers every figure, see the README)"}
+  augmentation: {default: false, doc: "train the tool-pose SOM on the augmented vectors too (the thesis's setting; on exact simulated models it lowers every figure, see docs/experiments.md)"}
   threads: {default: 0, doc: "learning threads (0 = all cores)"}
   models: {default: truth, doc: "the oriented models the features are computed on: truth (the simulator's), estimated (pose estimation of the known canonical model from a simulated depth view) or reconstructed (merged from five depth views); see graphs/experiments/models/"}
 include:

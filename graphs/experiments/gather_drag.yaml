@@ -1,6 +1,6 @@
 name: gather_drag
 description: >
-  The thesis's drag data set (methods 3.3): 50 tools x 3 grasps (phi -90, 0, 90) x 4 trials x
+  The thesis's drag data set (thesis 6.4): 50 tools x 3 grasps (phi -90, 0, 90) x 4 trials x
   8 directions (0..315 deg) = 4800 drags in the ODE simulator, written to drag_trials.csv.
 params:
   seed: {default: 1, doc: base seed of every action}

@@ -1,6 +1,6 @@
 name: multi_model
 description: >
-  The thesis's second learning architecture (methods 3.2, thesis 6.3): 50 tools x 9 grasps (phi
+  The thesis's second learning architecture (thesis 6.3): 50 tools x 9 grasps (phi
   -90, 0, 90 x delta -2, 0, 2 cm) dragged in 8 directions in the simulator; a SOM of the
   tool-poses' features with K-means categories chosen by Q = DB + 2b, one GRNN per category;
   oriented OMS-EGI BALAN (GRNN on theta) against canonical OMS-EGI BALAN + the explicit grasp

@@ -1,6 +1,6 @@
 name: pull_effect_categories
 description: >
-  The thesis's first learning architecture (methods 3.1, thesis 6.2): 7 tools x 3 grasps pulled
+  The thesis's first learning architecture (thesis 6.2): 7 tools x 3 grasps pulled
   at 11 lateral offsets (alpha -5..5 cm), several trials each, in the simulator; the 75 2D shape
   features of each tool-pose's silhouette (simulated depth view 0, segmented); K-means effect
   categories chosen by Davies-Bouldin, one-vs-all RBF SVMs from the scaled 2D features to the

@@ -1,6 +1,6 @@
 name: accuracy
 description: >
-  Tool incorporation against the simulator's ground truth (methods.md 1.2-1.5): every tool-pose
+  Tool incorporation against the simulator's ground truth (thesis 4.3-4.5): every tool-pose
   (default: the 50 built-in tools x 3 grasps) is shown to the simulated depth camera from the
   five exploration views; the reconstruction graph's chain (reconstruct_tool -> tool_frame) and
   the pose-estimation chain (tool_canonical_cloud + the same views -> estimate_pose) run side by

@@ -1,6 +1,6 @@
 name: estimate_pose
 description: >
-  Pose estimation of known tools (methods.md 1.5): the canonical model of each tool-pose's tool
+  Pose estimation of known tools (thesis 4.5.2): the canonical model of each tool-pose's tool
   is aligned to its views (one at a time, the next view as a retry, up to five) with feasibility
   checks; writes poses.csv (P, phi_deg, delta_cm, tilt_deg, tooltip, fit, or the failure) and the
   oriented models.

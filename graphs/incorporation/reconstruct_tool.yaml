@@ -1,6 +1,6 @@
 name: reconstruct_tool
 description: >
-  Tool incorporation without a model (methods.md 1.2-1.4): each tool-pose is shown to the
+  Tool incorporation without a model (thesis 4.3-4.5.1): each tool-pose is shown to the
   simulated depth camera from the five exploration views; the views are segmented,
   back-projected into the hand frame, filtered and merged by ICP into an oriented model; its
   tool frame, base frame and tooltip are estimated and the canonical model is saved as PCD.

@@ -1,6 +1,6 @@
 name: models_estimated
 description: >
-  Oriented models for the experiments from pose estimation (methods.md 1.5): each tool-pose is
+  Oriented models for the experiments from pose estimation (thesis 4.5.2): each tool-pose is
   shown to the simulated depth camera, and the tool's canonical model is aligned to the view;
   the model as held in the estimated pose goes downstream. The actions themselves still run
   with the true tool and grasp. Included by drag_affordances.yaml when models=estimated.

@@ -1,7 +1,7 @@
 name: models_reconstructed
 description: >
   Oriented models for the experiments reconstructed from five exploration views of the held
-  tool (methods.md 1.2: segmentation, seg2cloud, filters, ICP merge), without any model of the
+  tool (thesis 4.3: segmentation, seg2cloud, filters, ICP merge), without any model of the
   tool. The actions themselves still run with the true tool and grasp. Included by
   drag_affordances.yaml when models=reconstructed.
 params:
