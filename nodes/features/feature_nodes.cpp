@@ -44,27 +44,35 @@ class EstimateNormals : public Node {
   static constexpr const char* kType = "estimate_normals";
   using Params = EstimateNormalsParams;
 
-  static void declare(NodeDecl& d) {
+  struct Ports {
+    InputPort<PointCloud> in;
+    OutputPort<PointCloud> out;
+    OutputPort<Record> stats;
+  };
+
+  static Ports declare(NodeDecl& d, const Params&) {
     d.category("features");
     d.doc(
         "Unit surface normals from the k nearest neighbours (default 20) or a radius, by the "
         "smallest eigenvector of the neighbourhood covariance, flipped towards the viewpoint "
         "(default the frame origin: the hand). Points with NaN/inf coordinates are dropped and "
         "counted. A cloud that has normals passes unchanged unless recompute is set.");
-    d.input("in", "PointCloud", "points, metres, any frame");
-    d.output("out", "PointCloud", "the finite points with normals (and rgb), same frame")
-        .same_type_as("in")
-        .fields({"normals"});
-    d.output("stats", "Record",
-             "one row per cloud: points, dropped_non_finite, degenerate (normals set to point "
-             "at the viewpoint: fewer than 3 neighbours or no plane), estimated (0/1)");
+    return {d.input<PointCloud>("in", "points, metres, any frame"),
+            d.output<PointCloud>("out", "the finite points with normals (and rgb), same frame")
+                .same_type_as("in")
+                .fields({"normals"}),
+            d.output<Record>("stats",
+                             "one row per cloud: points, dropped_non_finite, degenerate (normals "
+                             "set to point at the viewpoint: fewer than 3 neighbours or no "
+                             "plane), estimated (0/1)")};
   }
 
-  explicit EstimateNormals(const Params& p) : options_(p.normals.options()), p_(p) {}
+  EstimateNormals(const Params& p, Ports ports)
+      : options_(p.normals.options()), p_(p), ports_(ports) {}
 
   Status process(ProcessContext& ctx) override {
-    if (!ctx.has("in")) return Status::Ok();
-    const PointCloud& in = ctx.get<PointCloud>("in");
+    if (!ctx.has(ports_.in)) return Status::Ok();
+    const PointCloud& in = ctx.get(ports_.in);
     static const auto columns = std::make_shared<const std::vector<std::string>>(
         std::vector<std::string>{"points", "dropped_non_finite", "degenerate", "estimated"});
     if (in.has_normals() && !p_.recompute) {
@@ -72,7 +80,7 @@ class EstimateNormals : public Node {
       for (size_t i = 0; i < in.size(); ++i)
         non_finite += (in.points[i].allFinite() && in.normals[i].allFinite()) ? 0 : 1;
       if (non_finite == 0) {
-        ctx.emit("out", ctx.input("in"));  // the same shared cloud: no copy
+        ctx.emit(ports_.out, ctx.packet(ports_.in));  // the same shared cloud: no copy
       } else {
         auto out = std::make_shared<PointCloud>();
         out->frame = in.frame;
@@ -82,10 +90,10 @@ class EstimateNormals : public Node {
           out->normals.push_back(in.normals[i]);
           if (in.has_colors()) out->rgb.push_back(in.rgb[i]);
         }
-        ctx.emit<PointCloud>("out", std::move(out));
+        ctx.emit(ports_.out, std::move(out));
       }
-      ctx.emit<Record>("stats", count_record(columns, {static_cast<int64_t>(in.size() - non_finite),
-                                                       static_cast<int64_t>(non_finite), 0, 0}));
+      ctx.emit(ports_.stats, count_record(columns, {static_cast<int64_t>(in.size() - non_finite),
+                                                    static_cast<int64_t>(non_finite), 0, 0}));
       return Status::Ok();
     }
     NormalEstimate e = estimate_cloud_normals(in, options_);
@@ -95,16 +103,17 @@ class EstimateNormals : public Node {
                                             " points have non-finite coordinates");
     }
     const int64_t points = static_cast<int64_t>(e.cloud.size());
-    ctx.emit<PointCloud>("out", std::make_shared<PointCloud>(std::move(e.cloud)));
-    ctx.emit<Record>("stats",
-                     count_record(columns, {points, static_cast<int64_t>(e.dropped_non_finite),
-                                            static_cast<int64_t>(e.degenerate), 1}));
+    ctx.emit(ports_.out, std::make_shared<PointCloud>(std::move(e.cloud)));
+    ctx.emit(ports_.stats,
+             count_record(columns, {points, static_cast<int64_t>(e.dropped_non_finite),
+                                    static_cast<int64_t>(e.degenerate), 1}));
     return Status::Ok();
   }
 
  private:
   NormalOptions options_;
   Params p_;
+  Ports ports_;
 };
 
 struct FeatureScalerParams {
@@ -124,33 +133,46 @@ class FeatureScalerNode : public Node {
   static constexpr const char* kType = "feature_scaler";
   using Params = FeatureScalerParams;
 
-  static void declare(NodeDecl& d) {
+  struct Ports {
+    InputPort<FeatureVector> train;
+    InputPort<FeatureVector> test;
+    OutputPort<FeatureVector> train_scaled;
+    OutputPort<FeatureVector> test_scaled;
+    OutputPort<Record> stats;
+  };
+
+  static Ports declare(NodeDecl& d, const Params&) {
     d.category("features");
     d.doc(
         "Per-feature standardisation fitted on the training vectors only, then applied to the "
         "training and the test vectors alike, so test data never leaks into the statistics "
         "(population statistics, double precision). Runs once both streams have ended.");
-    d.input("train", "FeatureVector", "training vectors (one length); the statistics' only source")
-        .make_collect();
-    d.input("test", "FeatureVector", "vectors to scale with the training statistics")
-        .make_collect()
-        .make_optional();
-    d.output("train_scaled", "FeatureVector", "the training vectors scaled, same timestamps");
-    d.output("test_scaled", "FeatureVector", "the test vectors scaled, same timestamps");
-    d.output("stats", "Record", "one row per feature: feature, mean, scale");
+    return {d.input<FeatureVector>("train",
+                                   "training vectors (one length); the statistics' only source")
+                .make_collect(),
+            d.input<FeatureVector>("test", "vectors to scale with the training statistics")
+                .make_collect()
+                .make_optional(),
+            d.output<FeatureVector>("train_scaled", "the training vectors scaled, same timestamps"),
+            d.output<FeatureVector>("test_scaled", "the test vectors scaled, same timestamps"),
+            d.output<Record>("stats", "one row per feature: feature, mean, scale")};
   }
 
-  explicit FeatureScalerNode(const Params& p) { parse_scale_by(p.scale_by, &by_); }
+  FeatureScalerNode(const Params& p, Ports ports) : ports_(ports) {
+    parse_scale_by(p.scale_by, &by_);
+  }
 
   Status process(ProcessContext& ctx) override {
-    const std::vector<Packet>& train = ctx.collected("train");
+    const std::vector<Packet>& train = ctx.collected(ports_.train);
     std::vector<const std::vector<float>*> rows;
     rows.reserve(train.size());
     for (const Packet& p : train) rows.push_back(&p.get<FeatureVector>().values);
     ScalerFit fit = fit_feature_scaler(rows, by_);
     if (!fit.error.empty()) return Status::Error("feature_scaler: " + fit.error);
-    if (Status s = scale_all(ctx, train, fit.scaler, "train_scaled", "training"); !s.ok()) return s;
-    if (Status s = scale_all(ctx, ctx.collected("test"), fit.scaler, "test_scaled", "test");
+    if (Status s = scale_all(ctx, train, fit.scaler, ports_.train_scaled, "training"); !s.ok())
+      return s;
+    if (Status s =
+            scale_all(ctx, ctx.collected(ports_.test), fit.scaler, ports_.test_scaled, "test");
         !s.ok())
       return s;
     static const auto columns = std::make_shared<const std::vector<std::string>>(
@@ -163,14 +185,15 @@ class FeatureScalerNode : public Node {
                                                                     : std::to_string(j));
       r->values.emplace_back(fit.scaler.mean[j]);
       r->values.emplace_back(fit.scaler.scale[j]);
-      ctx.emit<Record>("stats", std::move(r), static_cast<int64_t>(j));
+      ctx.emit(ports_.stats, std::move(r), static_cast<int64_t>(j));
     }
     return Status::Ok();
   }
 
  private:
   static Status scale_all(ProcessContext& ctx, const std::vector<Packet>& packets,
-                          const FeatureScaler& scaler, const char* port, const char* what) {
+                          const FeatureScaler& scaler, OutputPort<FeatureVector> port,
+                          const char* what) {
     for (size_t i = 0; i < packets.size(); ++i) {
       const FeatureVector& in = packets[i].get<FeatureVector>();
       std::string error;
@@ -182,11 +205,12 @@ class FeatureScalerNode : public Node {
         return Status::Error(std::string("feature_scaler: ") + what + " vector " +
                              std::to_string(i) + ": " + error);
       }
-      ctx.emit<FeatureVector>(port, std::move(out), packets[i].timestamp_ns);
+      ctx.emit(port, std::move(out), packets[i].timestamp_ns);
     }
     return Status::Ok();
   }
 
+  Ports ports_;
   ScaleBy by_ = ScaleBy::kStd;
 };
 
@@ -214,21 +238,26 @@ class FeatureToRecord : public Node {
   static constexpr const char* kType = "feature_to_record";
   using Params = FeatureToRecordParams;
 
-  static void declare(NodeDecl& d) {
+  struct Ports {
+    InputPort<FeatureVector> features;
+    OutputPort<Record> record;
+  };
+
+  static Ports declare(NodeDecl& d, const Params&) {
     d.category("features");
     d.doc(
         "A feature vector as a table row (for csv_sink/json_sink): one column per value, named "
         "by the vector's names (else v0, v1, ...). Every vector of a stream must have the first "
         "one's length.");
-    d.input("features", "FeatureVector", "vectors to tabulate");
-    d.output("record", "Record", "[descriptor,] one double column per value");
+    return {d.input<FeatureVector>("features", "vectors to tabulate"),
+            d.output<Record>("record", "[descriptor,] one double column per value")};
   }
 
-  explicit FeatureToRecord(const Params& p) : p_(p) {}
+  FeatureToRecord(const Params& p, Ports ports) : p_(p), ports_(ports) {}
 
   Status process(ProcessContext& ctx) override {
-    if (!ctx.has("features")) return Status::Ok();
-    const FeatureVector& f = ctx.get<FeatureVector>("features");
+    if (!ctx.has(ports_.features)) return Status::Ok();
+    const FeatureVector& f = ctx.get(ports_.features);
     if (!columns_) {
       std::vector<std::string> c;
       if (p_.descriptor_column) c.push_back("descriptor");
@@ -246,12 +275,13 @@ class FeatureToRecord : public Node {
     r->values.reserve(columns_->size());
     if (p_.descriptor_column) r->values.emplace_back(f.descriptor);
     for (float v : f.values) r->values.emplace_back(float_as_written(v));
-    ctx.emit<Record>("record", std::move(r));
+    ctx.emit(ports_.record, std::move(r));
     return Status::Ok();
   }
 
  private:
   Params p_;
+  Ports ports_;
   std::shared_ptr<const std::vector<std::string>> columns_;
   size_t length_ = 0;
 };

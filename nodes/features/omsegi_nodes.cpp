@@ -62,26 +62,34 @@ std::shared_ptr<Record> stats_of(const PreparedCloud& c) {
 
 /// What the OMS-EGI nodes share: the spec, names, normal options.
 class OmsEgiBase : public Node {
+ public:
+  struct Ports {
+    InputPort<PointCloud> cloud;
+    OutputPort<FeatureVector> features;
+    OutputPort<Record> stats;
+  };
+
  protected:
-  OmsEgiBase(const OmsEgiParams& omsegi, const NormalParams& normals, OmsEgiVariant variant)
-      : variant_(variant), normals_(normals.options()) {
+  OmsEgiBase(const OmsEgiParams& omsegi, const NormalParams& normals, OmsEgiVariant variant,
+             Ports ports)
+      : ports_(ports), variant_(variant), normals_(normals.options()) {
     omsegi.spec(&spec_);  // checked by validate() before the node is built
     descriptor_ = omsegi_descriptor(spec_, variant);
     names_ = std::make_shared<const std::vector<std::string>>(omsegi_value_names(spec_));
   }
 
-  static void declare_ports(NodeDecl& d, const char* frame, const char* features_doc) {
+  static Ports declare_ports(NodeDecl& d, const char* frame, const char* features_doc) {
     d.category("features");
-    d.input("cloud", "PointCloud",
-            std::string("tool cloud in frame '") + frame +
-                "', metres; its normals are used when it has them, else estimated")
-        .frame(frame);
-    d.output("features", "FeatureVector", features_doc);
-    d.output("stats", "Record", kStatsDoc);
+    return {
+        d.input<PointCloud>("cloud", std::string("tool cloud in frame '") + frame +
+                                         "', metres; its normals are used when it has them, else "
+                                         "estimated")
+            .frame(frame),
+        d.output<FeatureVector>("features", features_doc), d.output<Record>("stats", kStatsDoc)};
   }
 
   Status prepare(ProcessContext& ctx, PreparedCloud* out) const {
-    *out = prepare_cloud(ctx.get<PointCloud>("cloud"), omsegi_frame(variant_), normals_);
+    *out = prepare_cloud(ctx.get(ports_.cloud), omsegi_frame(variant_), normals_);
     if (!out->error.empty()) return Status::Error(kind() + ": " + out->error);
     return Status::Ok();
   }
@@ -96,6 +104,7 @@ class OmsEgiBase : public Node {
 
   std::string kind() const { return descriptor_; }
 
+  Ports ports_;
   OmsEgiVariant variant_;
   OmsEgiSpec spec_;
   NormalOptions normals_;
@@ -108,23 +117,24 @@ class OmsEgiNode : public OmsEgiBase {
   static constexpr const char* kType = "omsegi";
   using Params = OmsEgiNodeParams;
 
-  static void declare(NodeDecl& d) {
+  static Ports declare(NodeDecl& d, const Params&) {
     d.doc(
         "OMS-EGI of the oriented tool model (the cloud as held, hand frame): voxel-wise normal "
         "histograms over octree levels of the tight bounding box, effector half only "
         "(omsegi.h has the exact definition and value order).");
-    declare_ports(d, "hand", "descriptor 'omsegi:<preset>' (or 'omsegi:D<d>N<n>'), named values");
+    return declare_ports(d, "hand",
+                         "descriptor 'omsegi:<preset>' (or 'omsegi:D<d>N<n>'), named values");
   }
 
-  explicit OmsEgiNode(const Params& p)
-      : OmsEgiBase(p.omsegi, p.normals, OmsEgiVariant::kOriented) {}
+  OmsEgiNode(const Params& p, Ports ports)
+      : OmsEgiBase(p.omsegi, p.normals, OmsEgiVariant::kOriented, ports) {}
 
   Status process(ProcessContext& ctx) override {
-    if (!ctx.has("cloud")) return Status::Ok();
+    if (!ctx.has(ports_.cloud)) return Status::Ok();
     PreparedCloud c;
     if (Status s = prepare(ctx, &c); !s.ok()) return s;
-    ctx.emit<FeatureVector>("features", vector_of(c));
-    ctx.emit<Record>("stats", stats_of(c));
+    ctx.emit(ports_.features, vector_of(c));
+    ctx.emit(ports_.stats, stats_of(c));
     return Status::Ok();
   }
 };
@@ -134,23 +144,23 @@ class OmsEgiCanonicalNode : public OmsEgiBase {
   static constexpr const char* kType = "omsegi_canonical";
   using Params = OmsEgiNodeParams;
 
-  static void declare(NodeDecl& d) {
+  static Ports declare(NodeDecl& d, const Params&) {
     d.doc(
         "OMS-EGI of the canonical tool model: the tool's cloud in its own base frame (frame "
         "'tool', pose P = I, as canonization outputs it), computed exactly like omsegi with the "
         "tool frame's axes in place of the hand's.");
-    declare_ports(d, "tool", "descriptor 'omsegi:<preset>:canonical', named values");
+    return declare_ports(d, "tool", "descriptor 'omsegi:<preset>:canonical', named values");
   }
 
-  explicit OmsEgiCanonicalNode(const Params& p)
-      : OmsEgiBase(p.omsegi, p.normals, OmsEgiVariant::kCanonical) {}
+  OmsEgiCanonicalNode(const Params& p, Ports ports)
+      : OmsEgiBase(p.omsegi, p.normals, OmsEgiVariant::kCanonical, ports) {}
 
   Status process(ProcessContext& ctx) override {
-    if (!ctx.has("cloud")) return Status::Ok();
+    if (!ctx.has(ports_.cloud)) return Status::Ok();
     PreparedCloud c;
     if (Status s = prepare(ctx, &c); !s.ok()) return s;
-    ctx.emit<FeatureVector>("features", vector_of(c));
-    ctx.emit<Record>("stats", stats_of(c));
+    ctx.emit(ports_.features, vector_of(c));
+    ctx.emit(ports_.stats, stats_of(c));
     return Status::Ok();
   }
 };
@@ -190,36 +200,36 @@ class OmsEgiAugmentNode : public OmsEgiBase {
   static constexpr const char* kType = "omsegi_augment";
   using Params = OmsEgiAugmentParams;
 
-  static void declare(NodeDecl& d) {
+  static Ports declare(NodeDecl& d, const Params&) {
     d.doc(
         "Data augmentation: K OMS-EGI vectors per tool-pose from small random rotations of the "
         "oriented model about the hand origin (default 30 within +/- 3 deg, as the thesis's "
         "code); normals are estimated once and rotated with the points. Every vector carries "
         "the cloud's timestamp; the rotations depend only on seed and timestamp (augment.h).");
-    declare_ports(d, "hand",
-                  "K (or K + 1) vectors per cloud, descriptor as omsegi, same timestamp");
+    return declare_ports(d, "hand",
+                         "K (or K + 1) vectors per cloud, descriptor as omsegi, same timestamp");
   }
 
-  explicit OmsEgiAugmentNode(const Params& p)
-      : OmsEgiBase(p.omsegi, p.normals, OmsEgiVariant::kOriented),
+  OmsEgiAugmentNode(const Params& p, Ports ports)
+      : OmsEgiBase(p.omsegi, p.normals, OmsEgiVariant::kOriented, ports),
         jitter_{static_cast<int>(p.samples), p.max_deg,
                 static_cast<uint64_t>(p.seed) +
                     static_cast<uint64_t>(p.stream) * 0x9E3779B97F4A7C15ull},
         include_original_(p.include_original) {}
 
   Status process(ProcessContext& ctx) override {
-    if (!ctx.has("cloud")) return Status::Ok();
+    if (!ctx.has(ports_.cloud)) return Status::Ok();
     PreparedCloud c;
     if (Status s = prepare(ctx, &c); !s.ok()) return s;
-    if (include_original_) ctx.emit<FeatureVector>("features", vector_of(c));
+    if (include_original_) ctx.emit(ports_.features, vector_of(c));
     PreparedCloud rotated;
     for (const Eigen::Matrix3f& r :
          jitter_rotations(jitter_, static_cast<uint64_t>(ctx.timestamp()))) {
       rotate_vectors(c.points, r, rotated.points);
       rotate_vectors(c.normals, r, rotated.normals);
-      ctx.emit<FeatureVector>("features", vector_of(rotated));
+      ctx.emit(ports_.features, vector_of(rotated));
     }
-    ctx.emit<Record>("stats", stats_of(c));
+    ctx.emit(ports_.stats, stats_of(c));
     return Status::Ok();
   }
 

@@ -79,7 +79,14 @@ class Shape2dNode : public Node {
   static constexpr const char* kType = "shape2d";
   using Params = Shape2dParams;
 
-  static void declare(NodeDecl& d) {
+  struct Ports {
+    InputPort<Image> mask;
+    InputPort<Record> anchors;
+    OutputPort<FeatureVector> features;
+    OutputPort<Image> normalised;
+  };
+
+  static Ports declare(NodeDecl& d, const Params&) {
     d.category("features");
     d.doc(
         "The thesis's 75 2D shape features (hull, convexity defects, skeleton, moments, shape "
@@ -88,24 +95,26 @@ class Shape2dNode : public Node {
         "rotated so the tooltip is straight above the hand and cropped crop_fraction of the way "
         "from the tooltip to the hand. Scale features by training statistics with "
         "feature_scaler.");
-    d.input("mask", "Image", "gray 8-bit tool mask (foreground >= threshold)");
-    d.input("anchors", "Record",
-            "columns tip_u, tip_v, hand_u, hand_v: tooltip and hand in the mask, pixels")
-        .make_optional();
-    d.output("features", "FeatureVector", "descriptor 'shape2d', 75 named values");
-    d.output("normalised", "Image", "the (rotated and cropped) mask the features describe");
+    return {d.input<Image>("mask", "gray 8-bit tool mask (foreground >= threshold)"),
+            d.input<Record>("anchors",
+                            "columns tip_u, tip_v, hand_u, hand_v: tooltip and hand in the mask, "
+                            "pixels")
+                .make_optional(),
+            d.output<FeatureVector>("features", "descriptor 'shape2d', 75 named values"),
+            d.output<Image>("normalised", "the (rotated and cropped) mask the features describe")};
   }
 
-  explicit Shape2dNode(const Params& p)
-      : options_(p.options()),
+  Shape2dNode(const Params& p, Ports ports)
+      : ports_(ports),
+        options_(p.options()),
         crop_fraction_(p.crop_fraction),
         names_(std::make_shared<const std::vector<std::string>>(shape2d_names())) {}
 
   Status process(ProcessContext& ctx) override {
-    if (!ctx.has("mask")) return Status::Ok();
-    std::shared_ptr<const Image> mask = ctx.input("mask").share<Image>();
-    if (ctx.has("anchors")) {
-      const Record& a = ctx.get<Record>("anchors");
+    if (!ctx.has(ports_.mask)) return Status::Ok();
+    std::shared_ptr<const Image> mask = ctx.packet(ports_.mask).share<Image>();
+    if (ctx.has(ports_.anchors)) {
+      const Record& a = ctx.get(ports_.anchors);
       double tu, tv, hu, hv;
       for (auto [name, out] : {std::pair{"tip_u", &tu}, std::pair{"tip_v", &tv},
                                std::pair{"hand_u", &hu}, std::pair{"hand_v", &hv}}) {
@@ -122,12 +131,13 @@ class Shape2dNode : public Node {
     f->descriptor = "shape2d";
     f->values = std::move(r.values);
     f->names = names_;
-    ctx.emit<FeatureVector>("features", std::move(f));
-    ctx.emit<Image>("normalised", std::move(mask));
+    ctx.emit(ports_.features, std::move(f));
+    ctx.emit(ports_.normalised, std::move(mask));
     return Status::Ok();
   }
 
  private:
+  Ports ports_;
   Shape2dOptions options_;
   double crop_fraction_;
   std::shared_ptr<const std::vector<std::string>> names_;

@@ -46,17 +46,22 @@ class CloudFileSource : public Node {
   static constexpr const char* kType = "cloud_file_source";
   using Params = CloudFileSourceParams;
 
-  static void declare(NodeDecl& d) {
+  struct Ports {
+    OutputPort<PointCloud> cloud;
+  };
+
+  static Ports declare(NodeDecl& d, const Params&) {
     d.category("io");
     d.doc(
         "Reads point clouds from a .pcd/.ply file or a directory of them, one per packet; "
         "cloud i has timestamp i * period_s.");
-    d.output("cloud", "PointCloud", "points in metres, with normals/rgb when the file has them")
-        .frame_from_param("frame");
+    return {
+        d.output<PointCloud>("cloud", "points in metres, with normals/rgb when the file has them")
+            .frame_from_param("frame")};
   }
 
-  explicit CloudFileSource(const Params& p)
-      : p_(p), period_ns_(static_cast<int64_t>(std::llround(p.period_s * 1e9))) {}
+  CloudFileSource(const Params& p, Ports ports)
+      : p_(p), ports_(ports), period_ns_(static_cast<int64_t>(std::llround(p.period_s * 1e9))) {}
 
   Status open(const NodeEnvironment& env) override {
     env_ = env;
@@ -97,14 +102,14 @@ class CloudFileSource : public Node {
     if (!read.error.empty()) return Status::Error(read.error);
     read.cloud.frame = p_.frame;
     const int64_t timestamp_ns = static_cast<int64_t>(index) * period_ns_;
-    ctx.emit<PointCloud>("cloud", std::make_shared<PointCloud>(std::move(read.cloud)),
-                         timestamp_ns);
+    ctx.emit(ports_.cloud, std::make_shared<PointCloud>(std::move(read.cloud)), timestamp_ns);
     if (next_ >= files_.size()) ctx.end_of_stream();
     return Status::Ok();
   }
 
  private:
   Params p_;
+  Ports ports_;
   int64_t period_ns_;
   NodeEnvironment env_;
   std::vector<std::string> files_;
@@ -132,15 +137,19 @@ class CloudFileSink : public Node {
   static constexpr const char* kType = "cloud_file_sink";
   using Params = CloudFileSinkParams;
 
-  static void declare(NodeDecl& d) {
+  struct Ports {
+    InputPort<PointCloud> cloud;
+  };
+
+  static Ports declare(NodeDecl& d, const Params&) {
     d.category("io");
     d.doc(
         "Writes every cloud to <directory>/<prefix><number>.<format>, numbered from 000000 "
         "in arrival order; normals and rgb are written when present.");
-    d.input("cloud", "PointCloud", "clouds to write (the frame is not stored)");
+    return {d.input<PointCloud>("cloud", "clouds to write (the frame is not stored)")};
   }
 
-  explicit CloudFileSink(const Params& p) : p_(p) {}
+  CloudFileSink(const Params& p, Ports ports) : p_(p), ports_(ports) {}
 
   Status open(const NodeEnvironment& env) override {
     dir_ = env.write_path(p_.directory);
@@ -153,8 +162,8 @@ class CloudFileSink : public Node {
   }
 
   Status process(ProcessContext& ctx) override {
-    if (!ctx.has("cloud")) return Status::Ok();
-    const PointCloud& cloud = ctx.get<PointCloud>("cloud");
+    if (!ctx.has(ports_.cloud)) return Status::Ok();
+    const PointCloud& cloud = ctx.get(ports_.cloud);
     char number[32];
     std::snprintf(number, sizeof number, "%06llu", static_cast<unsigned long long>(next_++));
     const std::string path = (fs::path(dir_) / (p_.prefix + number + "." + p_.format)).string();
@@ -165,6 +174,7 @@ class CloudFileSink : public Node {
 
  private:
   Params p_;
+  Ports ports_;
   std::string dir_;
   uint64_t next_ = 0;
 };

@@ -23,14 +23,17 @@ class ImageFileSink : public Node {
  public:
   static constexpr const char* kType = "image_file_sink";
   using Params = ImageSinkParams;
-  static void declare(NodeDecl& d) {
+  struct Ports {
+    InputPort<Image> image;
+  };
+  static Ports declare(NodeDecl& d, const Params&) {
     d.category("io").doc(
         "Writes every image as a file: 8-bit gray/colour as they are, labels as 16-bit, float "
         "depth as 16-bit millimetres (0 = no measurement). Numbered from 000000 in arrival "
         "order.");
-    d.input("image", "Image", "images to write");
+    return {d.input<Image>("image", "images to write")};
   }
-  explicit ImageFileSink(const Params& p) : p_(p) {}
+  ImageFileSink(const Params& p, Ports ports) : p_(p), ports_(ports) {}
   Status open(const NodeEnvironment& env) override {
     dir_ = env.write_path(p_.directory);
     std::error_code ec;
@@ -42,12 +45,13 @@ class ImageFileSink : public Node {
     char name[32];
     std::snprintf(name, sizeof name, "%06llu", static_cast<unsigned long long>(n_++));
     const std::string path = dir_ + "/" + p_.prefix + name + "." + p_.format;
-    std::string err = write_image_file(ctx.get<Image>("image"), path);
+    std::string err = write_image_file(ctx.get(ports_.image), path);
     return err.empty() ? Status::Ok() : Status::Error(err);
   }
 
  private:
   Params p_;
+  Ports ports_;
   std::string dir_;
   uint64_t n_ = 0;
 };

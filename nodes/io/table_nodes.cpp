@@ -54,15 +54,19 @@ class TableSource : public Node {
   static constexpr const char* kType = Format::kSource;
   using Params = TableSourceParams;
 
-  static void declare(NodeDecl& d) {
+  struct Ports {
+    OutputPort<Record> record;
+  };
+
+  static Ports declare(NodeDecl& d, const Params&) {
     d.category("io");
     d.doc(std::string("Reads a ") + Format::kName +
           " table and emits one record per row; row i has timestamp i * period_s.");
-    d.output("record", "Record", "one table row; columns from the file");
+    return {d.output<Record>("record", "one table row; columns from the file")};
   }
 
-  explicit TableSource(const Params& p)
-      : p_(p), period_ns_(static_cast<int64_t>(std::llround(p.period_s * 1e9))) {}
+  TableSource(const Params& p, Ports ports)
+      : p_(p), ports_(ports), period_ns_(static_cast<int64_t>(std::llround(p.period_s * 1e9))) {}
 
   Status open(const NodeEnvironment& env) override {
     table_ = Format::read(env.read_path(p_.path));
@@ -79,7 +83,7 @@ class TableSource : public Node {
     auto record = std::make_shared<Record>();
     record->columns = table_.columns;
     record->values = std::move(table_.rows[next_]);
-    ctx.emit<Record>("record", std::move(record), static_cast<int64_t>(next_) * period_ns_);
+    ctx.emit(ports_.record, std::move(record), static_cast<int64_t>(next_) * period_ns_);
     ++next_;
     if (next_ >= table_.rows.size()) ctx.end_of_stream();
     return Status::Ok();
@@ -87,6 +91,7 @@ class TableSource : public Node {
 
  private:
   Params p_;
+  Ports ports_;
   int64_t period_ns_;
   TableReadResult table_;
   size_t next_ = 0;
@@ -109,14 +114,18 @@ class TableSink : public Node {
   static constexpr const char* kType = Format::kSink;
   using Params = TableSinkParams<Format>;
 
-  static void declare(NodeDecl& d) {
+  struct Ports {
+    InputPort<Record> record;
+  };
+
+  static Ports declare(NodeDecl& d, const Params&) {
     d.category("io");
     d.doc(std::string("Writes records as one ") + Format::kName +
           " table; every record must have the first record's columns. Flushed at the end.");
-    d.input("record", "Record", "rows to write");
+    return {d.input<Record>("record", "rows to write")};
   }
 
-  explicit TableSink(const Params& p) : p_(p) {}
+  TableSink(const Params& p, Ports ports) : p_(p), ports_(ports) {}
   ~TableSink() override { writer_.close(); }
 
   Status open(const NodeEnvironment& env) override {
@@ -133,8 +142,8 @@ class TableSink : public Node {
   }
 
   Status process(ProcessContext& ctx) override {
-    if (!ctx.has("record")) return Status::Ok();
-    return status_of(writer_.write(ctx.get<Record>("record")));
+    if (!ctx.has(ports_.record)) return Status::Ok();
+    return status_of(writer_.write(ctx.get(ports_.record)));
   }
 
   Status finish(ProcessContext&) override { return status_of(writer_.close()); }
@@ -145,6 +154,7 @@ class TableSink : public Node {
   }
 
   Params p_;
+  Ports ports_;
   typename Format::Writer writer_;
 };
 

@@ -50,15 +50,19 @@ class DatasetSource : public Node {
   static constexpr const char* kType = "dataset_source";
   using Params = DatasetSourceParams;
 
-  static void declare(NodeDecl& d) {
+  struct Ports {
+    OutputPort<AffordanceDataset> dataset;
+  };
+
+  static Ports declare(NodeDecl& d, const Params&) {
     d.category("learning");
     d.doc(
         "Reads an affordance dataset (per trial: tool, family, phi deg, delta cm, trial, "
         "eff_0.. in metres, feature presets P_0..) and emits it once.");
-    d.output("dataset", "Dataset", "the whole dataset, one packet");
+    return {d.output<AffordanceDataset>("dataset", "the whole dataset, one packet")};
   }
 
-  explicit DatasetSource(const Params& p) : p_(p) {}
+  DatasetSource(const Params& p, Ports ports) : p_(p), ports_(ports) {}
 
   Status open(const NodeEnvironment& env) override {
     DatasetReadResult r = read_dataset(env.read_path(p_.path));
@@ -68,7 +72,7 @@ class DatasetSource : public Node {
   }
 
   Status process(ProcessContext& ctx) override {
-    if (dataset_ && !ctx.stop_requested()) ctx.emit<AffordanceDataset>("dataset", dataset_, 0);
+    if (dataset_ && !ctx.stop_requested()) ctx.emit(ports_.dataset, dataset_, 0);
     dataset_.reset();
     ctx.end_of_stream();
     return Status::Ok();
@@ -76,6 +80,7 @@ class DatasetSource : public Node {
 
  private:
   Params p_;
+  Ports ports_;
   std::shared_ptr<const AffordanceDataset> dataset_;
 };
 
@@ -92,15 +97,19 @@ class DatasetSink : public Node {
   static constexpr const char* kType = "dataset_sink";
   using Params = DatasetSinkParams;
 
-  static void declare(NodeDecl& d) {
+  struct Ports {
+    InputPort<AffordanceDataset> dataset;
+  };
+
+  static Ports declare(NodeDecl& d, const Params&) {
     d.category("learning");
     d.doc(
         "Writes every dataset it receives as trials.csv (+ augmented.csv) and dataset.json in "
         "a directory; a later dataset overwrites an earlier one.");
-    d.input("dataset", "Dataset", "dataset to write");
+    return {d.input<AffordanceDataset>("dataset", "dataset to write")};
   }
 
-  explicit DatasetSink(const Params& p) : p_(p) {}
+  DatasetSink(const Params& p, Ports ports) : p_(p), ports_(ports) {}
 
   Status open(const NodeEnvironment& env) override {
     dir_ = env.write_path(p_.path);
@@ -108,13 +117,14 @@ class DatasetSink : public Node {
   }
 
   Status process(ProcessContext& ctx) override {
-    if (!ctx.has("dataset")) return Status::Ok();
-    const std::string e = write_dataset(ctx.get<AffordanceDataset>("dataset"), dir_);
+    if (!ctx.has(ports_.dataset)) return Status::Ok();
+    const std::string e = write_dataset(ctx.get(ports_.dataset), dir_);
     return e.empty() ? Status::Ok() : Status::Error(e);
   }
 
  private:
   Params p_;
+  Ports ports_;
   std::string dir_;
 };
 
@@ -149,41 +159,47 @@ class RecordsToDataset : public Node {
   static constexpr const char* kType = "records_to_dataset";
   using Params = RecordsToDatasetParams;
 
-  static void declare(NodeDecl& d) {
+  struct Ports {
+    InputPort<Record> trials;
+    InputPort<Record> augmented;
+    OutputPort<AffordanceDataset> dataset;
+  };
+
+  static Ports declare(NodeDecl& d, const Params&) {
     d.category("learning");
     d.doc(
         "Collects trial records (columns tool, family, phi, delta, trial, eff_0.., P_0..) and "
         "optional augmented feature records (tool, family, phi, delta, sample, P_0..) into one "
         "dataset at the end of the streams.");
-    d.input("trials", "Record", "one record per trial").make_collect();
-    d.input("augmented", "Record", "augmented feature vectors (tool-pose SOM only)")
-        .make_collect()
-        .make_optional();
-    d.output("dataset", "Dataset", "the collected dataset");
+    return {d.input<Record>("trials", "one record per trial").make_collect(),
+            d.input<Record>("augmented", "augmented feature vectors (tool-pose SOM only)")
+                .make_collect()
+                .make_optional(),
+            d.output<AffordanceDataset>("dataset", "the collected dataset")};
   }
 
-  explicit RecordsToDataset(const Params& p) : p_(p) {}
+  RecordsToDataset(const Params& p, Ports ports) : p_(p), ports_(ports) {}
 
   Status process(ProcessContext& ctx) override {
     TableReadResult trials;
-    if (std::string e = table_of(ctx.collected("trials"), "trials", trials); !e.empty()) {
+    if (std::string e = table_of(ctx.collected(ports_.trials), "trials", trials); !e.empty()) {
       return Status::Error(e);
     }
     TableReadResult augmented;
-    const std::vector<Packet>& aug = ctx.collected("augmented");
+    const std::vector<Packet>& aug = ctx.collected(ports_.augmented);
     if (std::string e = table_of(aug, "augmented", augmented); !e.empty()) {
       return Status::Error(e);
     }
     DatasetReadResult r = dataset_from_tables(trials, aug.empty() ? nullptr : &augmented, "trials",
                                               "augmented", p_.action, p_.action_values);
     if (!r.error.empty()) return Status::Error(r.error);
-    ctx.emit<AffordanceDataset>("dataset",
-                                std::make_shared<const AffordanceDataset>(std::move(r.dataset)));
+    ctx.emit(ports_.dataset, std::make_shared<const AffordanceDataset>(std::move(r.dataset)));
     return Status::Ok();
   }
 
  private:
   Params p_;
+  Ports ports_;
 };
 
 struct LearnParams {
@@ -262,20 +278,29 @@ class LearnAffordances : public Node {
   static constexpr const char* kType = "learn_affordances";
   using Params = LearnParams;
 
-  static void declare(NodeDecl& d) {
+  struct Ports {
+    InputPort<AffordanceDataset> dataset;
+    OutputPort<Record> metrics;
+    OutputPort<Record> action_selection;
+  };
+
+  static Ports declare(NodeDecl& d, const Params&) {
     d.category("learning");
     d.doc(
         "Trains and evaluates an affordance architecture on a dataset: every model beside its "
         "shuffled-pairing baseline over RAND / 1OUT splits, then action selection (S, G) with "
         "the 1OUT models; writes results.json.");
-    d.input("dataset", "Dataset", "the gathered dataset");
-    d.output("metrics", "Record",
-             "one per split and preset: split, features, mae_cm, mae_bl_cm, pi_pct, runs");
-    d.output("action_selection", "Record",
-             "one per family and a total: family, S_pct, G_pct, S_bl_pct, G_bl_pct, trials");
+    return {
+        d.input<AffordanceDataset>("dataset", "the gathered dataset"),
+        d.output<Record>("metrics",
+                         "one per split and preset: split, features, mae_cm, mae_bl_cm, pi_pct, "
+                         "runs"),
+        d.output<Record>("action_selection",
+                         "one per family and a total: family, S_pct, G_pct, S_bl_pct, G_bl_pct, "
+                         "trials")};
   }
 
-  explicit LearnAffordances(const Params& p) : p_(p) {}
+  LearnAffordances(const Params& p, Ports ports) : p_(p), ports_(ports) {}
 
   Status open(const NodeEnvironment& env) override {
     results_path_ = p_.results.empty() ? std::string() : env.write_path(p_.results);
@@ -285,8 +310,8 @@ class LearnAffordances : public Node {
   }
 
   Status process(ProcessContext& ctx) override {
-    if (!ctx.has("dataset")) return Status::Ok();
-    const AffordanceDataset& ds = ctx.get<AffordanceDataset>("dataset");
+    if (!ctx.has(ports_.dataset)) return Status::Ok();
+    const AffordanceDataset& ds = ctx.get(ports_.dataset);
     ExperimentOptions o = options();
     ExperimentResults r;
     try {
@@ -391,7 +416,7 @@ class LearnAffordances : public Node {
         rec->columns = metric_columns;
         rec->values = {std::string(split), preset,   m.mae_cm,
                        m.mae_bl_cm,        m.pi_pct, int64_t{m.runs}};
-        ctx.emit<Record>("metrics", std::move(rec), ts++);
+        ctx.emit(ports_.metrics, std::move(rec), ts++);
       }
     }
     if (!r.action_selection) return;
@@ -404,7 +429,7 @@ class LearnAffordances : public Node {
       auto rec = std::make_shared<Record>();
       rec->columns = as_columns;
       rec->values = {family, s.s_pct, s.g_pct, bl.s_pct, bl.g_pct, int64_t{s.trials}};
-      ctx.emit<Record>("action_selection", std::move(rec), ts++);
+      ctx.emit(ports_.action_selection, std::move(rec), ts++);
     };
     for (const auto& [family, s] : a.per_family)
       emit_row(family, s, a.per_family_baseline.at(family));
@@ -412,6 +437,7 @@ class LearnAffordances : public Node {
   }
 
   Params p_;
+  Ports ports_;
   std::string results_path_;
   std::string report_dir_;
   std::string title_;
