@@ -23,3 +23,6 @@ target_link_libraries(affordflow PRIVATE affordflow::engine affordflow::all_node
 target_compile_definitions(affordflow PRIVATE AFFORDFLOW_VERSION="${PROJECT_VERSION}")
 target_link_libraries(affordflow PRIVATE affordflow_mcap_codecs affordflow_dds)
 install(TARGETS affordflow RUNTIME DESTINATION bin)
+# The sub-commands share heavy headers (CLI11, nlohmann/json, Fast DDS through the DDS area):
+# compiled as one unit they parse them once instead of thirteen times.
+set_target_properties(affordflow PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 0)
