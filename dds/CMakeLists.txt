@@ -1,4 +1,4 @@
-#DDS streaming(issue 6) : message schemas(schemas/*.idl, C++ generated at build time by
+# DDS streaming: message schemas (schemas/*.idl, C++ generated at build time by
 # fastddsgen), codecs between engine port types and messages, participants with a local-only
 # default profile, and the dds_publish / dds_subscribe node types.
 find_package(fastcdr REQUIRED)

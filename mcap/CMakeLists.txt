@@ -1,4 +1,4 @@
-# MCAP recording and replay (issue 7). affordflow_mcap is the file format alone (writer, reader,
+# MCAP recording and replay. affordflow_mcap is the file format alone (writer, reader,
 # recovery, the ros2 profile's schemas): no engine dependency. The graph nodes (mcap_record,
 # mcap_source) join the whole-archive node library and use the DDS area's CDR codecs.
 find_package(PkgConfig REQUIRED)

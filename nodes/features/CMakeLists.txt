@@ -1,4 +1,4 @@
-# Functional features (issue 4): normals, OMS-EGI, augmentation, 2D shape features, scaling.
+# Functional features: normals, OMS-EGI, augmentation, 2D shape features, scaling.
 find_package(nanoflann REQUIRED)
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs)
 

@@ -1,5 +1,5 @@
 // OMS-EGI(D, N): the Oriented Multi-Scale Extended Gaussian Image of a tool cloud (thesis 5.3,
-// methods.md 2.2), defined exactly so that anyone can reproduce it:
+// Algorithm 1), defined exactly so that anyone can reproduce it:
 //
 // - Frame: the hand frame H (oriented variant: the model as held) or the tool's own base frame
 //   (canonical variant: the model in its canonical pose, P = I). Metres.

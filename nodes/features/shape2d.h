@@ -1,4 +1,4 @@
-// 2D shape features of a tool mask (thesis 5.2, methods.md 2.1): 75 named values computed with
+// 2D shape features of a tool mask (thesis 5.2): 75 named values computed with
 // OpenCV from the outer contour of the mask's largest blob. Pixel units; image coordinates
 // (u = column to the right, v = row downwards); angles are measured in the y-up frame (0 = +u,
 // 90 deg = up) and histograms use 8 bins of 45 deg centred on 0, 45, ..., 315 deg.

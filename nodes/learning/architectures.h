@@ -1,4 +1,4 @@
-// The thesis's three affordance-learning architectures (methods.md 3.1-3.3) as models trained on
+// The thesis's three affordance-learning architectures (thesis 6.2-6.4) as models trained on
 // the rows of a dataset. Every model predicts an affordance vector (one effect per action,
 // metres) from a tool-pose's feature vector, and can produce its own no-learning baseline: the
 // same unsupervised stages with the pairing between tool-poses and effects broken.

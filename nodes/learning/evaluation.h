@@ -1,4 +1,4 @@
-// Evaluation of affordance models as the thesis does it (methods.md 3.3): data splits RAND and
+// Evaluation of affordance models as the thesis does it (thesis 6.4): data splits RAND and
 // 1OUT, MAE / MAE_BL / PI, and action selection with success rate S and gambling score G.
 #pragma once
 

@@ -121,7 +121,7 @@ ExperimentResults run_experiment(const AffordanceDataset& dataset,
 SomGrnnModel train_on_all(const AffordanceDataset& dataset, const ExperimentOptions& options,
                           const std::string& preset);
 
-/// The results as JSON (layout of issue 5 item 6: seed, splits.SPLIT.PRESET.{mae_cm, mae_bl_cm,
+/// The results as JSON (layout: seed, splits.SPLIT.PRESET.{mae_cm, mae_bl_cm,
 /// pi_pct, runs}, action_selection.{features, S_pct, G_pct, per_family}, timing_s; plus extra
 /// keys). Timings are the only part that changes from run to run; include_timing = false leaves
 /// them out.

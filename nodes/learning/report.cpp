@@ -20,7 +20,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// ---- The thesis's figures (methods.md 3.3: Tables 6.4.1 and 6.4.3, simulation) ---------------
+// ---- The thesis's figures (thesis 6.4: Tables 6.4.1 and 6.4.3, simulation) ---------------
 
 struct ThesisPrediction {
   double mae_cm, mae_bl_cm, pi_pct;

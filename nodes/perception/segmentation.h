@@ -1,5 +1,5 @@
 // Closest-blob segmentation of a depth image and back-projection of the blob into the hand
-// frame (the thesis's dispBlobber + seg2cloud, methods.md 1.2 steps 1-2).
+// frame (the thesis's dispBlobber + seg2cloud, thesis 4.3, its first two steps).
 #pragma once
 
 #include <Eigen/Geometry>

@@ -1,4 +1,4 @@
-// Tool intrinsic frame f, tooltip, base frame b and canonization (methods.md 1.3-1.4).
+// Tool intrinsic frame f, tooltip, base frame b and canonization (thesis 4.4 and 4.5.1).
 // Axes in the cloud's frame: X = f_eff (effector "forward"), Y = f_han (towards the handle),
 // Z = f_sym = X x Y (normal of the symmetry plane).
 #pragma once

@@ -129,7 +129,7 @@ check "gather wrote 1200 drags" test "$(($(wc -l <"$TMP/gather1/drag_trials.csv"
 check "gather: 1 and 2 threads give identical bytes" cmp -s "$TMP/gather1/drag_trials.csv" "$TMP/gather2/drag_trials.csv"
 
 # The incorporation accuracy graph on two tools: reconstruction + pose estimation against the
-# truth, accuracy.json with the issue's keys, a table and one picture per tool-pose.
+# truth, accuracy.json with its documented keys, a table and one picture per tool-pose.
 "$AF" run graphs/incorporation/accuracy.yaml --set 'tools=[rake2, shovel3]' --set 'phis=[0, 90]' \
     --out "$TMP/acc" --quiet
 check "accuracy: 4 pictures" test "$(ls "$TMP/acc/pictures" | wc -l)" = 4

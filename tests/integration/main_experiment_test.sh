@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # The thesis's main experiment, as the README's first command runs it: the graph completes, writes
-# the report, results.json and pictures; results.json meets the acceptance figures of issue 5
+# the report, results.json and pictures; results.json meets the figures the experiment must reach
 # (every OMS-EGI preset: RAND PI > 47 %, 1OUT PI > 36 %; action selection S > 81 %, G > 57 %),
 # each beside its no-learning baseline; `affordflow learn` on the exported dataset reproduces
 # every metric; a dataset without a column is a clear error.

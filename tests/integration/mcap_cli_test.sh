@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Recording and replay end to end (issue 7): replay determinism against the live run, bag info,
+# Recording and replay end to end: replay determinism against the live run, bag info,
 # recovery of a recorder killed with SIGKILL, a full disk (a 4 MiB tmpfs, when root).
 # Usage: mcap_cli_test.sh PATH/TO/affordflow   (run from the project root)
 set -u

@@ -28,7 +28,7 @@ target_link_libraries(bench_perception PRIVATE affordflow_perception_algorithms 
 # GCC 12 reports -Warray-bounds false positives inside Eigen as instantiated by PCL's ICP.
 set_source_files_properties(bench_perception.cpp PROPERTIES COMPILE_OPTIONS "-Wno-array-bounds")
 
-# MCAP recording and replay throughput (issue 7).
+# MCAP recording and replay throughput.
 if(TARGET affordflow_mcap_codecs)
   add_executable(bench_mcap bench_mcap.cpp)
   target_link_libraries(bench_mcap PRIVATE affordflow_mcap_codecs affordflow::all_nodes affordflow::sim

@@ -1,4 +1,4 @@
-// MCAP recording and replay throughput (issue 7), 5000-point clouds (x y z + normals, 120 KB of
+// MCAP recording and replay throughput, 5000-point clouds (x y z + normals, 120 KB of
 // CDR each, from a simulated tool's surface cloud):
 //   BM_DiskRawWrite        the disk itself: 4 MiB writes of the same volume, then fdatasync
 //   BM_McapWrite/<codec>   the MCAP writer (4 MiB chunks), then fdatasync

@@ -1,4 +1,4 @@
-# DDS streaming tests (issue 6). Multi-process tests run inside a private network namespace
+# DDS streaming tests. Multi-process tests run inside a private network namespace
 # (`unshare -n` + `ip link set lo up`) when the tests run as root: nothing can leave loopback.
 
 # The plain ROS 2 subscriber: its own copy of ROS 2's message definitions, generated in ROS 2's
