@@ -62,25 +62,32 @@ class CropBox : public Node {
   static constexpr const char* kType = "crop_box";
   using Params = CropBoxParams;
 
-  static void declare(NodeDecl& d) {
+  struct Ports {
+    InputPort<PointCloud> in;
+    OutputPort<PointCloud> out;
+  };
+
+  static Ports declare(NodeDecl& d, const Params&) {
     d.category("perception");
     d.doc(
         "Keeps the points of a hand-frame cloud inside an axis-aligned box (inclusive bounds), "
         "with their normals and colours; the default box is the thesis's tool crop box.");
-    d.input("in", "PointCloud", "cloud to crop, in the hand frame").frame("hand");
-    d.output("out", "PointCloud", "the points inside the box, same frame").same_type_as("in");
+    return {
+        d.input<PointCloud>("in", "cloud to crop, in the hand frame").frame("hand"),
+        d.output<PointCloud>("out", "the points inside the box, same frame").same_type_as("in")};
   }
 
-  explicit CropBox(const Params& p) : min_(to_vector(p.min)), max_(to_vector(p.max)) {}
+  CropBox(const Params& p, Ports ports)
+      : ports_(ports), min_(to_vector(p.min)), max_(to_vector(p.max)) {}
 
   Status process(ProcessContext& ctx) override {
-    if (!ctx.has("in")) return Status::Ok();
-    ctx.emit<PointCloud>(
-        "out", std::make_shared<PointCloud>(crop_box(ctx.get<PointCloud>("in"), min_, max_)));
+    if (!ctx.has(ports_.in)) return Status::Ok();
+    ctx.emit(ports_.out, std::make_shared<PointCloud>(crop_box(ctx.get(ports_.in), min_, max_)));
     return Status::Ok();
   }
 
  private:
+  Ports ports_;
   Eigen::Vector3f min_;
   Eigen::Vector3f max_;
 };
@@ -100,25 +107,30 @@ class ScaleCloud : public Node {
   static constexpr const char* kType = "scale_cloud";
   using Params = ScaleCloudParams;
 
-  static void declare(NodeDecl& d) {
+  struct Ports {
+    InputPort<PointCloud> in;
+    OutputPort<PointCloud> out;
+  };
+
+  static Ports declare(NodeDecl& d, const Params&) {
     d.category("perception");
     d.doc(
         "Multiplies every coordinate by a factor (about the frame origin); normals and "
         "colours unchanged.");
-    d.input("in", "PointCloud", "cloud to scale");
-    d.output("out", "PointCloud", "scaled cloud, same frame").same_type_as("in");
+    return {d.input<PointCloud>("in", "cloud to scale"),
+            d.output<PointCloud>("out", "scaled cloud, same frame").same_type_as("in")};
   }
 
-  explicit ScaleCloud(const Params& p) : factor_(static_cast<float>(p.factor)) {}
+  ScaleCloud(const Params& p, Ports ports) : ports_(ports), factor_(static_cast<float>(p.factor)) {}
 
   Status process(ProcessContext& ctx) override {
-    if (!ctx.has("in")) return Status::Ok();
-    ctx.emit<PointCloud>(
-        "out", std::make_shared<PointCloud>(scale_cloud(ctx.get<PointCloud>("in"), factor_)));
+    if (!ctx.has(ports_.in)) return Status::Ok();
+    ctx.emit(ports_.out, std::make_shared<PointCloud>(scale_cloud(ctx.get(ports_.in), factor_)));
     return Status::Ok();
   }
 
  private:
+  Ports ports_;
   float factor_;
 };
 
@@ -127,25 +139,31 @@ class CloudStatsNode : public Node {
   static constexpr const char* kType = "cloud_stats";
   using Params = NoParams;
 
-  static void declare(NodeDecl& d) {
+  struct Ports {
+    InputPort<PointCloud> in;
+    OutputPort<Record> stats;
+  };
+
+  static Ports declare(NodeDecl& d, const Params&) {
     d.category("perception");
     d.doc(
         "Point count, bounding box and centroid of every cloud (metres, in its frame); all "
         "zeros for an empty cloud.");
-    d.input("in", "PointCloud", "cloud to measure");
-    d.output("stats", "Record",
-             "columns points, min_x, min_y, min_z, max_x, max_y, max_z, centroid_x, "
-             "centroid_y, centroid_z");
+    return {d.input<PointCloud>("in", "cloud to measure"),
+            d.output<Record>("stats",
+                             "columns points, min_x, min_y, min_z, max_x, max_y, max_z, "
+                             "centroid_x, centroid_y, centroid_z")};
   }
 
-  explicit CloudStatsNode(const Params&)
-      : columns_(std::make_shared<const std::vector<std::string>>(
+  CloudStatsNode(const Params&, Ports ports)
+      : ports_(ports),
+        columns_(std::make_shared<const std::vector<std::string>>(
             std::vector<std::string>{"points", "min_x", "min_y", "min_z", "max_x", "max_y", "max_z",
                                      "centroid_x", "centroid_y", "centroid_z"})) {}
 
   Status process(ProcessContext& ctx) override {
-    if (!ctx.has("in")) return Status::Ok();
-    const CloudStats s = cloud_stats(ctx.get<PointCloud>("in"));
+    if (!ctx.has(ports_.in)) return Status::Ok();
+    const CloudStats s = cloud_stats(ctx.get(ports_.in));
     auto record = std::make_shared<Record>();
     record->columns = columns_;
     record->values.reserve(columns_->size());
@@ -153,11 +171,12 @@ class CloudStatsNode : public Node {
     for (const Eigen::Vector3f* v : {&s.min, &s.max, &s.centroid}) {
       for (int k = 0; k < 3; ++k) record->values.emplace_back(float_as_written((*v)[k]));
     }
-    ctx.emit<Record>("stats", std::move(record));
+    ctx.emit(ports_.stats, std::move(record));
     return Status::Ok();
   }
 
  private:
+  Ports ports_;
   std::shared_ptr<const std::vector<std::string>> columns_;
 };
 

@@ -16,6 +16,7 @@
 #include "io/cloud_io.h"
 #include "perception/incorporation.h"
 #include "perception/tool_frame.h"
+#include "sim_port_types.h"
 
 namespace affordflow {
 namespace {
@@ -79,27 +80,34 @@ class DepthToHandCloud : public Node {
  public:
   static constexpr const char* kType = "depth_to_hand_cloud";
   using Params = DepthCloudParams;
-  static void declare(NodeDecl& d) {
+  struct Ports {
+    InputPort<sim::View> view;
+    OutputPort<PointCloud> cloud;
+    OutputPort<Image> mask;
+  };
+  static Ports declare(NodeDecl& d, const Params&) {
     d.category("perception")
         .doc(
             "Segments the closest blob of a depth view, back-projects it (seg2cloud) into the hand "
             "frame and filters it (crop box, hand sphere, 2 mm voxel grid, statistical outliers). "
             "A view without a usable tool is an error naming the cause.");
-    d.input("view", "CameraView", "depth frame + intrinsics + camera and hand poses");
-    d.output("cloud", "PointCloud", "the tool's points, metres, hand frame").frame("hand");
-    d.output("mask", "Image", "segmentation mask (255 = blob)").frame("camera");
+    return {d.input<sim::View>("view", "depth frame + intrinsics + camera and hand poses"),
+            d.output<PointCloud>("cloud", "the tool's points, metres, hand frame").frame("hand"),
+            d.output<Image>("mask", "segmentation mask (255 = blob)").frame("camera")};
   }
-  explicit DepthToHandCloud(const Params& p) : p_(p.view_params(ViewCloudParams{})) {}
+  DepthToHandCloud(const Params& p, Ports ports)
+      : ports_(ports), p_(p.view_params(ViewCloudParams{})) {}
   Status process(ProcessContext& ctx) override {
-    if (!ctx.has("view")) return Status::Ok();
-    const ViewCloud vc = view_to_cloud(to_frame(ctx.get<sim::View>("view")), p_);
+    if (!ctx.has(ports_.view)) return Status::Ok();
+    const ViewCloud vc = view_to_cloud(to_frame(ctx.get(ports_.view)), p_);
     if (!vc.error.empty()) return Status::Error(vc.error);
-    ctx.emit<PointCloud>("cloud", std::make_shared<const PointCloud>(vc.cloud));
-    ctx.emit<Image>("mask", std::make_shared<const Image>(vc.segment.mask));
+    ctx.emit(ports_.cloud, std::make_shared<const PointCloud>(vc.cloud));
+    ctx.emit(ports_.mask, std::make_shared<const Image>(vc.segment.mask));
     return Status::Ok();
   }
 
  private:
+  Ports ports_;
   ViewCloudParams p_;
 };
 
@@ -119,7 +127,12 @@ class ReconstructTool : public Node {
  public:
   static constexpr const char* kType = "reconstruct_tool";
   using Params = ReconstructNodeParams;
-  static void declare(NodeDecl& d) {
+  struct Ports {
+    InputPort<sim::View> view;
+    OutputPort<PointCloud> model;
+    OutputPort<Record> report;
+  };
+  static Ports declare(NodeDecl& d, const Params&) {
     d.category("perception")
         .doc(
             "Merges the exploration views of each held tool into an oriented model (methods.md "
@@ -129,22 +142,23 @@ class ReconstructTool : public Node {
             "retries; a view whose every correction is implausible stays at its kinematic pose "
             "when it fits there, else it is rejected and counted in the report; 2 mm voxel grid, "
             "final outlier filters. Emits at timestamp = tool-pose index.");
-    d.input("view", "CameraView", "exploration views, grouped by timestamp / 16");
-    d.output("model", "PointCloud", "oriented model, metres, hand frame").frame("hand");
-    d.output("report", "Record",
-             "columns pose, views, accepted, rejected, points, reasons (of rejected views and of "
-             "views kept at their kinematic pose)");
+    return {d.input<sim::View>("view", "exploration views, grouped by timestamp / 16"),
+            d.output<PointCloud>("model", "oriented model, metres, hand frame").frame("hand"),
+            d.output<Record>("report",
+                             "columns pose, views, accepted, rejected, points, reasons (of "
+                             "rejected views and of views kept at their kinematic pose)")};
   }
-  explicit ReconstructTool(const Params& p) : per_pose_(static_cast<size_t>(p.views_per_pose)) {
+  ReconstructTool(const Params& p, Ports ports)
+      : ports_(ports), per_pose_(static_cast<size_t>(p.views_per_pose)) {
     params_.view = p.view_params(params_.view);
     columns_ = columns({"pose", "views", "accepted", "rejected", "points", "reasons"});
   }
   Status process(ProcessContext& ctx) override {
-    if (!ctx.has("view")) return Status::Ok();
+    if (!ctx.has(ports_.view)) return Status::Ok();
     const int64_t pose = ctx.timestamp() / 16;
     if (!frames_.empty() && pose != pose_) flush(ctx);
     pose_ = pose;
-    frames_.push_back(to_frame(ctx.get<sim::View>("view")));
+    frames_.push_back(to_frame(ctx.get(ports_.view)));
     if (frames_.size() >= per_pose_) flush(ctx);
     return Status::Ok();
   }
@@ -169,11 +183,12 @@ class ReconstructTool : public Node {
                  static_cast<int64_t>(rec.rejected),
                  static_cast<int64_t>(rec.model.size()),
                  reasons};
-    ctx.emit<Record>("report", std::move(r), pose_);
+    ctx.emit(ports_.report, std::move(r), pose_);
     if (rec.error.empty())
-      ctx.emit<PointCloud>("model", std::make_shared<const PointCloud>(rec.model), pose_);
+      ctx.emit(ports_.model, std::make_shared<const PointCloud>(rec.model), pose_);
     frames_.clear();
   }
+  Ports ports_;
   size_t per_pose_;
   ReconstructParams params_;
   std::vector<DepthFrame> frames_;
@@ -192,22 +207,28 @@ class ToolFrameNode : public Node {
  public:
   static constexpr const char* kType = "tool_frame";
   using Params = NoParams;
-  static void declare(NodeDecl& d) {
+  struct Ports {
+    InputPort<PointCloud> in;
+    OutputPort<Record> frame;
+    OutputPort<PointCloud> canonical;
+  };
+  static Ports declare(NodeDecl& d, const Params&) {
     d.category("perception")
         .doc(
             "Tool frame f (PCA axes, symmetry plane by mirrored distances, handle/effector sign "
             "rules), base frame b, tooltip and canonization of an oriented model (methods.md "
             "1.3-1.4). The frame record's phi/delta/tilt/roll are those of the pose P = b.");
-    d.input("in", "PointCloud", "oriented model, hand frame").frame("hand");
-    d.output("frame", "Record",
-             "columns points, stick, origin_*, eff_*, han_*, sym_* (axes), base_* (base "
-             "origin), tooltip_* (hand frame, metres), phi_deg, delta_cm, tilt_deg, roll_deg");
-    d.output("canonical", "PointCloud", "the model in its base frame").frame("tool");
+    return {d.input<PointCloud>("in", "oriented model, hand frame").frame("hand"),
+            d.output<Record>("frame",
+                             "columns points, stick, origin_*, eff_*, han_*, sym_* (axes), base_* "
+                             "(base origin), tooltip_* (hand frame, metres), phi_deg, delta_cm, "
+                             "tilt_deg, roll_deg"),
+            d.output<PointCloud>("canonical", "the model in its base frame").frame("tool")};
   }
-  explicit ToolFrameNode(const Params&) : columns_(columns(frame_columns())) {}
+  ToolFrameNode(const Params&, Ports ports) : ports_(ports), columns_(columns(frame_columns())) {}
   Status process(ProcessContext& ctx) override {
-    if (!ctx.has("in")) return Status::Ok();
-    const PointCloud& cloud = ctx.get<PointCloud>("in");
+    if (!ctx.has(ports_.in)) return Status::Ok();
+    const PointCloud& cloud = ctx.get(ports_.in);
     const ToolFrame f = estimate_tool_frame(cloud);
     if (!f.ok) return Status::Error(f.error);
     const GraspAngles g = grasp_angles(f.base);
@@ -219,12 +240,13 @@ class ToolFrameNode : public Node {
           Eigen::Vector3d(f.axes.col(2)), Eigen::Vector3d(f.base.translation()), f.tooltip})
       for (int k = 0; k < 3; ++k) r->values.emplace_back(v[k]);
     for (double v : {g.phi_deg, g.delta_cm, g.tilt_deg, g.roll_deg}) r->values.emplace_back(v);
-    ctx.emit<Record>("frame", std::move(r));
-    ctx.emit<PointCloud>("canonical", std::make_shared<const PointCloud>(canonize(cloud, f)));
+    ctx.emit(ports_.frame, std::move(r));
+    ctx.emit(ports_.canonical, std::make_shared<const PointCloud>(canonize(cloud, f)));
     return Status::Ok();
   }
 
  private:
+  Ports ports_;
   std::shared_ptr<const std::vector<std::string>> columns_;
 };
 
@@ -276,7 +298,13 @@ class EstimatePose : public Node {
  public:
   static constexpr const char* kType = "estimate_pose";
   using Params = EstimatePoseParams;
-  static void declare(NodeDecl& d) {
+  struct Ports {
+    InputPort<sim::View> view;
+    InputPort<PointCloud> model;
+    OutputPort<Record> pose;
+    OutputPort<PointCloud> oriented;
+  };
+  static Ports declare(NodeDecl& d, const Params&) {
     d.category("perception")
         .sync(SyncPolicy::kLatest)
         .doc(
@@ -285,14 +313,15 @@ class EstimatePose : public Node {
             "1.5): multi-start ICP, feasibility checks (translation, tilt, roll, fit, free space "
             "seen by the camera), scale retries and further views up to the retry budget. Emits "
             "one record per tool-pose (ok 0 with the reason on failure) and the oriented model.");
-    d.input("view", "CameraView", "views; tool-pose = timestamp / 16");
-    d.input("model", "PointCloud", "canonical models; timestamp = tool-pose index")
-        .make_optional()
-        .frame("tool");
-    d.output("pose", "Record", "P (p00..p23), phi_deg, delta_cm, tilt_deg, tooltip ...");
-    d.output("oriented", "PointCloud", "the model as held, hand frame").frame("hand");
+    return {d.input<sim::View>("view", "views; tool-pose = timestamp / 16"),
+            d.input<PointCloud>("model", "canonical models; timestamp = tool-pose index")
+                .make_optional()
+                .frame("tool"),
+            d.output<Record>("pose", "P (p00..p23), phi_deg, delta_cm, tilt_deg, tooltip ..."),
+            d.output<PointCloud>("oriented", "the model as held, hand frame").frame("hand")};
   }
-  explicit EstimatePose(const Params& p) : p_(p), columns_(columns(pose_columns())) {
+  EstimatePose(const Params& p, Ports ports)
+      : p_(p), ports_(ports), columns_(columns(pose_columns())) {
     params_.view = p.view_params(params_.view);
     params_.max_views = static_cast<int>(p.views_per_pose);
   }
@@ -308,19 +337,18 @@ class EstimatePose : public Node {
     return Status::Ok();
   }
   Status process(ProcessContext& ctx) override {
-    if (ctx.has("model") && ctx.input("model").timestamp_ns != last_model_ts_) {
-      last_model_ts_ = ctx.input("model").timestamp_ns;
+    if (ctx.has(ports_.model) && ctx.packet(ports_.model).timestamp_ns != last_model_ts_) {
+      last_model_ts_ = ctx.packet(ports_.model).timestamp_ns;
       try {
-        models_[last_model_ts_] =
-            std::make_shared<PoseEstimator>(ctx.get<PointCloud>("model"), params_);
+        models_[last_model_ts_] = std::make_shared<PoseEstimator>(ctx.get(ports_.model), params_);
       } catch (const std::exception& e) {
         return Status::Error("model of tool-pose " + std::to_string(last_model_ts_) + ": " +
                              e.what());
       }
     }
-    if (ctx.has("view") && ctx.input("view").timestamp_ns != last_view_ts_) {
-      last_view_ts_ = ctx.input("view").timestamp_ns;
-      views_[last_view_ts_ / 16].push_back(to_frame(ctx.get<sim::View>("view")));
+    if (ctx.has(ports_.view) && ctx.packet(ports_.view).timestamp_ns != last_view_ts_) {
+      last_view_ts_ = ctx.packet(ports_.view).timestamp_ns;
+      views_[last_view_ts_ / 16].push_back(to_frame(ctx.get(ports_.view)));
     }
     return drain(ctx, false);
   }
@@ -362,15 +390,15 @@ class EstimatePose : public Node {
                    static_cast<int64_t>(e.views_tried)};
       for (int i = 0; i < 3; ++i)
         for (int j = 0; j < 4; ++j) r->values.emplace_back(e.P.matrix()(i, j));
-      ctx.emit<Record>("pose", std::move(r), pose);
-      if (e.ok)
-        ctx.emit<PointCloud>("oriented", std::make_shared<const PointCloud>(e.oriented), pose);
+      ctx.emit(ports_.pose, std::move(r), pose);
+      if (e.ok) ctx.emit(ports_.oriented, std::make_shared<const PointCloud>(e.oriented), pose);
       models_.erase(pose);
       it = views_.erase(it);
     }
     return Status::Ok();
   }
   Params p_;
+  Ports ports_;
   PoseParams params_;
   std::shared_ptr<const std::vector<std::string>> columns_;
   std::shared_ptr<PoseEstimator> fixed_;
@@ -383,22 +411,30 @@ class ToolCanonicalCloud : public Node {
  public:
   static constexpr const char* kType = "tool_canonical_cloud";
   using Params = NoParams;
-  static void declare(NodeDecl& d) {
+  struct Ports {
+    InputPort<sim::ToolPose> pose;
+    OutputPort<PointCloud> model;
+  };
+  static Ports declare(NodeDecl& d, const Params&) {
     d.category("perception")
         .doc(
             "The canonical model (cloud with normals, tool frame) of each tool-pose's tool, at the "
             "tool-pose's timestamp: the known-tool input of estimate_pose.");
-    d.input("pose", "ToolPose", "tool-poses");
-    d.output("model", "PointCloud", "canonical cloud, metres").frame("tool").fields({"normals"});
+    return {
+        d.input<sim::ToolPose>("pose", "tool-poses"),
+        d.output<PointCloud>("model", "canonical cloud, metres").frame("tool").fields({"normals"})};
   }
-  explicit ToolCanonicalCloud(const Params&) {}
+  ToolCanonicalCloud(const Params&, Ports ports) : ports_(ports) {}
   Status process(ProcessContext& ctx) override {
-    const sim::ToolPose& tp = ctx.get<sim::ToolPose>("pose");
+    const sim::ToolPose& tp = ctx.get(ports_.pose);
     auto c = std::make_shared<PointCloud>(tp.tool->cloud);
     c->frame = "tool";
-    ctx.emit<PointCloud>("model", std::move(c));
+    ctx.emit(ports_.model, std::move(c));
     return Status::Ok();
   }
+
+ private:
+  Ports ports_;
 };
 
 }  // namespace

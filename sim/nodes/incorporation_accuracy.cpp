@@ -17,6 +17,7 @@
 #include "affordflow/sim/tool_pose.h"
 #include "affordflow/types/record.h"
 #include "perception/kdtree.h"
+#include "sim_port_types.h"
 
 namespace affordflow::sim {
 namespace {
@@ -216,8 +217,9 @@ Eigen::Vector3d vec(const Record& r, const std::string& prefix) {
   return {r.number(prefix + "_x"), r.number(prefix + "_y"), r.number(prefix + "_z")};
 }
 
+/// The packets a collect input gathered, by timestamp (the port's type says what they hold).
 template <class T>
-std::map<int64_t, const T*> by_timestamp(const std::vector<Packet>& packets) {
+std::map<int64_t, const T*> by_timestamp(const std::vector<Packet>& packets, InputPort<T>) {
   std::map<int64_t, const T*> m;
   for (const Packet& p : packets) m[p.timestamp_ns] = &p.get<T>();
   return m;
@@ -304,7 +306,17 @@ class IncorporationAccuracy : public Node {
   static constexpr const char* kType = "incorporation_accuracy";
   using Params = AccuracyParams;
 
-  static void declare(NodeDecl& d) {
+  struct Ports {
+    InputPort<ToolPose> pose;
+    InputPort<PointCloud> reconstructed;
+    InputPort<Record> reports;
+    InputPort<Record> frames;
+    InputPort<Record> estimates;
+    InputPort<PointCloud> posed;
+    OutputPort<Record> summary;
+  };
+
+  static Ports declare(NodeDecl& d, const Params&) {
     d.category("perception");
     d.doc(
         "Tool incorporation against the simulator's ground truth, at the end of the streams: per "
@@ -313,28 +325,28 @@ class IncorporationAccuracy : public Node {
         "writes accuracy.json (per family and overall), a Markdown table and pictures. Phi "
         "errors are modulo the tool's symmetry about its handle. Joins on the tool-pose "
         "timestamp.");
-    d.input("pose", "ToolPose", "the tool-poses (truth)").make_collect();
-    d.input("reconstructed", "PointCloud", "reconstructed oriented models (reconstruct_tool)")
-        .frame("hand")
-        .make_collect()
-        .make_optional();
-    d.input("reports", "Record", "reconstruct_tool reports (rejected views)")
-        .make_collect()
-        .make_optional();
-    d.input("frames", "Record", "tool_frame records of the reconstructions")
-        .make_collect()
-        .make_optional();
-    d.input("estimates", "Record", "estimate_pose records").make_collect().make_optional();
-    d.input("posed", "PointCloud", "estimate_pose's oriented models (pictures only)")
-        .frame("hand")
-        .make_collect()
-        .make_optional();
-    d.output("summary", "Record",
-             "one row per family and 'all': family, tool_poses, nn_mm, tooltip_mm, "
-             "tooltip_within_10mm_pct, phi_within_10deg_pct, pose_success_pct");
+    return {d.input<ToolPose>("pose", "the tool-poses (truth)").make_collect(),
+            d.input<PointCloud>("reconstructed", "reconstructed oriented models (reconstruct_tool)")
+                .frame("hand")
+                .make_collect()
+                .make_optional(),
+            d.input<Record>("reports", "reconstruct_tool reports (rejected views)")
+                .make_collect()
+                .make_optional(),
+            d.input<Record>("frames", "tool_frame records of the reconstructions")
+                .make_collect()
+                .make_optional(),
+            d.input<Record>("estimates", "estimate_pose records").make_collect().make_optional(),
+            d.input<PointCloud>("posed", "estimate_pose's oriented models (pictures only)")
+                .frame("hand")
+                .make_collect()
+                .make_optional(),
+            d.output<Record>("summary",
+                             "one row per family and 'all': family, tool_poses, nn_mm, tooltip_mm, "
+                             "tooltip_within_10mm_pct, phi_within_10deg_pct, pose_success_pct")};
   }
 
-  explicit IncorporationAccuracy(const Params& p) : p_(p) {}
+  IncorporationAccuracy(const Params& p, Ports ports) : p_(p), ports_(ports) {}
 
   Status open(const NodeEnvironment& env) override {
     json_ = env.write_path(p_.json);
@@ -353,13 +365,13 @@ class IncorporationAccuracy : public Node {
 
  private:
   Status evaluate(ProcessContext& ctx) {
-    const auto poses = by_timestamp<ToolPose>(ctx.collected("pose"));
+    const auto poses = by_timestamp(ctx.collected(ports_.pose), ports_.pose);
     if (poses.empty()) return Status::Error("pose: no tool-poses arrived");
-    const auto recs = by_timestamp<PointCloud>(ctx.collected("reconstructed"));
-    const auto reports = by_timestamp<Record>(ctx.collected("reports"));
-    const auto frames = by_timestamp<Record>(ctx.collected("frames"));
-    const auto estimates = by_timestamp<Record>(ctx.collected("estimates"));
-    const auto posed = by_timestamp<PointCloud>(ctx.collected("posed"));
+    const auto recs = by_timestamp(ctx.collected(ports_.reconstructed), ports_.reconstructed);
+    const auto reports = by_timestamp(ctx.collected(ports_.reports), ports_.reports);
+    const auto frames = by_timestamp(ctx.collected(ports_.frames), ports_.frames);
+    const auto estimates = by_timestamp(ctx.collected(ports_.estimates), ports_.estimates);
+    const auto posed = by_timestamp(ctx.collected(ports_.posed), ports_.posed);
     if (!pictures_.empty()) fs::create_directories(pictures_);
     std::map<std::string, int> periods;  // per tool
     std::vector<AccuracyRow> rows;
@@ -384,7 +396,7 @@ class IncorporationAccuracy : public Node {
         tip_rec = vec(*frame, "tooltip");
         r.rec_tip_mm = 1000 * (tip_rec - tip).norm();
         r.rec_phi_err = phi_error_deg(frame->number("phi_deg"), r.phi, r.symmetry_period);
-      } else if (ctx.collected("frames").size() > 0) {
+      } else if (!ctx.collected(ports_.frames).empty()) {
         r.error = "no tool frame (reconstruction failed)";
       }
       const Record* est = find(estimates, ts);
@@ -443,13 +455,14 @@ class IncorporationAccuracy : public Node {
                    f["tooltip_error_mm"]["within_10mm_pct"].get<double>(),
                    f["phi_error_deg"]["within_10deg_pct"].get<double>(),
                    f["pose_success_pct"].get<double>()};
-      ctx.emit<Record>("summary", std::move(r), ts++);
+      ctx.emit(ports_.summary, std::move(r), ts++);
     };
     for (const auto& [f, v] : j["per_family"].items()) row(f, v);
     row("all", j);
   }
 
   Params p_;
+  Ports ports_;
   std::string json_, table_, pictures_;
 };
 AFFORDFLOW_REGISTER_NODE(IncorporationAccuracy);

@@ -20,6 +20,7 @@
 #include "affordflow/types/feature_vector.h"
 #include "affordflow/types/record.h"
 #include "learning/evaluation.h"
+#include "sim_port_types.h"
 
 namespace affordflow::sim {
 namespace {
@@ -65,7 +66,15 @@ class AssembleDataset : public Node {
   static constexpr const char* kType = "assemble_dataset";
   using Params = AssembleParams;
 
-  static void declare(NodeDecl& d) {
+  struct Ports {
+    InputPort<ToolPose> pose;
+    InputPort<Record> trials;
+    InputPort<FeatureVector> features;
+    InputPort<FeatureVector> augmented;
+    OutputPort<AffordanceDataset> dataset;
+  };
+
+  static Ports declare(NodeDecl& d, const Params&) {
     d.category("learning");
     d.doc(
         "Builds the affordance dataset of a simulated experiment at the end of its streams: "
@@ -74,25 +83,27 @@ class AssembleDataset : public Node {
         "tool-pose's feature vectors, joined on the tool-pose timestamp (one vector per preset "
         "for all its trials, or one per trial: vector k for trial k); the preset of a vector is "
         "its descriptor (omsegi:BALAN -> BALAN, omsegi:EGI:canonical -> EGI_CANON).");
-    d.input("pose", "ToolPose", "the tool-poses (timestamps name them)").make_collect();
-    d.input("trials", "Record", "one record per action (sim_action_trials)").make_collect();
-    d.input("features", "FeatureVector", "per tool-pose and preset: one vector, or one per trial")
-        .make_collect()
-        .allow_fan_in();
-    d.input("augmented", "FeatureVector",
-            "extra vectors per tool-pose and preset (omsegi_augment), for the tool-pose SOM")
-        .make_collect()
-        .allow_fan_in()
-        .make_optional();
-    d.output("dataset", "Dataset", "the assembled dataset");
+    return {
+        d.input<ToolPose>("pose", "the tool-poses (timestamps name them)").make_collect(),
+        d.input<Record>("trials", "one record per action (sim_action_trials)").make_collect(),
+        d.input<FeatureVector>("features", "per tool-pose and preset: one vector, or one per trial")
+            .make_collect()
+            .allow_fan_in(),
+        d.input<FeatureVector>(
+             "augmented",
+             "extra vectors per tool-pose and preset (omsegi_augment), for the tool-pose SOM")
+            .make_collect()
+            .allow_fan_in()
+            .make_optional(),
+        d.output<AffordanceDataset>("dataset", "the assembled dataset")};
   }
 
-  explicit AssembleDataset(const Params& p) : p_(p) {}
+  AssembleDataset(const Params& p, Ports ports) : p_(p), ports_(ports) {}
 
   Status process(ProcessContext& ctx) override {
     try {
       auto ds = std::make_shared<AffordanceDataset>(assemble(ctx));
-      ctx.emit<AffordanceDataset>("dataset", std::move(ds));
+      ctx.emit(ports_.dataset, std::move(ds));
     } catch (const std::invalid_argument& e) {
       return Status::Error(e.what());
     }
@@ -106,7 +117,7 @@ class AssembleDataset : public Node {
     // Tool-poses by timestamp.
     std::map<int64_t, const ToolPose*> poses;
     std::map<PoseKey, int64_t> pose_ts;
-    for (const Packet& p : ctx.collected("pose")) {
+    for (const Packet& p : ctx.collected(ports_.pose)) {
       const ToolPose& tp = p.get<ToolPose>();
       poses[p.timestamp_ns] = &tp;
       pose_ts[{tp.tool->name, tp.grasp.phi_deg, tp.grasp.delta_cm}] = p.timestamp_ns;
@@ -118,7 +129,7 @@ class AssembleDataset : public Node {
     std::set<double> values;
     std::string action;
     size_t row = 0;
-    for (const Packet& p : ctx.collected("trials")) {
+    for (const Packet& p : ctx.collected(ports_.trials)) {
       const Record& r = p.get<Record>();
       const std::string where = "trials record " + std::to_string(row++);
       const PoseKey key{r.text("tool", where), r.number("phi_deg", where),
@@ -155,7 +166,7 @@ class AssembleDataset : public Node {
     // Features: timestamp -> preset -> vectors (one for all trials, or one per trial).
     std::map<int64_t, std::map<std::string, std::vector<const FeatureVector*>>> features;
     std::map<std::string, size_t> preset_size;
-    for (const Packet& p : ctx.collected("features")) {
+    for (const Packet& p : ctx.collected(ports_.features)) {
       const FeatureVector& f = p.get<FeatureVector>();
       const std::string preset = preset_of(f.descriptor);
       check_size(preset_size, preset, f, "features");
@@ -203,7 +214,7 @@ class AssembleDataset : public Node {
 
     // Augmentation: per tool-pose and preset, the vectors in arrival order are samples 0, 1, ...
     std::map<int64_t, std::map<std::string, std::vector<const FeatureVector*>>> aug;
-    for (const Packet& p : ctx.collected("augmented")) {
+    for (const Packet& p : ctx.collected(ports_.augmented)) {
       const FeatureVector& f = p.get<FeatureVector>();
       const std::string preset = preset_of(f.descriptor);
       if (!preset_size.count(preset)) continue;  // a preset not in the trials: unused
@@ -295,6 +306,7 @@ class AssembleDataset : public Node {
   }
 
   Params p_;
+  Ports ports_;
 };
 AFFORDFLOW_REGISTER_NODE(AssembleDataset);
 

@@ -60,16 +60,20 @@ class ToolPoses : public Node {
  public:
   static constexpr const char* kType = "sim_tool_poses";
   using Params = ToolPosesParams;
-  static void declare(NodeDecl& d) {
+  struct Ports {
+    OutputPort<ToolPose> pose;
+    OutputPort<PointCloud> oriented;
+  };
+  static Ports declare(NodeDecl& d, const Params&) {
     d.category("sim").doc(
         "Sweeps tools x grasps: emits each tool-pose and its oriented model (the canonical cloud "
         "as held, hand frame, with normals). Tool-pose i has timestamp i.");
-    d.output("pose", "ToolPose", "tool and grasp");
-    d.output("oriented", "PointCloud", "oriented model, metres, hand frame")
-        .frame("hand")
-        .fields({"normals"});
+    return {d.output<ToolPose>("pose", "tool and grasp"),
+            d.output<PointCloud>("oriented", "oriented model, metres, hand frame")
+                .frame("hand")
+                .fields({"normals"})};
   }
-  explicit ToolPoses(const Params& p) : p_(p) {}
+  ToolPoses(const Params& p, Ports ports) : p_(p), ports_(ports) {}
   Status open(const NodeEnvironment& env) override {
     try {
       for (const auto& name : p_.tools)
@@ -101,13 +105,14 @@ class ToolPoses : public Node {
     pose->index = static_cast<int>(i);
     auto cloud = std::make_shared<PointCloud>(oriented_cloud(*pose->tool, pose->grasp));
     const auto ts = static_cast<int64_t>(i);
-    ctx.emit<ToolPose>("pose", std::move(pose), ts);
-    ctx.emit<PointCloud>("oriented", std::move(cloud), ts);
+    ctx.emit(ports_.pose, std::move(pose), ts);
+    ctx.emit(ports_.oriented, std::move(cloud), ts);
     return Status::Ok();
   }
 
  private:
   Params p_;
+  Ports ports_;
   std::vector<std::shared_ptr<const ToolModel>> tools_;
   size_t next_ = 0;
 };
@@ -164,16 +169,20 @@ class ActionTrials : public Node {
  public:
   static constexpr const char* kType = "sim_action_trials";
   using Params = TrialsParams;
-  static void declare(NodeDecl& d) {
+  struct Ports {
+    InputPort<ToolPose> pose;
+    OutputPort<Record> trials;
+  };
+  static Ports declare(NodeDecl& d, const Params&) {
     d.category("sim").doc(
         "Executes drag or pull trials for each tool-pose in the ODE simulator and emits one "
         "record per action: tool, family, phi_deg, delta_cm, trial, action, param, feasible, "
         "effect_m, dx_m, dy_m, direction_deg, rotation_deg, touched, object_x_m, object_y_m, "
         "seed. Infeasible actions have feasible 0 and effect 0.");
-    d.input("pose", "ToolPose", "the tool-pose to act with");
-    d.output("trials", "Record", "one record per action");
+    return {d.input<ToolPose>("pose", "the tool-pose to act with"),
+            d.output<Record>("trials", "one record per action")};
   }
-  explicit ActionTrials(const Params& p) : p_(p) {
+  ActionTrials(const Params& p, Ports ports) : p_(p), ports_(ports) {
     if (p_.values.empty()) {
       if (p_.action == "drag")
         for (int k = 0; k < 8; ++k) p_.values.push_back(45.0 * k);
@@ -198,7 +207,7 @@ class ActionTrials : public Node {
     return Status::Ok();
   }
   Status process(ProcessContext& ctx) override {
-    const ToolPose& tp = ctx.get<ToolPose>("pose");
+    const ToolPose& tp = ctx.get(ports_.pose);
     const size_t n = static_cast<size_t>(p_.trials) * p_.values.size();
     std::vector<uint64_t> seeds = action_seeds(tp);
     if (remote_) {
@@ -206,7 +215,7 @@ class ActionTrials : public Node {
       // tool-pose's once all its results are back, while later tool-poses are in flight.
       // Tools from files go by name with their fingerprint: servers started with `--tools` and
       // the same files execute them, others refuse them with an error naming the tool.
-      InFlight f{ctx.input("pose"), ctx.timestamp(), std::move(seeds), {}};
+      InFlight f{ctx.packet(ports_.pose), ctx.timestamp(), std::move(seeds), {}};
       for (size_t i = 0; i < n; ++i)
         f.tickets.push_back(remote_->submit(RemoteAction{
             tp.tool->name, tp.grasp, p_.action, p_.values[i % p_.values.size()], f.seeds[i]}));
@@ -301,12 +310,13 @@ class ActionTrials : public Node {
                      r.object_start.x(),
                      r.object_start.y(),
                      std::to_string(seeds[i])};
-      ctx.emit<Record>("trials", std::move(rec),
-                       timestamp * static_cast<int64_t>(n) + static_cast<int64_t>(i));
+      ctx.emit(ports_.trials, std::move(rec),
+               timestamp * static_cast<int64_t>(n) + static_cast<int64_t>(i));
     }
   }
 
   Params p_;
+  Ports ports_;
   std::shared_ptr<const std::vector<std::string>> columns_;
   std::string name_;
   std::unique_ptr<RemoteExecutor> remote_;
@@ -339,20 +349,26 @@ class CameraViews : public Node {
  public:
   static constexpr const char* kType = "sim_camera_views";
   using Params = ViewsParams;
-  static void declare(NodeDecl& d) {
+  struct Ports {
+    InputPort<ToolPose> pose;
+    OutputPort<View> view;
+    OutputPort<Image> depth;
+    OutputPort<Image> color;
+  };
+  static Ports declare(NodeDecl& d, const Params&) {
     d.category("sim").doc(
         "Renders each tool-pose held in front of the robot's eyes from the exploration views: a "
         "640x480 depth frame (metres) with stereo noise, a label and a colour image, the "
         "intrinsics and the camera and hand poses (the kinematics seg2cloud needs). View k of "
         "tool-pose i has timestamp i * 16 + k.");
-    d.input("pose", "ToolPose", "the tool-pose to show");
-    d.output("view", "CameraView", "frame + intrinsics + T_robot_camera + T_robot_hand");
-    d.output("depth", "Image", "depth, float metres, camera frame").frame("camera");
-    d.output("color", "Image", "shaded colour image, RGB").frame("camera");
+    return {d.input<ToolPose>("pose", "the tool-pose to show"),
+            d.output<View>("view", "frame + intrinsics + T_robot_camera + T_robot_hand"),
+            d.output<Image>("depth", "depth, float metres, camera frame").frame("camera"),
+            d.output<Image>("color", "shaded colour image, RGB").frame("camera")};
   }
-  explicit CameraViews(const Params& p) : p_(p) { cfg_.noise = p.noise; }
+  CameraViews(const Params& p, Ports ports) : p_(p), ports_(ports) { cfg_.noise = p.noise; }
   Status process(ProcessContext& ctx) override {
-    const ToolPose& tp = ctx.get<ToolPose>("pose");
+    const ToolPose& tp = ctx.get(ports_.pose);
     for (double vk : p_.views) {
       const int k = static_cast<int>(vk);
       const uint64_t seed = derive_seed(static_cast<uint64_t>(p_.seed),
@@ -360,15 +376,16 @@ class CameraViews : public Node {
                                             "/" + fmt(tp.grasp.delta_cm) + "/" + std::to_string(k));
       auto view = std::make_shared<View>(render_view(*tp.tool, tp.grasp, k, seed, cfg_));
       const int64_t ts = ctx.timestamp() * 16 + k;
-      ctx.emit<Image>("depth", std::make_shared<const Image>(view->depth), ts);
-      ctx.emit<Image>("color", std::make_shared<const Image>(view->color), ts);
-      ctx.emit<View>("view", std::move(view), ts);
+      ctx.emit(ports_.depth, std::make_shared<const Image>(view->depth), ts);
+      ctx.emit(ports_.color, std::make_shared<const Image>(view->color), ts);
+      ctx.emit(ports_.view, std::move(view), ts);
     }
     return Status::Ok();
   }
 
  private:
   Params p_;
+  Ports ports_;
   CameraConfig cfg_;
 };
 AFFORDFLOW_REGISTER_NODE(CameraViews);
