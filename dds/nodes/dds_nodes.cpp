@@ -10,6 +10,8 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <functional>
+#include <map>
 #include <memory>
 #include <string>
 #include <thread>
@@ -23,6 +25,16 @@ namespace affordflow::dds {
 namespace {
 
 using Clock = std::chrono::steady_clock;
+
+/// Emits a decoded packet on the output chosen by the parameters.
+using Emitter = std::function<void(ProcessContext&, Packet)>;
+/// Adds the emitter of `port` under its port type's name.
+template <class T>
+void add_emitter(std::map<std::string, Emitter>& by_type, OutputPort<T> port) {
+  by_type[PortType<T>::name] = [port](ProcessContext& ctx, Packet packet) {
+    ctx.emit(port, std::move(packet));
+  };
+}
 
 std::string codec_types_text() {
   std::string s;
@@ -119,15 +131,18 @@ class DdsPublish : public Node {
  public:
   static constexpr const char* kType = "dds_publish";
   using Params = PublishParams;
-  static void declare(NodeDecl& d) {
+  struct Ports {
+    InputPort<AnyValue> in;
+  };
+  static Ports declare(NodeDecl& d, const Params&) {
     d.category("dds").doc(
         "Publishes every input packet on a DDS topic (ROS 2 naming: /a/b is DDS topic rt/a/b) with "
         "the QoS given; header.stamp is the packet timestamp. Types with a codec: PointCloud "
         "(sensor_msgs/PointCloud2), Image (sensor_msgs/Image), Record (affordflow_msgs/Record), "
         "FeatureVector (affordflow_msgs/FeatureVector).");
-    d.input("in", kAnyType, "packets to publish (a type with a DDS codec)").queue(16);
+    return {d.input<AnyValue>("in", "packets to publish (a type with a DDS codec)").queue(16)};
   }
-  explicit DdsPublish(const Params& p) : p_(p) {}
+  DdsPublish(const Params& p, Ports ports) : p_(p), ports_(ports) {}
   ~DdsPublish() override { close(); }
 
   Status open(const NodeEnvironment& env) override {
@@ -137,7 +152,7 @@ class DdsPublish : public Node {
   }
 
   Status process(ProcessContext& ctx) override {
-    const Packet& in = ctx.input(0);
+    const Packet& in = ctx.packet(ports_.in);
     if (in.empty()) return Status::Ok();
     if (!codec_) {
       const PortTypeInfo* info = PortTypeRegistry::instance().find(in.type);
@@ -226,6 +241,7 @@ class DdsPublish : public Node {
   }
 
   Params p_;
+  Ports ports_;
   std::string name_;
   std::unique_ptr<TopicCodec> codec_;
   std::shared_ptr<Participant> participant_;
@@ -269,30 +285,41 @@ class DdsSubscribe : public Node {
  public:
   static constexpr const char* kType = "dds_subscribe";
   using Params = SubscribeParams;
-  static void declare(NodeDecl& d) {
+  struct Ports {
+    OutputPort<PointCloud> cloud;
+    OutputPort<Image> image;
+    OutputPort<Record> record;
+    OutputPort<FeatureVector> features;
+  };
+  static Ports declare(NodeDecl& d, const Params&) {
     d.category("dds").doc(
         "Receives messages of a DDS topic (ROS 2 naming: /a/b is DDS topic rt/a/b) and emits them "
         "on the output of the declared `type`, timestamped with header.stamp. Stops after `count` "
         "messages, after `idle_timeout_s` without one, or on SIGINT. Malformed messages (bad CDR, "
         "inconsistent sizes, unknown encodings, wrong frame) are dropped, counted and logged; a "
         "publisher of another type on the topic is reported.");
-    d.output("cloud", "PointCloud", "type PointCloud: sensor_msgs/PointCloud2 messages")
-        .frame_from_param("frame");
-    d.output("image", "Image", "type Image: sensor_msgs/Image messages").frame_from_param("frame");
-    d.output("record", "Record", "type Record: affordflow_msgs/Record messages");
-    d.output("features", "FeatureVector",
-             "type FeatureVector: affordflow_msgs/FeatureVector messages");
+    return {d.output<PointCloud>("cloud", "type PointCloud: sensor_msgs/PointCloud2 messages")
+                .frame_from_param("frame"),
+            d.output<Image>("image", "type Image: sensor_msgs/Image messages")
+                .frame_from_param("frame"),
+            d.output<Record>("record", "type Record: affordflow_msgs/Record messages"),
+            d.output<FeatureVector>("features",
+                                    "type FeatureVector: affordflow_msgs/FeatureVector messages")};
   }
-  explicit DdsSubscribe(const Params& p) : p_(p) {
-    port_ = p_.type == "PointCloud" ? "cloud"
-            : p_.type == "Image"    ? "image"
-            : p_.type == "Record"   ? "record"
-                                    : "features";
+  DdsSubscribe(const Params& p, Ports ports) : p_(p) {
+    // The output of the declared `type` (one_of() admits only these four).
+    std::map<std::string, Emitter> by_type;
+    add_emitter(by_type, ports.cloud);
+    add_emitter(by_type, ports.image);
+    add_emitter(by_type, ports.record);
+    add_emitter(by_type, ports.features);
+    if (auto it = by_type.find(p_.type); it != by_type.end()) emit_ = it->second;
   }
   ~DdsSubscribe() override { close(); }
 
   Status open(const NodeEnvironment& env) override {
     name_ = env.name;
+    if (!emit_) return Status::Error("no output of type '" + p_.type + "'");
     codec_ = make_codec_for_port_type(p_.type);
     if (!codec_) return Status::Error("no DDS codec for port type '" + p_.type + "'");
     int domain = 0;
@@ -355,7 +382,7 @@ class DdsSubscribe : public Node {
         return Status::Ok();
       }
     }
-    ctx.emit(port_, std::move(packet));
+    emit_(ctx, std::move(packet));
     ++emitted_;
     if (p_.count > 0 && emitted_ >= static_cast<uint64_t>(p_.count)) ctx.end_of_stream();
     return Status::Ok();
@@ -409,7 +436,7 @@ class DdsSubscribe : public Node {
   }
 
   Params p_;
-  std::string port_;
+  Emitter emit_;
   std::string name_;
   std::string dds_topic_;
   std::unique_ptr<TopicCodec> codec_;

@@ -14,6 +14,8 @@
 #include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
 
 #include <chrono>
+#include <functional>
+#include <map>
 #include <memory>
 #include <string>
 #include <thread>
@@ -29,6 +31,9 @@ namespace affordflow::dds {
 namespace {
 
 using Clock = std::chrono::steady_clock;
+
+/// Emits a decoded packet on the output chosen by the parameters.
+using Emitter = std::function<void(ProcessContext&, Packet)>;
 
 eprosima::fastrtps::Duration_t duration(double seconds) {
   const auto ms = static_cast<int64_t>(seconds * 1000);
@@ -102,13 +107,16 @@ class ProcessEdgeSend : public Node {
  public:
   static constexpr const char* kType = kEdgeSendType;
   using Params = SendParams;
-  static void declare(NodeDecl& d) {
+  struct Ports {
+    InputPort<AnyValue> in;
+  };
+  static Ports declare(NodeDecl& d, const Params&) {
     d.category("dds").doc(
         "One end of an edge between processes, inserted by process placement (`process:`): "
         "writes every packet on the edge's DDS topic, then an end marker with the count.");
-    d.input("in", kAnyType, "packets of the edge").queue(16);
+    return {d.input<AnyValue>("in", "packets of the edge").queue(16)};
   }
-  explicit ProcessEdgeSend(const Params& p) : p_(p) {}
+  ProcessEdgeSend(const Params& p, Ports ports) : p_(p), ports_(ports) {}
   ~ProcessEdgeSend() override { close(); }
 
   Status open(const NodeEnvironment& env) override {
@@ -127,7 +135,7 @@ class ProcessEdgeSend : public Node {
   }
 
   Status process(ProcessContext& ctx) override {
-    const Packet& in = ctx.input(0);
+    const Packet& in = ctx.packet(ports_.in);
     if (in.empty()) return Status::Ok();
     if (!matched_) {
       Status s = wait_for_readers(writer_, ctx);
@@ -221,6 +229,7 @@ class ProcessEdgeSend : public Node {
   }
 
   Params p_;
+  Ports ports_;
   std::string name_;
   Endpoint e_;
   fdds::DataWriter* writer_ = nullptr;
@@ -232,6 +241,20 @@ class ProcessEdgeSend : public Node {
 AFFORDFLOW_REGISTER_NODE(ProcessEdgeSend);
 
 // --- process_edge_receive -------------------------------------------------------------------
+
+/// An output named by its port type.
+template <class T>
+OutputBuilder<T> typed_output(NodeDecl& d) {
+  const std::string type = PortType<T>::name;
+  return d.output<T>(type, "packets of type " + type);
+}
+/// Adds the emitter of `port` under its port type's name.
+template <class T>
+void add_emitter(std::map<std::string, Emitter>& by_type, OutputPort<T> port) {
+  by_type[PortType<T>::name] = [port](ProcessContext& ctx, Packet packet) {
+    ctx.emit(port, std::move(packet));
+  };
+}
 
 struct ReceiveParams {
   std::string topic;
@@ -257,22 +280,37 @@ class ProcessEdgeReceive : public Node {
  public:
   static constexpr const char* kType = kEdgeReceiveType;
   using Params = ReceiveParams;
-  static void declare(NodeDecl& d) {
+  /// One output per codec port type, named by the type, in codec_port_types() order (the
+  /// placement wires the output named by the edge's type).
+  struct Ports {
+    OutputPort<FeatureVector> features;
+    OutputPort<Image> image;
+    OutputPort<PointCloud> cloud;
+    OutputPort<Record> record;
+  };
+  static Ports declare(NodeDecl& d, const Params&) {
     d.category("dds").doc(
         "The other end of an edge between processes, inserted by process placement (`process:`): "
         "emits the edge's packets (timestamps kept, in order) and ends at the sender's end "
         "marker.");
-    for (const auto& t : codec_port_types()) d.output(t, t, "packets of type " + t);
+    return {typed_output<FeatureVector>(d), typed_output<Image>(d), typed_output<PointCloud>(d),
+            typed_output<Record>(d)};
   }
-  explicit ProcessEdgeReceive(const Params& p) : p_(p) {
-    const auto types = codec_port_types();
-    for (size_t i = 0; i < types.size(); ++i)
-      if (types[i] == p_.type) output_ = static_cast<int>(i);
+  ProcessEdgeReceive(const Params& p, Ports ports) : p_(p) {
+    std::map<std::string, Emitter> by_type;
+    add_emitter(by_type, ports.features);
+    add_emitter(by_type, ports.image);
+    add_emitter(by_type, ports.cloud);
+    add_emitter(by_type, ports.record);
+    if (auto it = by_type.find(p_.type); it != by_type.end()) emit_ = it->second;
   }
   ~ProcessEdgeReceive() override { close(); }
 
   Status open(const NodeEnvironment& env) override {
     name_ = env.name;
+    if (!emit_)
+      return Status::Error("edge from process '" + p_.from + "': no output of type '" + p_.type +
+                           "'");
     Status s = open_endpoint(p_.topic, p_.type, &e_);
     if (!s.ok()) return s;
     fdds::DataReaderQos qos = e_.participant->subscriber()->get_default_datareader_qos();
@@ -303,7 +341,7 @@ class ProcessEdgeReceive : public Node {
       Packet packet;
       Status s = e_.codec->decode(sample_.get(), &packet);
       if (!s.ok()) return Status::Error("edge from process '" + p_.from + "': " + s.message());
-      ctx.emit(output_, std::move(packet));
+      emit_(ctx, std::move(packet));
       ++received_;
       return Status::Ok();
     }
@@ -363,7 +401,7 @@ class ProcessEdgeReceive : public Node {
   Params p_;
   std::string name_;
   Endpoint e_;
-  int output_ = 0;
+  Emitter emit_;
   fdds::DataReader* reader_ = nullptr;
   fdds::DataReader* end_reader_ = nullptr;
   std::shared_ptr<void> sample_, end_sample_;

@@ -114,19 +114,25 @@ class BenchCloudSource : public affordflow::Node {
  public:
   static constexpr const char* kType = "bench_cloud_source";
   using Params = BenchSourceParams;
-  static void declare(affordflow::NodeDecl& d) {
-    d.output("cloud", "PointCloud", "the same cloud, count times");
+  struct Ports {
+    affordflow::OutputPort<PointCloud> cloud;
+  };
+  static Ports declare(affordflow::NodeDecl& d, const Params&) {
+    return {d.output<PointCloud>("cloud", "the same cloud, count times")};
   }
-  explicit BenchCloudSource(const Params& p)
-      : p_(p), cloud_(std::make_shared<const PointCloud>(make_cloud(static_cast<int>(p.points)))) {}
+  BenchCloudSource(const Params& p, Ports ports)
+      : p_(p),
+        ports_(ports),
+        cloud_(std::make_shared<const PointCloud>(make_cloud(static_cast<int>(p.points)))) {}
   affordflow::Status process(affordflow::ProcessContext& ctx) override {
-    ctx.emit<PointCloud>("cloud", cloud_, now_ns());
+    ctx.emit(ports_.cloud, cloud_, now_ns());
     if (++sent_ >= p_.count) ctx.end_of_stream();
     return affordflow::Status::Ok();
   }
 
  private:
   Params p_;
+  Ports ports_;
   std::shared_ptr<const PointCloud> cloud_;
   int64_t sent_ = 0;
 };
@@ -142,10 +148,15 @@ class BenchCloudSink : public affordflow::Node {
  public:
   static constexpr const char* kType = "bench_cloud_sink";
   using Params = BenchSinkParams;
-  static void declare(affordflow::NodeDecl& d) { d.input("in", "PointCloud", "clouds"); }
-  explicit BenchCloudSink(const Params&) {}
+  struct Ports {
+    affordflow::InputPort<PointCloud> in;
+  };
+  static Ports declare(affordflow::NodeDecl& d, const Params&) {
+    return {d.input<PointCloud>("in", "clouds")};
+  }
+  BenchCloudSink(const Params&, Ports ports) : ports_(ports) {}
   affordflow::Status process(affordflow::ProcessContext& ctx) override {
-    if (ctx.get<PointCloud>("in").size() == 0) return affordflow::Status::Error("empty cloud");
+    if (ctx.get(ports_.in).size() == 0) return affordflow::Status::Error("empty cloud");
     if (received == 0) first_ns = now_ns();
     last_ns = now_ns();
     ++received;
@@ -153,6 +164,9 @@ class BenchCloudSink : public affordflow::Node {
   }
   static inline int received = 0;
   static inline int64_t first_ns = 0, last_ns = 0;
+
+ private:
+  Ports ports_;
 };
 AFFORDFLOW_REGISTER_NODE(BenchCloudSink);
 

@@ -35,23 +35,29 @@ class BlobSource : public Node {
  public:
   static constexpr const char* kType = "bench_blob_source";
   using Params = BlobSourceParams;
-  static void declare(NodeDecl& d) {
+  struct Ports {
+    OutputPort<Blob> out;
+  };
+  static Ports declare(NodeDecl& d, const Params&) {
     d.doc("emits one shared payload count times").category("bench");
-    d.output("out", "BenchBlob", "payload");
+    return {d.output<Blob>("out", "payload")};
   }
-  explicit BlobSource(const Params& p)
-      : p_(p), blob_(std::make_shared<const Blob>(Blob{std::vector<uint8_t>(p.bytes, 7)})) {}
+  BlobSource(const Params& p, Ports ports)
+      : p_(p),
+        ports_(ports),
+        blob_(std::make_shared<const Blob>(Blob{std::vector<uint8_t>(p.bytes, 7)})) {}
   Status process(ProcessContext& ctx) override {
     if (i_ == p_.count) {
       ctx.end_of_stream();
       return Status::Ok();
     }
-    ctx.emit("out", blob_, i_++);
+    ctx.emit(ports_.out, blob_, i_++);
     return Status::Ok();
   }
 
  private:
   Params p_;
+  Ports ports_;
   std::shared_ptr<const Blob> blob_;
   int64_t i_ = 0;
 };
@@ -61,17 +67,21 @@ class BlobSink : public Node {
  public:
   static constexpr const char* kType = "bench_blob_sink";
   using Params = NoParams;
-  static void declare(NodeDecl& d) {
+  struct Ports {
+    InputPort<AnyValue> in;
+  };
+  static Ports declare(NodeDecl& d, const Params&) {
     d.doc("touches one byte of every payload").category("bench");
-    d.input("in", "any", "payload");
+    return {d.input<AnyValue>("in", "payload")};
   }
-  explicit BlobSink(const Params&) {}
+  BlobSink(const Params&, Ports ports) : ports_(ports) {}
   Status process(ProcessContext& ctx) override {
-    sum_ += ctx.input(0).get<Blob>().bytes[0];
+    sum_ += ctx.packet(ports_.in).get<Blob>().bytes[0];
     return Status::Ok();
   }
 
  private:
+  Ports ports_;
   uint64_t sum_ = 0;
 };
 AFFORDFLOW_REGISTER_NODE(BlobSink);

@@ -8,7 +8,9 @@
 #include <limits>
 
 #include "affordflow/dds/codecs.h"
+#include "affordflow/dds/placement.h"
 #include "affordflow/dds/topic_names.h"
+#include "affordflow/engine/registry.h"
 
 namespace affordflow::dds {
 namespace {
@@ -326,6 +328,21 @@ TEST(DdsCodecs, MalformedCdrIsCountedNotThrown) {
     EXPECT_NO_THROW(ts->deserialize(&bad, out.get()));
   }
   EXPECT_GT(counter->load(), before);
+}
+
+// The placement wires an edge between processes to the receiver's output named by the edge's
+// type: the receiver has one output per codec port type, of that type (typed handles, declared
+// in the node), and no other.
+TEST(DdsEdgeNodes, TheReceiverHasAnOutputPerCodecType) {
+  const NodeTypeInfo* info = NodeRegistry::instance().find(kEdgeReceiveType);
+  ASSERT_NE(info, nullptr);
+  std::vector<std::string> names, types;
+  for (const auto& o : info->decl.outputs()) {
+    names.push_back(o.name);
+    types.push_back(o.type);
+  }
+  EXPECT_EQ(names, codec_port_types());
+  EXPECT_EQ(types, codec_port_types());
 }
 
 }  // namespace

@@ -56,11 +56,14 @@ class TestSource : public Node {
  public:
   static constexpr const char* kType = "test_source";
   using Params = SourceParams;
-  static void declare(NodeDecl& d) {
+  struct Ports {
+    OutputPort<TestInt> out;
+  };
+  static Ports declare(NodeDecl& d, const Params&) {
     d.doc("emits TestInt values start, start+1, ...").category("test");
-    d.output("out", "TestInt", "values");
+    return {d.output<TestInt>("out", "values")};
   }
-  explicit TestSource(const Params& p) : p_(p) {}
+  TestSource(const Params& p, Ports ports) : p_(p), ports_(ports) {}
   Status process(ProcessContext& ctx) override {
     if (ctx.stop_requested() || (p_.count > 0 && i_ >= p_.count)) {
       ctx.end_of_stream();
@@ -74,13 +77,14 @@ class TestSource : public Node {
       Recorder::instance().produced++;
       note_in_flight();
     }
-    ctx.emit("out", std::make_shared<const TestInt>(TestInt{v}), ts);
+    ctx.emit(ports_.out, std::make_shared<const TestInt>(TestInt{v}), ts);
     if (p_.count == 0) std::this_thread::sleep_for(std::chrono::microseconds(200));
     return Status::Ok();
   }
 
  private:
   Params p_;
+  Ports ports_;
   int64_t i_ = 0;
 };
 AFFORDFLOW_REGISTER_NODE(TestSource);
@@ -103,23 +107,27 @@ class TestWork : public Node {
  public:
   static constexpr const char* kType = "test_work";
   using Params = WorkParams;
-  static void declare(NodeDecl& d) {
+  struct Ports {
+    InputPort<TestInt> in;
+    OutputPort<TestInt> out;
+  };
+  static Ports declare(NodeDecl& d, const Params&) {
     d.doc("forwards values, optionally slowly or failing").category("test");
-    d.input("in", "TestInt", "values").queue(4);
-    d.output("out", "TestInt", "the same values");
+    return {d.input<TestInt>("in", "values").queue(4), d.output<TestInt>("out", "the same values")};
   }
-  explicit TestWork(const Params& p) : p_(p) {}
+  TestWork(const Params& p, Ports ports) : p_(p), ports_(ports) {}
   Status process(ProcessContext& ctx) override {
-    const auto& v = ctx.get<TestInt>("in");
+    const auto& v = ctx.get(ports_.in);
     if (p_.sleep_us > 0) std::this_thread::sleep_for(std::chrono::microseconds(p_.sleep_us));
     if (p_.count_consumption) Recorder::instance().consumed++;
     if (v.value == p_.fail_at) return Status::Error("value " + std::to_string(v.value) + " is bad");
-    if (v.value < p_.keep_below) ctx.emit(0, ctx.input(0));
+    if (v.value < p_.keep_below) ctx.emit(ports_.out, ctx.packet(ports_.in));
     return Status::Ok();
   }
 
  private:
   Params p_;
+  Ports ports_;
 };
 AFFORDFLOW_REGISTER_NODE(TestWork);
 
@@ -128,23 +136,27 @@ class TestCountOnFinish : public Node {
  public:
   static constexpr const char* kType = "test_count_on_finish";
   using Params = NoParams;
-  static void declare(NodeDecl& d) {
+  struct Ports {
+    InputPort<TestInt> in;
+    OutputPort<TestInt> out;
+  };
+  static Ports declare(NodeDecl& d, const Params&) {
     d.doc("forwards values, then their count at end-of-stream").category("test");
-    d.input("in", "TestInt", "values");
-    d.output("out", "TestInt", "values, then the count");
+    return {d.input<TestInt>("in", "values"), d.output<TestInt>("out", "values, then the count")};
   }
-  explicit TestCountOnFinish(const Params&) {}
+  TestCountOnFinish(const Params&, Ports ports) : ports_(ports) {}
   Status process(ProcessContext& ctx) override {
     ++n_;
-    ctx.emit(0, ctx.input(0));
+    ctx.emit(ports_.out, ctx.packet(ports_.in));
     return Status::Ok();
   }
   Status finish(ProcessContext& ctx) override {
-    ctx.emit("out", std::make_shared<const TestInt>(TestInt{n_}), INT64_MAX);
+    ctx.emit(ports_.out, std::make_shared<const TestInt>(TestInt{n_}), INT64_MAX);
     return Status::Ok();
   }
 
  private:
+  Ports ports_;
   int64_t n_ = 0;
 };
 AFFORDFLOW_REGISTER_NODE(TestCountOnFinish);
@@ -153,11 +165,14 @@ class TestSink : public Node {
  public:
   static constexpr const char* kType = "test_sink";
   using Params = WorkParams;
-  static void declare(NodeDecl& d) {
+  struct Ports {
+    InputPort<TestInt> in;
+  };
+  static Ports declare(NodeDecl& d, const Params&) {
     d.doc("records what it receives").category("test");
-    d.input("in", "TestInt", "values").allow_fan_in();
+    return {d.input<TestInt>("in", "values").allow_fan_in()};
   }
-  explicit TestSink(const Params& p) : p_(p) {}
+  TestSink(const Params& p, Ports ports) : p_(p), ports_(ports) {}
   Status open(const NodeEnvironment& env) override {
     name_ = env.name;
     return Status::Ok();
@@ -165,7 +180,7 @@ class TestSink : public Node {
   Status process(ProcessContext& ctx) override {
     if (p_.sleep_us > 0) std::this_thread::sleep_for(std::chrono::microseconds(p_.sleep_us));
     if (p_.count_consumption) Recorder::instance().consumed++;
-    const Packet& p = ctx.input(0);
+    const Packet& p = ctx.packet(ports_.in);
     if (p.get<TestInt>().value == p_.fail_at) throw std::runtime_error("sink exploded");
     Recorder::instance().add(name_, Received{p.get<TestInt>().value, p.timestamp_ns, p.sequence});
     return Status::Ok();
@@ -173,6 +188,7 @@ class TestSink : public Node {
 
  private:
   Params p_;
+  Ports ports_;
   std::string name_;
 };
 AFFORDFLOW_REGISTER_NODE(TestSink);
@@ -182,18 +198,23 @@ class TestAdd : public Node {
  public:
   static constexpr const char* kType = "test_add";
   using Params = NoParams;
-  static void declare(NodeDecl& d) {
+  struct Ports {
+    InputPort<TestInt> a, b;
+    OutputPort<TestInt> sum;
+  };
+  static Ports declare(NodeDecl& d, const Params&) {
     d.doc("a + b for packets of one timestamp").category("test");
-    d.input("a", "TestInt", "");
-    d.input("b", "TestInt", "");
-    d.output("sum", "TestInt", "");
+    return {d.input<TestInt>("a", ""), d.input<TestInt>("b", ""), d.output<TestInt>("sum", "")};
   }
-  explicit TestAdd(const Params&) {}
+  TestAdd(const Params&, Ports ports) : ports_(ports) {}
   Status process(ProcessContext& ctx) override {
-    int64_t s = ctx.get<TestInt>("a").value + ctx.get<TestInt>("b").value;
-    ctx.emit("sum", std::make_shared<const TestInt>(TestInt{s}));
+    int64_t s = ctx.get(ports_.a).value + ctx.get(ports_.b).value;
+    ctx.emit(ports_.sum, std::make_shared<const TestInt>(TestInt{s}));
     return Status::Ok();
   }
+
+ private:
+  Ports ports_;
 };
 AFFORDFLOW_REGISTER_NODE(TestAdd);
 
@@ -202,18 +223,23 @@ class TestLatest : public Node {
  public:
   static constexpr const char* kType = "test_latest";
   using Params = NoParams;
-  static void declare(NodeDecl& d) {
+  struct Ports {
+    InputPort<TestInt> a, b;
+    OutputPort<TestInt> out;
+  };
+  static Ports declare(NodeDecl& d, const Params&) {
     d.doc("a * 1000 + latest b").category("test").sync(SyncPolicy::kLatest);
-    d.input("a", "TestInt", "");
-    d.input("b", "TestInt", "");
-    d.output("out", "TestInt", "");
+    return {d.input<TestInt>("a", ""), d.input<TestInt>("b", ""), d.output<TestInt>("out", "")};
   }
-  explicit TestLatest(const Params&) {}
+  TestLatest(const Params&, Ports ports) : ports_(ports) {}
   Status process(ProcessContext& ctx) override {
-    int64_t s = ctx.get<TestInt>("a").value * 1000 + ctx.get<TestInt>("b").value;
-    ctx.emit("out", std::make_shared<const TestInt>(TestInt{s}));
+    int64_t s = ctx.get(ports_.a).value * 1000 + ctx.get(ports_.b).value;
+    ctx.emit(ports_.out, std::make_shared<const TestInt>(TestInt{s}));
     return Status::Ok();
   }
+
+ private:
+  Ports ports_;
 };
 AFFORDFLOW_REGISTER_NODE(TestLatest);
 
@@ -222,21 +248,28 @@ class TestMerge : public Node {
  public:
   static constexpr const char* kType = "test_merge";
   using Params = NoParams;
-  static void declare(NodeDecl& d) {
+  struct Ports {
+    InputPort<TestInt> a, b;
+    OutputPort<TestInt> out;
+  };
+  static Ports declare(NodeDecl& d, const Params&) {
     d.doc("input index * 1e6 + value, one firing per packet").category("test");
     d.sync(SyncPolicy::kMerge);
-    d.input("a", "TestInt", "");
-    d.input("b", "TestInt", "").make_optional();
-    d.output("out", "TestInt", "");
+    return {d.input<TestInt>("a", ""), d.input<TestInt>("b", "").make_optional(),
+            d.output<TestInt>("out", "")};
   }
-  explicit TestMerge(const Params&) {}
+  TestMerge(const Params&, Ports ports) : ports_(ports) {}
   Status process(ProcessContext& ctx) override {
-    if (ctx.has("a") == ctx.has("b")) return Status::Error("merge fired with both or no input");
+    if (ctx.has(ports_.a) == ctx.has(ports_.b))
+      return Status::Error("merge fired with both or no input");
     const int64_t v =
-        ctx.has("a") ? ctx.get<TestInt>("a").value : 1000000 + ctx.get<TestInt>("b").value;
-    ctx.emit("out", std::make_shared<const TestInt>(TestInt{v}));
+        ctx.has(ports_.a) ? ctx.get(ports_.a).value : 1000000 + ctx.get(ports_.b).value;
+    ctx.emit(ports_.out, std::make_shared<const TestInt>(TestInt{v}));
     return Status::Ok();
   }
+
+ private:
+  Ports ports_;
 };
 AFFORDFLOW_REGISTER_NODE(TestMerge);
 
@@ -245,21 +278,27 @@ class TestCollect : public Node {
  public:
   static constexpr const char* kType = "test_collect";
   using Params = NoParams;
-  static void declare(NodeDecl& d) {
+  struct Ports {
+    InputPort<TestInt> in;
+    OutputPort<TestInt> count, sum;
+  };
+  static Ports declare(NodeDecl& d, const Params&) {
     d.doc("count and sum of a whole stream").category("test");
-    d.input("in", "TestInt", "").make_collect();
-    d.output("count", "TestInt", "");
-    d.output("sum", "TestInt", "");
+    return {d.input<TestInt>("in", "").make_collect(), d.output<TestInt>("count", ""),
+            d.output<TestInt>("sum", "")};
   }
-  explicit TestCollect(const Params&) {}
+  TestCollect(const Params&, Ports ports) : ports_(ports) {}
   Status process(ProcessContext& ctx) override {
     int64_t sum = 0;
-    for (const auto& p : ctx.collected("in")) sum += p.get<TestInt>().value;
-    auto n = static_cast<int64_t>(ctx.collected("in").size());
-    ctx.emit("count", std::make_shared<const TestInt>(TestInt{n}));
-    ctx.emit("sum", std::make_shared<const TestInt>(TestInt{sum}));
+    for (const auto& p : ctx.collected(ports_.in)) sum += p.get<TestInt>().value;
+    auto n = static_cast<int64_t>(ctx.collected(ports_.in).size());
+    ctx.emit(ports_.count, std::make_shared<const TestInt>(TestInt{n}));
+    ctx.emit(ports_.sum, std::make_shared<const TestInt>(TestInt{sum}));
     return Status::Ok();
   }
+
+ private:
+  Ports ports_;
 };
 AFFORDFLOW_REGISTER_NODE(TestCollect);
 
@@ -268,11 +307,14 @@ class TestNeedsNormals : public Node {
  public:
   static constexpr const char* kType = "test_needs_normals";
   using Params = NoParams;
-  static void declare(NodeDecl& d) {
+  struct Ports {
+    InputPort<PointCloud> cloud;
+  };
+  static Ports declare(NodeDecl& d, const Params&) {
     d.doc("takes a PointCloud in the hand frame with normals").category("test");
-    d.input("cloud", "PointCloud", "").frame("hand").fields({"normals"});
+    return {d.input<PointCloud>("cloud", "").frame("hand").fields({"normals"})};
   }
-  explicit TestNeedsNormals(const Params&) {}
+  TestNeedsNormals(const Params&, Ports) {}
   Status process(ProcessContext&) override { return Status::Ok(); }
 };
 AFFORDFLOW_REGISTER_NODE(TestNeedsNormals);
@@ -282,16 +324,23 @@ class TestAddNormals : public Node {
  public:
   static constexpr const char* kType = "test_add_normals";
   using Params = NoParams;
-  static void declare(NodeDecl& d) {
+  struct Ports {
+    InputPort<PointCloud> cloud;
+    OutputPort<PointCloud> out;
+  };
+  static Ports declare(NodeDecl& d, const Params&) {
     d.doc("claims to add normals").category("test");
-    d.input("cloud", "PointCloud", "");
-    d.output("out", "PointCloud", "").same_type_as("cloud").fields({"normals"});
+    return {d.input<PointCloud>("cloud", ""),
+            d.output<PointCloud>("out", "").same_type_as("cloud").fields({"normals"})};
   }
-  explicit TestAddNormals(const Params&) {}
+  TestAddNormals(const Params&, Ports ports) : ports_(ports) {}
   Status process(ProcessContext& ctx) override {
-    ctx.emit(0, ctx.input(0));
+    ctx.emit(ports_.out, ctx.packet(ports_.cloud));
     return Status::Ok();
   }
+
+ private:
+  Ports ports_;
 };
 AFFORDFLOW_REGISTER_NODE(TestAddNormals);
 
