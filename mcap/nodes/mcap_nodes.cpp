@@ -1,14 +1,18 @@
-// mcap_record: records up to 8 ports of a graph into an MCAP file (ros2 profile, CDR).
-// mcap_source: plays channels of an MCAP file into a graph, lock-step or at recorded pace.
+// mcap_record: records ports of a graph into an MCAP file (ros2 profile, CDR), one input per
+// topic its parameters name.
+// mcap_source: plays channels of an MCAP file into a graph, lock-step or at recorded pace, one
+// output per channel its parameters name.
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
 #include <chrono>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <iterator>
 #include <map>
 #include <thread>
+#include <vector>
 
 #include "affordflow/dds/topic_names.h"
 #include "affordflow/engine/node.h"
@@ -20,13 +24,15 @@
 #include "affordflow/mcap/writer.h"
 #include "port_codecs.h"
 #include "provenance.h"
+#include "sim_port_types.h"
 
 namespace affordflow::mcap_nodes {
 namespace {
 
 namespace fs = std::filesystem;
-constexpr int kRecordInputs = 8;
-constexpr int kSlotsPerType = 4;
+/// Most ports one list parameter may name (topics; clouds, images, ... each): a bound against
+/// hostile values, far above any real recording.
+constexpr size_t kMaxListPorts = 256;
 
 // --- mcap_record --------------------------------------------------------------------------
 
@@ -39,8 +45,9 @@ struct RecordParams {
   void visit(V& v) {
     v("path", path, "MCAP file to write (relative to the run directory)", non_empty());
     v("topics", topics,
-      "ROS 2 topic names of the recorded inputs: topics[i] names the channel of input in<i>",
-      list_size(0, kRecordInputs));
+      "ROS 2 topic names of the recorded inputs: one input in<i> per topic, recorded as channel "
+      "topics[i]",
+      list_size(0, kMaxListPorts));
     v("compression", compression, "chunk compression", one_of({"zstd", "lz4", "none"}));
     v("chunk_kib", chunk_kib, "uncompressed chunk size, KiB (memory held per recorder)",
       range(1, 1 << 20));
@@ -51,7 +58,10 @@ class McapRecord : public Node {
  public:
   static constexpr const char* kType = "mcap_record";
   using Params = RecordParams;
-  static void declare(NodeDecl& d) {
+  struct Ports {
+    std::vector<InputPort<AnyValue>> in;  ///< in<i>: channel topics[i]
+  };
+  static Ports declare(NodeDecl& d, const Params& p) {
     d.category("io").sync(SyncPolicy::kMerge);
     d.doc(
         "Records its inputs into an MCAP file (ros2 profile: CDR messages, ros2msg schemas, "
@@ -60,12 +70,14 @@ class McapRecord : public Node {
         "packet timestamp is the message's log and publish time. The file carries the resolved "
         "graph as an attachment and the command line, version, parameters and seeds as "
         "metadata. Port types: PointCloud, Image, Record, FeatureVector, CameraView.");
-    for (int i = 0; i < kRecordInputs; ++i)
-      d.input("in" + std::to_string(i), kAnyType,
-              "recorded as channel topics[" + std::to_string(i) + "]")
-          .make_optional();
+    Ports ports;
+    for (size_t i = 0; i < p.topics.size(); ++i)
+      ports.in.push_back(d.input<AnyValue>("in" + std::to_string(i),
+                                           "recorded as channel topics[" + std::to_string(i) + "]")
+                             .make_optional());
+    return ports;
   }
-  explicit McapRecord(const Params& p) : p_(p) {}
+  McapRecord(const Params& p, Ports ports) : p_(p), ports_(std::move(ports)) {}
 
   Status open(const NodeEnvironment& env) override {
     name_ = env.name;
@@ -94,14 +106,14 @@ class McapRecord : public Node {
     r = write_provenance(writer_, graph_yaml,
                          {{"recorder", "mcap_record node '" + env.name + "'"}, {"topics", topics}});
     if (!r.ok()) return Status::Error("node '" + name_ + "': " + r.message());
-    channels_.assign(kRecordInputs, 0);
-    codecs_.resize(kRecordInputs);
+    channels_.assign(ports_.in.size(), 0);
+    codecs_.resize(ports_.in.size());
     return Status::Ok();
   }
 
   Status process(ProcessContext& ctx) override {
-    for (int i = 0; i < kRecordInputs; ++i) {
-      const Packet& p = ctx.input(i);
+    for (size_t i = 0; i < ports_.in.size(); ++i) {
+      const Packet& p = ctx.packet(ports_.in[i]);
       if (p.empty()) continue;
       if (channels_[i] == 0) {
         Status s = make_channel(i, p);
@@ -124,10 +136,7 @@ class McapRecord : public Node {
   }
 
  private:
-  Status make_channel(int i, const Packet& p) {
-    if (i >= static_cast<int>(p_.topics.size()))
-      return Status::Error("input in" + std::to_string(i) + " is connected but `topics` names " +
-                           std::to_string(p_.topics.size()) + " topic(s)");
+  Status make_channel(size_t i, const Packet& p) {
     const PortTypeInfo* info = PortTypeRegistry::instance().find(p.type);
     const std::string type = info ? info->name : p.type.name();
     codecs_[i] = make_port_codec(type);
@@ -151,6 +160,7 @@ class McapRecord : public Node {
   }
 
   Params p_;
+  Ports ports_;
   std::string name_, path_;
   mcap::Writer writer_;
   std::vector<uint16_t> channels_;
@@ -161,19 +171,28 @@ AFFORDFLOW_REGISTER_NODE(McapRecord);
 
 // --- mcap_source --------------------------------------------------------------------------
 
+/// A list parameter of mcap_source: its channels play on outputs <prefix><i>.
 struct Slot {
   const char* param;
   const char* prefix;
-  const char* port_type;
   const char* ros_type;
 };
-const Slot kSlots[] = {
-    {"clouds", "cloud", "PointCloud", "sensor_msgs/msg/PointCloud2"},
-    {"images", "image", "Image", "sensor_msgs/msg/Image"},
-    {"records", "record", "Record", "affordflow_msgs/msg/Record"},
-    {"features", "features", "FeatureVector", "affordflow_msgs/msg/FeatureVector"},
-    {"views", "view", "CameraView", "affordflow_msgs/msg/CameraView"},
-};
+constexpr Slot kClouds{"clouds", "cloud", "sensor_msgs/msg/PointCloud2"};
+constexpr Slot kImages{"images", "image", "sensor_msgs/msg/Image"};
+constexpr Slot kRecords{"records", "record", "affordflow_msgs/msg/Record"};
+constexpr Slot kFeatures{"features", "features", "affordflow_msgs/msg/FeatureVector"};
+constexpr Slot kViews{"views", "view", "affordflow_msgs/msg/CameraView"};
+
+/// The outputs of one slot: one per channel named in its list.
+template <class T>
+std::vector<OutputPort<T>> slot_outputs(NodeDecl& d, const Slot& slot,
+                                        const std::vector<std::string>& topics) {
+  std::vector<OutputPort<T>> ports;
+  for (size_t i = 0; i < topics.size(); ++i)
+    ports.push_back(d.output<T>(std::string(slot.prefix) + std::to_string(i),
+                                std::string(slot.param) + "[" + std::to_string(i) + "]"));
+  return ports;
+}
 
 struct SourceParams {
   std::string path;
@@ -182,20 +201,20 @@ struct SourceParams {
   template <class V>
   void visit(V& v) {
     v("path", path, "MCAP file to play (relative to the graph file)", non_empty());
-    v("clouds", clouds, "PointCloud2 channels played on cloud0..cloud3", list_size(0, 4));
-    v("images", images, "Image channels played on image0..image3", list_size(0, 4));
-    v("records", records, "Record channels played on record0..record3", list_size(0, 4));
-    v("features", features, "FeatureVector channels played on features0..features3",
-      list_size(0, 4));
-    v("views", views, "CameraView channels played on view0..view3", list_size(0, 4));
+    v("clouds", clouds, "PointCloud2 channels: clouds[i] plays on output cloud<i>",
+      list_size(0, kMaxListPorts));
+    v("images", images, "Image channels: images[i] plays on output image<i>",
+      list_size(0, kMaxListPorts));
+    v("records", records, "Record channels: records[i] plays on output record<i>",
+      list_size(0, kMaxListPorts));
+    v("features", features, "FeatureVector channels: features[i] plays on output features<i>",
+      list_size(0, kMaxListPorts));
+    v("views", views, "CameraView channels: views[i] plays on output view<i>",
+      list_size(0, kMaxListPorts));
     v("rate", rate,
       "0: as fast as the graph takes the packets (lock-step, lossless); R > 0: R times the "
       "recorded pace (log times)",
       range(0, 1e6));
-  }
-  std::vector<std::string>* list(int k) {
-    std::vector<std::string>* lists[] = {&clouds, &images, &records, &features, &views};
-    return lists[k];
   }
 };
 
@@ -203,7 +222,14 @@ class McapSource : public Node {
  public:
   static constexpr const char* kType = "mcap_source";
   using Params = SourceParams;
-  static void declare(NodeDecl& d) {
+  struct Ports {
+    std::vector<OutputPort<PointCloud>> clouds;  ///< cloud<i>: channel clouds[i]
+    std::vector<OutputPort<Image>> images;
+    std::vector<OutputPort<Record>> records;
+    std::vector<OutputPort<FeatureVector>> features;
+    std::vector<OutputPort<sim::View>> views;
+  };
+  static Ports declare(NodeDecl& d, const Params& p) {
     d.category("io");
     d.doc(
         "Plays channels of an MCAP file (CDR, ros2 profile) into the graph, in file order; each "
@@ -211,44 +237,27 @@ class McapSource : public Node {
         "recorded stream. Lock-step by default (the graph's back-pressure sets the pace: "
         "nothing is dropped and outputs are identical on every replay); `rate` keeps the "
         "recorded timing. CRCs are checked: a damaged file stops the run with its offset.");
-    for (const Slot& s : kSlots)
-      for (int i = 0; i < kSlotsPerType; ++i)
-        d.output(std::string(s.prefix) + std::to_string(i), s.port_type,
-                 std::string(s.param) + "[" + std::to_string(i) + "]");
+    Ports ports;
+    ports.clouds = slot_outputs<PointCloud>(d, kClouds, p.clouds);
+    ports.images = slot_outputs<Image>(d, kImages, p.images);
+    ports.records = slot_outputs<Record>(d, kRecords, p.records);
+    ports.features = slot_outputs<FeatureVector>(d, kFeatures, p.features);
+    ports.views = slot_outputs<sim::View>(d, kViews, p.views);
+    return ports;
   }
-  explicit McapSource(const Params& p) : p_(p) {}
+  McapSource(const Params& p, Ports ports) : p_(p), ports_(std::move(ports)) {}
 
   Status open(const NodeEnvironment& env) override {
     path_ = env.read_path(p_.path);
     mcap::Result r = reader_.open(path_);
     if (!r.ok()) return Status::Error(r.message());
     for (const std::string& w : reader_.warnings()) spdlog::warn("{}", w);
-    const auto& channels = reader_.summary().channels;
-    for (int k = 0; k < static_cast<int>(std::size(kSlots)); ++k) {
-      const Slot& slot = kSlots[k];
-      const auto& topics = *p_.list(k);
-      for (size_t i = 0; i < topics.size(); ++i) {
-        const mcap::Channel* found = nullptr;
-        std::string names;
-        for (const auto& [id, c] : channels) {
-          names += (names.empty() ? "" : ", ") + c.topic;
-          if (c.topic == topics[i]) found = &c;
-        }
-        if (!found)
-          return Status::Error(path_ + " has no channel '" + topics[i] + "' (" + slot.param + "[" +
-                               std::to_string(i) + "]); its channels: " + names);
-        const auto s = reader_.summary().schemas.find(found->schema_id);
-        const std::string schema = s == reader_.summary().schemas.end() ? "" : s->second.name;
-        if (schema != slot.ros_type || found->message_encoding != mcap::ros2::kMessageEncoding)
-          return Status::Error(path_ + ": channel '" + topics[i] + "' holds " + schema + " (" +
-                               found->message_encoding + "), but " + slot.param + " plays " +
-                               slot.ros_type + " (cdr)");
-        Route& route = routes_[found->id];
-        route.output = std::string(slot.prefix) + std::to_string(i);
-        route.codec = make_port_codec(slot.port_type);
-        route.topic = topics[i];
-      }
-    }
+    Status routed = add_routes(kClouds, p_.clouds, ports_.clouds);
+    if (routed.ok()) routed = add_routes(kImages, p_.images, ports_.images);
+    if (routed.ok()) routed = add_routes(kRecords, p_.records, ports_.records);
+    if (routed.ok()) routed = add_routes(kFeatures, p_.features, ports_.features);
+    if (routed.ok()) routed = add_routes(kViews, p_.views, ports_.views);
+    if (!routed.ok()) return routed;
     if (routes_.empty())
       return Status::Error("node '" + env.name +
                            "': no channel to play (set clouds, images, "
@@ -268,7 +277,7 @@ class McapSource : public Node {
         return Status::Error(path_ + ": channel '" + it->second.topic + "', message " +
                              std::to_string(m.sequence) + ": " + s.message());
       if (p_.rate > 0) pace(ctx, m.log_time);
-      ctx.emit(it->second.output, std::move(p));
+      it->second.emit(ctx, std::move(p));
       return Status::Ok();
     }
     if (!cursor_->error().ok() && !ctx.stop_requested())
@@ -278,6 +287,38 @@ class McapSource : public Node {
   }
 
  private:
+  /// Routes the channels of one slot's list to its outputs (list entry i: outputs[i]).
+  template <class T>
+  Status add_routes(const Slot& slot, const std::vector<std::string>& topics,
+                    const std::vector<OutputPort<T>>& outputs) {
+    const auto& channels = reader_.summary().channels;
+    for (size_t i = 0; i < topics.size() && i < outputs.size(); ++i) {
+      const mcap::Channel* found = nullptr;
+      std::string names;
+      for (const auto& [id, c] : channels) {
+        names += (names.empty() ? "" : ", ") + c.topic;
+        if (c.topic == topics[i]) found = &c;
+      }
+      if (!found)
+        return Status::Error(path_ + " has no channel '" + topics[i] + "' (" + slot.param + "[" +
+                             std::to_string(i) + "]); its channels: " + names);
+      const auto s = reader_.summary().schemas.find(found->schema_id);
+      const std::string schema = s == reader_.summary().schemas.end() ? "" : s->second.name;
+      if (schema != slot.ros_type || found->message_encoding != mcap::ros2::kMessageEncoding)
+        return Status::Error(path_ + ": channel '" + topics[i] + "' holds " + schema + " (" +
+                             found->message_encoding + "), but " + slot.param + " plays " +
+                             slot.ros_type + " (cdr)");
+      Route& route = routes_[found->id];
+      const OutputPort<T> port = outputs[i];
+      route.emit = [port](ProcessContext& ctx, Packet packet) {
+        ctx.emit(port, std::move(packet));
+      };
+      route.codec = make_port_codec(PortType<T>::name);
+      route.topic = topics[i];
+    }
+    return Status::Ok();
+  }
+
   void pace(ProcessContext& ctx, uint64_t log_time) {
     const auto now = std::chrono::steady_clock::now();
     if (!started_) {
@@ -293,10 +334,12 @@ class McapSource : public Node {
   }
 
   struct Route {
-    std::string output, topic;
+    std::function<void(ProcessContext&, Packet)> emit;  ///< on the list entry's output
+    std::string topic;
     std::unique_ptr<PortCodec> codec;
   };
   Params p_;
+  Ports ports_;
   std::string path_;
   mcap::Reader reader_;
   std::unique_ptr<mcap::RecordCursor> cursor_;

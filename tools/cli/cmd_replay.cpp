@@ -45,6 +45,9 @@ std::string number_text(double v) {
   return s;
 }
 
+/// Most channels of one type an mcap_source plays (its list parameters' bound).
+constexpr int kMaxChannelsPerType = 256;
+
 /// Slot list of mcap_source for a schema name ("" when the type cannot be played).
 const char* slot_of(const std::string& schema, const char** prefix) {
   static const std::map<std::string, std::pair<const char*, const char*>> kSlots = {
@@ -139,8 +142,10 @@ void add_replay_command(CLI::App& app, int* exit_code) {
           return;
         }
         const int slot = next[list]++;
-        if (slot >= 4) {
-          std::cerr << "error: --map: more than 4 channels of " << schema << "\n";
+        if (slot >= kMaxChannelsPerType) {
+          std::cerr << "error: --map: more than " << kMaxChannelsPerType << " channels of "
+                    << schema << " (mcap_source plays at most " << kMaxChannelsPerType
+                    << " per type)\n";
           *exit_code = 2;
           return;
         }

@@ -11,6 +11,8 @@
 #include <regex>
 #include <sstream>
 
+#include "affordflow/engine/graph.h"
+#include "affordflow/engine/registry.h"
 #include "affordflow/engine/testing.h"
 #include "affordflow/mcap/reader.h"
 #include "affordflow/mcap/ros2.h"
@@ -440,4 +442,90 @@ TEST(McapNodes, RecordThenPlay) {
   ASSERT_FALSE(st.ok());
   EXPECT_NE(st.message().find("holds sensor_msgs/msg/PointCloud2"), std::string::npos)
       << st.message();
+}
+
+// mcap_record has one input per topic and mcap_source one output per channel of each list: the
+// declaration follows the parameters (no fixed banks), up to 256 per list.
+TEST(McapNodes, PortsFollowTheParameters) {
+  auto names = [](const std::string& prefix, size_t n) {
+    std::vector<std::string> v;
+    for (size_t i = 0; i < n; ++i) v.push_back(prefix + std::to_string(i));
+    return v;
+  };
+  NodeHarness rec("mcap_record", {{"topics", names("/t/", 12)}});
+  const auto& ins = rec.decl().inputs();
+  ASSERT_EQ(ins.size(), 12u);
+  for (size_t i = 0; i < ins.size(); ++i) {
+    EXPECT_EQ(ins[i].name, "in" + std::to_string(i));
+    EXPECT_EQ(ins[i].type, "any");
+    EXPECT_TRUE(ins[i].optional);
+    EXPECT_EQ(ins[i].doc, "recorded as channel topics[" + std::to_string(i) + "]");
+  }
+  EXPECT_TRUE(rec.decl().outputs().empty());
+  // The listed declaration (default parameters: no topics) has no inputs.
+  EXPECT_TRUE(NodeRegistry::instance().find("mcap_record")->decl.inputs().empty());
+
+  NodeHarness play("mcap_source", {{"path", std::string("x.mcap")},
+                                   {"clouds", names("/c/", 6)},
+                                   {"records", names("/r/", 1)},
+                                   {"views", names("/v/", 2)}});
+  std::vector<std::string> outs, types;
+  for (const auto& o : play.decl().outputs()) {
+    outs.push_back(o.name);
+    types.push_back(o.type);
+  }
+  EXPECT_EQ(outs, (std::vector<std::string>{"cloud0", "cloud1", "cloud2", "cloud3", "cloud4",
+                                            "cloud5", "record0", "view0", "view1"}));
+  EXPECT_EQ(types, (std::vector<std::string>{"PointCloud", "PointCloud", "PointCloud", "PointCloud",
+                                             "PointCloud", "PointCloud", "Record", "CameraView",
+                                             "CameraView"}));
+  EXPECT_EQ(play.decl().outputs()[7].doc, "views[0]");
+  EXPECT_TRUE(NodeRegistry::instance().find("mcap_source")->decl.outputs().empty());
+
+  // A bound against hostile values, reported as the parameter's range problem.
+  NodeHarness most("mcap_record", {{"topics", names("/t/", 256)}});
+  EXPECT_EQ(most.decl().inputs().size(), 256u);
+  try {
+    NodeHarness h("mcap_record", {{"topics", names("/t/", 257)}});
+    ADD_FAILURE() << "257 topics accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("must have at most 256"), std::string::npos) << e.what();
+  }
+  try {
+    NodeHarness h("mcap_source", {{"path", std::string("x.mcap")}, {"images", names("/i/", 300)}});
+    ADD_FAILURE() << "300 images accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("must have at most 256"), std::string::npos) << e.what();
+  }
+}
+
+// An edge to a port the parameters do not name fails validation as an unknown port.
+TEST(McapNodes, AnEdgeToAPortTheParametersDoNotNameIsUnknown) {
+  const std::string record =
+      "name: t\nnodes:\n  src: {type: counter, params: {count: 2}}\n"
+      "  record: {type: mcap_record, params: {topics: [/a, /b]}}\nedges:\n"
+      "  - {from: src.record, to: record.in0}\n"
+      "  - {from: src.record, to: record.in2}\n";
+  LoadResult r = load_graph_text(record, "record.yaml");
+  ASSERT_FALSE(r.ok());
+  ASSERT_EQ(r.diagnostics.size(), 1u) << format_diagnostics(r.diagnostics);
+  EXPECT_EQ(r.diagnostics[0].code, "unknown-port");
+  EXPECT_EQ(r.diagnostics[0].message, "node 'record' (mcap_record) has no input 'in2'");
+  EXPECT_EQ(r.diagnostics[0].hint, "did you mean 'in0'?");
+  // With the third topic, the same edge is fine.
+  LoadResult ok = load_graph_text(
+      std::regex_replace(record, std::regex("\\[/a, /b\\]"), "[/a, /b, /c]"), "record.yaml");
+  EXPECT_TRUE(ok.ok()) << format_diagnostics(ok.diagnostics);
+
+  const std::string source =
+      "name: t\nnodes:\n  play: {type: mcap_source, params: {path: x.mcap, clouds: [/c]}}\n"
+      "  rec: {type: mcap_record, params: {topics: [/a, /b]}}\nedges:\n"
+      "  - {from: play.cloud0, to: rec.in0}\n"
+      "  - {from: play.view0, to: rec.in1}\n";
+  r = load_graph_text(source, "source.yaml");
+  ASSERT_FALSE(r.ok());
+  ASSERT_EQ(r.diagnostics.size(), 1u) << format_diagnostics(r.diagnostics);
+  EXPECT_EQ(r.diagnostics[0].code, "unknown-port");
+  EXPECT_EQ(r.diagnostics[0].message, "node 'play' (mcap_source) has no output 'view0'");
+  EXPECT_NE(r.diagnostics[0].hint.find("cloud0"), std::string::npos) << r.diagnostics[0].hint;
 }
