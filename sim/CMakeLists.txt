@@ -20,7 +20,8 @@ target_link_libraries(affordflow_sim
 
 # Node adapters join the whole-archive node library.
 target_sources(affordflow_nodes PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/nodes/sim_nodes.cpp
-                                        ${CMAKE_CURRENT_SOURCE_DIR}/nodes/incorporation_accuracy.cpp)
+                                        ${CMAKE_CURRENT_SOURCE_DIR}/nodes/incorporation_accuracy.cpp
+                                        ${CMAKE_CURRENT_SOURCE_DIR}/nodes/tool_canonical_cloud.cpp)
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs)
 target_include_directories(affordflow_nodes PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/nodes>)
 target_include_directories(affordflow_nodes SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})

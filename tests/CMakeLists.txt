@@ -30,6 +30,12 @@ add_test(NAME cli_end_to_end
          WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 set_tests_properties(cli_end_to_end PROPERTIES TIMEOUT 300)
 
+# The layering of the source areas (engine/ below nodes/, the simulator above engine/, nodes/,
+# dds/ and mcap/): fails naming the include that breaks it.
+add_test(NAME layering
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/layering_test.sh ${PROJECT_SOURCE_DIR})
+set_tests_properties(layering PROPERTIES TIMEOUT 60)
+
 # docs/nodes.md is `affordflow nodes --markdown`; this fails, with the command that regenerates
 # it, when a node's declaration changed without the reference. Only a build of every area has
 # the whole registry, so builds that skip areas do not run it.

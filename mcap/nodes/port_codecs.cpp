@@ -7,7 +7,7 @@
 
 #include "affordflow/dds/codecs.h"
 #include "affordflow/mcap/ros2.h"
-#include "affordflow/sim/camera.h"
+#include "affordflow/types/camera_view.h"
 #include "affordflow_msgsPubSubTypes.h"
 
 namespace affordflow::mcap_nodes {
@@ -115,9 +115,9 @@ class ViewCodec final : public PortCodec {
   const std::string& port_type() const override { return port_type_; }
   const std::string& ros_type() const override { return ros_type_; }
   Status encode(const Packet& packet, std::vector<uint8_t>& cdr) override {
-    if (!packet.holds<sim::View>() || packet.empty())
+    if (!packet.holds<CameraView>() || packet.empty())
       return Status::Error("packet does not hold a CameraView");
-    const sim::View& v = packet.get<sim::View>();
+    const CameraView& v = packet.get<CameraView>();
     dds::to_time(packet.timestamp_ns, msg_.header().stamp());
     msg_.header().frame_id("camera");
     dds::to_msg(v.depth, packet.timestamp_ns, msg_.depth());
@@ -140,7 +140,7 @@ class ViewCodec final : public PortCodec {
     if (!deserialize(ts_, cdr, size, &msg_))
       return Status::Error("malformed CDR for " + ros_type_ + " (" + std::to_string(size) +
                            " bytes)");
-    auto v = std::make_shared<sim::View>();
+    auto v = std::make_shared<CameraView>();
     int64_t stamp = 0;
     for (auto [img, m] : {std::pair{&v->depth, &msg_.depth()}, std::pair{&v->label, &msg_.label()},
                           std::pair{&v->color, &msg_.color()}}) {
@@ -161,7 +161,7 @@ class ViewCodec final : public PortCodec {
     v->T_robot_camera = from_matrix(msg_.robot_camera_matrix(), msg_.robot_camera());
     v->T_robot_hand = from_matrix(msg_.robot_hand_matrix(), msg_.robot_hand());
     stamp = dds::from_time(msg_.header().stamp());
-    *packet = make_packet<sim::View>(std::shared_ptr<const sim::View>(std::move(v)), stamp);
+    *packet = make_packet<CameraView>(std::shared_ptr<const CameraView>(std::move(v)), stamp);
     return Status::Ok();
   }
 

@@ -2,6 +2,7 @@
 #include "affordflow/engine/port_types.h"
 
 #include "affordflow/types/affordance_dataset.h"
+#include "affordflow/types/camera_view.h"
 #include "affordflow/types/feature_vector.h"
 #include "affordflow/types/image.h"
 #include "affordflow/types/point_cloud.h"
@@ -19,5 +20,7 @@ AFFORDFLOW_REGISTER_PORT_TYPE(FeatureVector, "FeatureVector",
                               "a named descriptor of one tool-pose (e.g. OMS-EGI BALAN)");
 AFFORDFLOW_REGISTER_PORT_TYPE(AffordanceDataset, "Dataset",
                               "trials of a tool-use experiment: tool-pose, effects (m), features");
+AFFORDFLOW_REGISTER_PORT_TYPE(CameraView, "CameraView",
+                              "a depth/label/colour frame with intrinsics, camera and hand poses");
 
 }  // namespace affordflow

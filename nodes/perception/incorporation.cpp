@@ -45,7 +45,7 @@ float depth_at(const Image& depth, int u, int v) {
 /// Fraction of model points (hand frame) the camera sees through: in front of the measured
 /// depth by more than `margin` along the pixel's ray.
 double free_space_violation(const std::vector<Eigen::Vector3f>& hand_points,
-                            const DepthFrame& frame, double margin, int window_px) {
+                            const CameraView& frame, double margin, int window_px) {
   const Eigen::Isometry3d T_camera_hand = frame.T_robot_camera.inverse() * frame.T_robot_hand;
   const Eigen::Matrix3f R = T_camera_hand.linear().cast<float>();
   const Eigen::Vector3f T = T_camera_hand.translation().cast<float>();
@@ -76,7 +76,7 @@ double free_space_violation(const std::vector<Eigen::Vector3f>& hand_points,
 
 }  // namespace
 
-ViewCloud view_to_cloud(const DepthFrame& view, const ViewCloudParams& p) {
+ViewCloud view_to_cloud(const CameraView& view, const ViewCloudParams& p) {
   ViewCloud out;
   out.cloud.frame = "hand";
   if (!view.T_robot_camera.matrix().allFinite() || !view.T_robot_hand.matrix().allFinite()) {
@@ -205,11 +205,25 @@ Reconstruction merge_clouds(const std::vector<PointCloud>& clouds, const Reconst
   return rec;
 }
 
-Reconstruction reconstruct(const std::vector<DepthFrame>& views, const ReconstructParams& p) {
+namespace {
+std::vector<const CameraView*> pointers(const std::vector<CameraView>& views) {
+  std::vector<const CameraView*> out;
+  out.reserve(views.size());
+  for (const CameraView& v : views) out.push_back(&v);
+  return out;
+}
+}  // namespace
+
+Reconstruction reconstruct(const std::vector<CameraView>& views, const ReconstructParams& p) {
+  return reconstruct(pointers(views), p);
+}
+
+Reconstruction reconstruct(const std::vector<const CameraView*>& views,
+                           const ReconstructParams& p) {
   std::vector<PointCloud> clouds;
   std::vector<std::string> errors(views.size());
   for (size_t i = 0; i < views.size(); ++i) {
-    ViewCloud vc = view_to_cloud(views[i], p.view);
+    ViewCloud vc = view_to_cloud(*views[i], p.view);
     errors[i] = vc.error;
     clouds.push_back(vc.error.empty() ? std::move(vc.cloud) : PointCloud{});
   }
@@ -251,7 +265,7 @@ PoseEstimator::PoseEstimator(PointCloud canonical, PoseParams params)
   tooltip_ = f.tooltip;
 }
 
-PoseEstimate PoseEstimator::estimate_cloud(const PointCloud& view, const DepthFrame* frame) const {
+PoseEstimate PoseEstimator::estimate_cloud(const PointCloud& view, const CameraView* frame) const {
   PoseEstimate est;
   const PointCloud vox = p_.view_voxel_m > 0 ? voxel_grid(view, p_.view_voxel_m) : view;
   if (vox.size() < 30) {
@@ -351,17 +365,21 @@ PoseEstimate PoseEstimator::estimate_cloud(const PointCloud& view, const DepthFr
   return est;
 }
 
-PoseEstimate PoseEstimator::estimate(const std::vector<DepthFrame>& views) const {
+PoseEstimate PoseEstimator::estimate(const std::vector<CameraView>& views) const {
+  return estimate(pointers(views));
+}
+
+PoseEstimate PoseEstimator::estimate(const std::vector<const CameraView*>& views) const {
   PoseEstimate est;
   std::string last = "no views";
   const size_t budget = std::min(views.size(), static_cast<size_t>(std::max(p_.max_views, 1)));
   for (size_t i = 0; i < budget; ++i) {
-    const ViewCloud vc = view_to_cloud(views[i], p_.view);
+    const ViewCloud vc = view_to_cloud(*views[i], p_.view);
     if (!vc.error.empty()) {
       last = vc.error;
       continue;
     }
-    est = estimate_cloud(vc.cloud, &views[i]);
+    est = estimate_cloud(vc.cloud, views[i]);
     est.views_tried = static_cast<int>(i + 1);
     if (est.ok) return est;
     last = est.error;
@@ -370,6 +388,38 @@ PoseEstimate PoseEstimator::estimate(const std::vector<DepthFrame>& views) const
   est.views_tried = static_cast<int>(budget);
   est.error = "pose estimation failed after " + std::to_string(budget) + " view(s): " + last;
   return est;
+}
+
+// ---- Transitional: DepthFrame
+// --------------------------------------------------------------------
+
+namespace {
+CameraView to_view(const DepthFrame& f) {
+  CameraView v;
+  v.depth = f.depth;
+  v.intrinsics = f.intrinsics;
+  v.T_robot_camera = f.T_robot_camera;
+  v.T_robot_hand = f.T_robot_hand;
+  return v;
+}
+std::vector<CameraView> to_views(const std::vector<DepthFrame>& frames) {
+  std::vector<CameraView> out;
+  out.reserve(frames.size());
+  for (const DepthFrame& f : frames) out.push_back(to_view(f));
+  return out;
+}
+}  // namespace
+
+ViewCloud view_to_cloud(const DepthFrame& view, const ViewCloudParams& p) {
+  return view_to_cloud(to_view(view), p);
+}
+
+Reconstruction reconstruct(const std::vector<DepthFrame>& views, const ReconstructParams& p) {
+  return reconstruct(to_views(views), p);
+}
+
+PoseEstimate PoseEstimator::estimate(const std::vector<DepthFrame>& views) const {
+  return estimate(to_views(views));
 }
 
 }  // namespace affordflow

@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "affordflow/types/camera_view.h"
 #include "affordflow/types/image.h"
 #include "affordflow/types/point_cloud.h"
 #include "perception/icp.h"
@@ -15,13 +16,11 @@
 
 namespace affordflow {
 
-/// One depth view with the kinematics seg2cloud needs (robot root frame R).
-struct DepthFrame {
-  Image depth;  ///< kDepth32F metres or kDepth16Mm
-  CameraIntrinsics intrinsics;
-  Eigen::Isometry3d T_robot_camera = Eigen::Isometry3d::Identity();
-  Eigen::Isometry3d T_robot_hand = Eigen::Isometry3d::Identity();
-};
+struct DepthFrame;  // transitional, see the end of this file
+
+// The algorithms read a view's depth (kDepth32F metres or kDepth16Mm), intrinsics and camera
+// and hand poses (robot root frame R); they take the views by reference or pointer, never by
+// copy: a view's depth image is 1.2 MB.
 
 struct ViewCloudParams {
   SegmentParams segment;
@@ -50,7 +49,7 @@ struct ViewCloud {
 };
 
 /// Segmentation + seg2cloud + hand-frame filters for one view.
-ViewCloud view_to_cloud(const DepthFrame& view, const ViewCloudParams& params);
+ViewCloud view_to_cloud(const CameraView& view, const ViewCloudParams& params);
 
 struct ReconstructParams {
   /// Views get normals: the merge pairs only points whose normals agree within 45 degrees.
@@ -97,7 +96,10 @@ struct Reconstruction {
 };
 
 /// Merges the views of one held tool into an oriented model (methods.md 1.2 steps 3-5).
-Reconstruction reconstruct(const std::vector<DepthFrame>& views, const ReconstructParams& params);
+Reconstruction reconstruct(const std::vector<const CameraView*>& views,
+                           const ReconstructParams& params);
+/// The same for views held by value.
+Reconstruction reconstruct(const std::vector<CameraView>& views, const ReconstructParams& params);
 /// The same from already filtered hand-frame clouds.
 Reconstruction merge_clouds(const std::vector<PointCloud>& clouds, const ReconstructParams& params);
 
@@ -152,9 +154,13 @@ class PoseEstimator {
   const PointCloud& model() const { return model_; }
 
   /// Tries the views in order (up to max_views) until one gives a feasible alignment.
+  PoseEstimate estimate(const std::vector<const CameraView*>& views) const;
+  /// The same for views held by value.
+  PoseEstimate estimate(const std::vector<CameraView>& views) const;
+  /// Transitional (see DepthFrame below): copies the frames into CameraViews.
   PoseEstimate estimate(const std::vector<DepthFrame>& views) const;
   /// One hand-frame view cloud; `frame` (optional) enables the free-space check.
-  PoseEstimate estimate_cloud(const PointCloud& view, const DepthFrame* frame) const;
+  PoseEstimate estimate_cloud(const PointCloud& view, const CameraView* frame) const;
 
  private:
   PointCloud model_;
@@ -165,5 +171,20 @@ class PoseEstimator {
 
 /// Checks a canonical model: "" or the problem.
 std::string check_canonical(const PointCloud& model);
+
+// ---- Transitional ------------------------------------------------------------------------------
+// The former view type, for the two callers outside the node library that still build their views
+// as DepthFrames: tools/cli/cmd_incorporate.cpp and tools/bench/bench_perception.cpp. The
+// overloads taking DepthFrames (these two and PoseEstimator::estimate) copy each frame into a
+// CameraView. Remove them, and DepthFrame, once those callers pass CameraViews (sim::View is
+// CameraView) to the functions above.
+struct DepthFrame {
+  Image depth;
+  CameraIntrinsics intrinsics;
+  Eigen::Isometry3d T_robot_camera = Eigen::Isometry3d::Identity();
+  Eigen::Isometry3d T_robot_hand = Eigen::Isometry3d::Identity();
+};
+ViewCloud view_to_cloud(const DepthFrame& view, const ViewCloudParams& params);
+Reconstruction reconstruct(const std::vector<DepthFrame>& views, const ReconstructParams& params);
 
 }  // namespace affordflow

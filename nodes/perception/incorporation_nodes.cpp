@@ -1,5 +1,7 @@
 // Tool incorporation nodes (methods.md 1.2-1.5) over the algorithms of incorporation.h:
-// depth_to_hand_cloud, reconstruct_tool, tool_frame, estimate_pose, tool_canonical_cloud.
+// depth_to_hand_cloud, reconstruct_tool, tool_frame, estimate_pose. Views travel as shared
+// CameraViews and are never copied; the views of a tool-pose are grouped by their tool-pose index,
+// or by the timestamp rule of camera_view.h for views that carry none (replayed ones).
 #include <map>
 #include <memory>
 #include <string>
@@ -8,26 +10,24 @@
 #include "affordflow/engine/node.h"
 #include "affordflow/engine/params.h"
 #include "affordflow/engine/registry.h"
-#include "affordflow/sim/camera.h"
-#include "affordflow/sim/tool_pose.h"
+#include "affordflow/types/camera_view.h"
 #include "affordflow/types/image.h"
 #include "affordflow/types/point_cloud.h"
 #include "affordflow/types/record.h"
 #include "io/cloud_io.h"
 #include "perception/incorporation.h"
 #include "perception/tool_frame.h"
-#include "sim_port_types.h"
 
 namespace affordflow {
 namespace {
 
-DepthFrame to_frame(const sim::View& v) {
-  DepthFrame f;
-  f.depth = v.depth;
-  f.intrinsics = v.intrinsics;
-  f.T_robot_camera = v.T_robot_camera;
-  f.T_robot_hand = v.T_robot_hand;
-  return f;
+using SharedView = std::shared_ptr<const CameraView>;
+
+std::vector<const CameraView*> pointers(const std::vector<SharedView>& views) {
+  std::vector<const CameraView*> out;
+  out.reserve(views.size());
+  for (const SharedView& v : views) out.push_back(v.get());
+  return out;
 }
 
 std::shared_ptr<const std::vector<std::string>> columns(std::vector<std::string> c) {
@@ -81,7 +81,7 @@ class DepthToHandCloud : public Node {
   static constexpr const char* kType = "depth_to_hand_cloud";
   using Params = DepthCloudParams;
   struct Ports {
-    InputPort<sim::View> view;
+    InputPort<CameraView> view;
     OutputPort<PointCloud> cloud;
     OutputPort<Image> mask;
   };
@@ -91,7 +91,7 @@ class DepthToHandCloud : public Node {
             "Segments the closest blob of a depth view, back-projects it (seg2cloud) into the hand "
             "frame and filters it (crop box, hand sphere, 2 mm voxel grid, statistical outliers). "
             "A view without a usable tool is an error naming the cause.");
-    return {d.input<sim::View>("view", "depth frame + intrinsics + camera and hand poses"),
+    return {d.input<CameraView>("view", "depth frame + intrinsics + camera and hand poses"),
             d.output<PointCloud>("cloud", "the tool's points, metres, hand frame").frame("hand"),
             d.output<Image>("mask", "segmentation mask (255 = blob)").frame("camera")};
   }
@@ -99,7 +99,7 @@ class DepthToHandCloud : public Node {
       : ports_(ports), p_(p.view_params(ViewCloudParams{})) {}
   Status process(ProcessContext& ctx) override {
     if (!ctx.has(ports_.view)) return Status::Ok();
-    const ViewCloud vc = view_to_cloud(to_frame(ctx.get(ports_.view)), p_);
+    const ViewCloud vc = view_to_cloud(ctx.get(ports_.view), p_);
     if (!vc.error.empty()) return Status::Error(vc.error);
     ctx.emit(ports_.cloud, std::make_shared<const PointCloud>(vc.cloud));
     ctx.emit(ports_.mask, std::make_shared<const Image>(vc.segment.mask));
@@ -119,7 +119,7 @@ struct ReconstructNodeParams : ViewFilterParams {
     v("views_per_pose", views_per_pose,
       "views of one tool-pose (timestamps pose * 16 + k, as sim_camera_views emits them); the "
       "model is emitted when they have all arrived (or at the end of the stream)",
-      range(1, 16));
+      range(1, kViewsPerToolPose));
   }
 };
 
@@ -128,7 +128,7 @@ class ReconstructTool : public Node {
   static constexpr const char* kType = "reconstruct_tool";
   using Params = ReconstructNodeParams;
   struct Ports {
-    InputPort<sim::View> view;
+    InputPort<CameraView> view;
     OutputPort<PointCloud> model;
     OutputPort<Record> report;
   };
@@ -142,7 +142,7 @@ class ReconstructTool : public Node {
             "retries; a view whose every correction is implausible stays at its kinematic pose "
             "when it fits there, else it is rejected and counted in the report; 2 mm voxel grid, "
             "final outlier filters. Emits at timestamp = tool-pose index.");
-    return {d.input<sim::View>("view", "exploration views, grouped by timestamp / 16"),
+    return {d.input<CameraView>("view", "exploration views, grouped by timestamp / 16"),
             d.output<PointCloud>("model", "oriented model, metres, hand frame").frame("hand"),
             d.output<Record>("report",
                              "columns pose, views, accepted, rejected, points, reasons (of "
@@ -155,21 +155,23 @@ class ReconstructTool : public Node {
   }
   Status process(ProcessContext& ctx) override {
     if (!ctx.has(ports_.view)) return Status::Ok();
-    const int64_t pose = ctx.timestamp() / 16;
-    if (!frames_.empty() && pose != pose_) flush(ctx);
+    const Packet& packet = ctx.packet(ports_.view);
+    SharedView view = packet.share<CameraView>();
+    const int64_t pose = tool_pose_of(*view, packet.timestamp_ns);
+    if (!views_.empty() && pose != pose_) flush(ctx);
     pose_ = pose;
-    frames_.push_back(to_frame(ctx.get(ports_.view)));
-    if (frames_.size() >= per_pose_) flush(ctx);
+    views_.push_back(std::move(view));
+    if (views_.size() >= per_pose_) flush(ctx);
     return Status::Ok();
   }
   Status finish(ProcessContext& ctx) override {
-    if (!frames_.empty()) flush(ctx);
+    if (!views_.empty()) flush(ctx);
     return Status::Ok();
   }
 
  private:
   void flush(ProcessContext& ctx) {
-    const Reconstruction rec = reconstruct(frames_, params_);
+    const Reconstruction rec = reconstruct(pointers(views_), params_);
     std::string reasons;
     for (size_t i = 0; i < rec.views.size(); ++i)
       if (!rec.views[i].accepted || rec.views[i].kinematic)
@@ -178,7 +180,7 @@ class ReconstructTool : public Node {
     auto r = std::make_shared<Record>();
     r->columns = columns_;
     r->values = {pose_,
-                 static_cast<int64_t>(frames_.size()),
+                 static_cast<int64_t>(views_.size()),
                  static_cast<int64_t>(rec.accepted),
                  static_cast<int64_t>(rec.rejected),
                  static_cast<int64_t>(rec.model.size()),
@@ -186,12 +188,12 @@ class ReconstructTool : public Node {
     ctx.emit(ports_.report, std::move(r), pose_);
     if (rec.error.empty())
       ctx.emit(ports_.model, std::make_shared<const PointCloud>(rec.model), pose_);
-    frames_.clear();
+    views_.clear();
   }
   Ports ports_;
   size_t per_pose_;
   ReconstructParams params_;
-  std::vector<DepthFrame> frames_;
+  std::vector<SharedView> views_;  // of tool-pose pose_
   int64_t pose_ = 0;
   std::shared_ptr<const std::vector<std::string>> columns_;
 };
@@ -260,7 +262,8 @@ struct EstimatePoseParams : ViewFilterParams {
       "canonical model file (.pcd/.ply, relative to the graph file); empty = take models from "
       "the 'model' input (timestamp = tool-pose index)");
     v("views_per_pose", views_per_pose,
-      "retry budget: views of one tool-pose tried in turn before reporting failure", range(1, 16));
+      "retry budget: views of one tool-pose tried in turn before reporting failure",
+      range(1, kViewsPerToolPose));
   }
 };
 
@@ -299,7 +302,7 @@ class EstimatePose : public Node {
   static constexpr const char* kType = "estimate_pose";
   using Params = EstimatePoseParams;
   struct Ports {
-    InputPort<sim::View> view;
+    InputPort<CameraView> view;
     InputPort<PointCloud> model;
     OutputPort<Record> pose;
     OutputPort<PointCloud> oriented;
@@ -313,7 +316,7 @@ class EstimatePose : public Node {
             "1.5): multi-start ICP, feasibility checks (translation, tilt, roll, fit, free space "
             "seen by the camera), scale retries and further views up to the retry budget. Emits "
             "one record per tool-pose (ok 0 with the reason on failure) and the oriented model.");
-    return {d.input<sim::View>("view", "views; tool-pose = timestamp / 16"),
+    return {d.input<CameraView>("view", "views; tool-pose = timestamp / 16"),
             d.input<PointCloud>("model", "canonical models; timestamp = tool-pose index")
                 .make_optional()
                 .frame("tool"),
@@ -347,8 +350,10 @@ class EstimatePose : public Node {
       }
     }
     if (ctx.has(ports_.view) && ctx.packet(ports_.view).timestamp_ns != last_view_ts_) {
-      last_view_ts_ = ctx.packet(ports_.view).timestamp_ns;
-      views_[last_view_ts_ / 16].push_back(to_frame(ctx.get(ports_.view)));
+      const Packet& packet = ctx.packet(ports_.view);
+      last_view_ts_ = packet.timestamp_ns;
+      SharedView view = packet.share<CameraView>();
+      views_[tool_pose_of(*view, last_view_ts_)].push_back(std::move(view));
     }
     return drain(ctx, false);
   }
@@ -370,7 +375,7 @@ class EstimatePose : public Node {
         ++it;
         continue;
       }
-      const PoseEstimate e = est->estimate(it->second);
+      const PoseEstimate e = est->estimate(pointers(it->second));
       auto r = std::make_shared<Record>();
       r->columns = columns_;
       r->values = {pose,
@@ -403,38 +408,8 @@ class EstimatePose : public Node {
   std::shared_ptr<const std::vector<std::string>> columns_;
   std::shared_ptr<PoseEstimator> fixed_;
   std::map<int64_t, std::shared_ptr<PoseEstimator>> models_;
-  std::map<int64_t, std::vector<DepthFrame>> views_;
+  std::map<int64_t, std::vector<SharedView>> views_;  // by tool-pose
   int64_t last_model_ts_ = -1, last_view_ts_ = -1;
-};
-
-class ToolCanonicalCloud : public Node {
- public:
-  static constexpr const char* kType = "tool_canonical_cloud";
-  using Params = NoParams;
-  struct Ports {
-    InputPort<sim::ToolPose> pose;
-    OutputPort<PointCloud> model;
-  };
-  static Ports declare(NodeDecl& d, const Params&) {
-    d.category("perception")
-        .doc(
-            "The canonical model (cloud with normals, tool frame) of each tool-pose's tool, at the "
-            "tool-pose's timestamp: the known-tool input of estimate_pose.");
-    return {
-        d.input<sim::ToolPose>("pose", "tool-poses"),
-        d.output<PointCloud>("model", "canonical cloud, metres").frame("tool").fields({"normals"})};
-  }
-  ToolCanonicalCloud(const Params&, Ports ports) : ports_(ports) {}
-  Status process(ProcessContext& ctx) override {
-    const sim::ToolPose& tp = ctx.get(ports_.pose);
-    auto c = std::make_shared<PointCloud>(tp.tool->cloud);
-    c->frame = "tool";
-    ctx.emit(ports_.model, std::move(c));
-    return Status::Ok();
-  }
-
- private:
-  Ports ports_;
 };
 
 }  // namespace
@@ -443,6 +418,5 @@ AFFORDFLOW_REGISTER_NODE(DepthToHandCloud);
 AFFORDFLOW_REGISTER_NODE(ReconstructTool);
 AFFORDFLOW_REGISTER_NODE(ToolFrameNode);
 AFFORDFLOW_REGISTER_NODE(EstimatePose);
-AFFORDFLOW_REGISTER_NODE(ToolCanonicalCloud);
 
 }  // namespace affordflow

@@ -18,8 +18,6 @@ namespace affordflow::sim {
 
 AFFORDFLOW_REGISTER_PORT_TYPE(ToolPose, "ToolPose",
                               "a tool (geometry, canonical cloud, tooltip) held in a grasp");
-AFFORDFLOW_REGISTER_PORT_TYPE(View, "CameraView",
-                              "a depth/label/colour frame with intrinsics, camera and hand poses");
 
 namespace {
 
@@ -375,7 +373,9 @@ class CameraViews : public Node {
                                         "view/" + tp.tool->name + "/" + fmt(tp.grasp.phi_deg) +
                                             "/" + fmt(tp.grasp.delta_cm) + "/" + std::to_string(k));
       auto view = std::make_shared<View>(render_view(*tp.tool, tp.grasp, k, seed, cfg_));
-      const int64_t ts = ctx.timestamp() * 16 + k;
+      view->tool_pose = ctx.timestamp();
+      view->view = k;
+      const int64_t ts = view_timestamp(view->tool_pose, k);
       ctx.emit(ports_.depth, std::make_shared<const Image>(view->depth), ts);
       ctx.emit(ports_.color, std::make_shared<const Image>(view->color), ts);
       ctx.emit(ports_.view, std::move(view), ts);

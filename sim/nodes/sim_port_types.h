@@ -1,4 +1,5 @@
-// Port type names of the simulator's data types (the vocabulary is in port_type_names.h).
+// Port type names of the simulator's data types (the vocabulary is in port_type_names.h; the
+// simulator's views travel as CameraView, a type of engine/types).
 #pragma once
 
 #include "affordflow/engine/port_type_names.h"
@@ -6,8 +7,6 @@
 namespace affordflow {
 namespace sim {
 struct ToolPose;
-struct View;
 }  // namespace sim
 AFFORDFLOW_PORT_TYPE_NAME(sim::ToolPose, "ToolPose");
-AFFORDFLOW_PORT_TYPE_NAME(sim::View, "CameraView");
 }  // namespace affordflow

@@ -24,15 +24,6 @@
 namespace affordflow {
 namespace {
 
-DepthFrame frame_of(const sim::View& v) {
-  DepthFrame f;
-  f.depth = v.depth;
-  f.intrinsics = v.intrinsics;
-  f.T_robot_camera = v.T_robot_camera;
-  f.T_robot_hand = v.T_robot_hand;
-  return f;
-}
-
 /// Distance from p (hand frame) to the surface of the tool's boxes held with grasp g.
 double surface_distance(const sim::ToolModel& tool, const sim::Grasp& g, const Eigen::Vector3d& p) {
   const Eigen::Vector3d c = sim::grasp_transform(g).inverse() * p;
@@ -104,7 +95,7 @@ TEST(Seg2Cloud, RenderedViewLiesOnTheTrueToolSurface) {
   for (double phi : {-90.0, 0.0, 90.0}) {
     const sim::Grasp g{phi, 0.0};
     const sim::View v = sim::render_view(tool, g, 0, 11);
-    const ViewCloud vc = view_to_cloud(frame_of(v), ViewCloudParams{});
+    const ViewCloud vc = view_to_cloud(v, ViewCloudParams{});
     ASSERT_TRUE(vc.error.empty()) << vc.error;
     ASSERT_GT(vc.cloud.size(), 300u);
     std::vector<double> d;
@@ -223,7 +214,7 @@ TEST(Segmentation, SameAsThePlainComputation) {
 }
 
 TEST(BadInput, EmptyAllBackgroundAndNaNViewsGiveClearErrors) {
-  DepthFrame f;
+  CameraView f;
   ViewCloud vc = view_to_cloud(f, {});
   EXPECT_NE(vc.error.find("empty depth"), std::string::npos) << vc.error;
 
@@ -239,7 +230,7 @@ TEST(BadInput, EmptyAllBackgroundAndNaNViewsGiveClearErrors) {
 
   // Only a far wall (no tool near the hand): segmented, but nothing in the hand-frame box.
   const sim::View v = sim::render_view(sim::make_tool("stick", 0), {0, 0}, 0, 1);
-  f = frame_of(v);
+  f = v;
   for (int y = 0; y < 480; ++y)
     for (int x = 0; x < 640; ++x) f.depth.row<float>(y)[x] = 1.5f;
   vc = view_to_cloud(f, {});
@@ -259,6 +250,34 @@ TEST(BadInput, EmptyAllBackgroundAndNaNViewsGiveClearErrors) {
   PointCloud wrong = sim::oriented_cloud(sim::make_tool("hook", 0), {90, 0});
   for (auto& p : wrong.points) p = Eigen::Vector3f(p.y(), p.x(), p.z());
   EXPECT_THROW(PoseEstimator{wrong}, std::invalid_argument);
+}
+
+TEST(CameraView, ViewsOfAToolPoseAreNamedByOneRule) {
+  EXPECT_EQ(view_timestamp(0, 0), 0);
+  EXPECT_EQ(view_timestamp(3, 2), 3 * kViewsPerToolPose + 2);
+  for (int64_t pose : {0, 1, 7, 149})
+    for (int k : {0, 4, static_cast<int>(kViewsPerToolPose - 1)})
+      EXPECT_EQ(tool_pose_of_timestamp(view_timestamp(pose, k)), pose);
+  // A view that carries its tool-pose is grouped by it; one replayed from a recording (no
+  // indices) by its timestamp.
+  CameraView v;
+  EXPECT_EQ(tool_pose_of(v, view_timestamp(5, 3)), 5);
+  v.tool_pose = 9;
+  v.view = 3;
+  EXPECT_EQ(tool_pose_of(v, 0), 9);
+  // The simulator's renderer leaves the indices to sim_camera_views.
+  const sim::View r = sim::render_view(sim::make_tool("stick", 0), {0, 0}, 0, 1);
+  EXPECT_EQ(r.tool_pose, -1);
+  EXPECT_EQ(r.view, -1);
+}
+
+// The former view type still works for the callers that build DepthFrames (transitional).
+TEST(CameraView, DepthFramesGiveTheSameCloud) {
+  const sim::View v = sim::render_view(sim::make_tool("rake", 2), {0, 0}, 0, 11);
+  const DepthFrame f{v.depth, v.intrinsics, v.T_robot_camera, v.T_robot_hand};
+  const ViewCloud a = view_to_cloud(v, {}), b = view_to_cloud(f, {});
+  ASSERT_TRUE(a.error.empty()) << a.error;
+  EXPECT_TRUE(a.cloud.points == b.cloud.points);
 }
 
 TEST(ToolFrame, CanonicalToolsGiveTheCanonicalFrame) {
@@ -301,8 +320,8 @@ TEST(Reconstruction, FiveViewsCloseToTheTrueSurface) {
     const sim::ToolModel tool = sim::make_tool(c.family, c.index);
     const sim::Grasp g{c.phi, 0};
     SCOPED_TRACE(tool.name + " phi " + std::to_string(c.phi));
-    std::vector<DepthFrame> views;
-    for (int k = 0; k < 5; ++k) views.push_back(frame_of(sim::render_view(tool, g, k, 20 + k)));
+    std::vector<CameraView> views;
+    for (int k = 0; k < 5; ++k) views.push_back(sim::render_view(tool, g, k, 20 + k));
     const Reconstruction rec = reconstruct(views, {});
     ASSERT_TRUE(rec.error.empty()) << rec.error;
     EXPECT_EQ(rec.accepted, 5);
@@ -333,8 +352,8 @@ TEST(PoseEstimation, RecoversGraspOfKnownTool) {
     const PoseEstimator est(tool.cloud);
     for (double phi : {-90.0, 0.0, 90.0}) {
       const sim::Grasp g{phi, 0};
-      std::vector<DepthFrame> views;
-      for (int k = 0; k < 5; ++k) views.push_back(frame_of(sim::render_view(tool, g, k, 40 + k)));
+      std::vector<CameraView> views;
+      for (int k = 0; k < 5; ++k) views.push_back(sim::render_view(tool, g, k, 40 + k));
       const PoseEstimate e = est.estimate(views);
       ASSERT_TRUE(e.ok) << name << " phi " << phi << ": " << e.error;
       EXPECT_NEAR(e.grasp.phi_deg, phi, 10) << name;

@@ -7,7 +7,7 @@
 namespace affordflow {
 
 /// Specialised once per port type with AFFORDFLOW_PORT_TYPE_NAME, at namespace affordflow scope
-/// (the engine's own types here; e.g. the simulator's next to its types).
+/// (the plain data types of engine/types here; e.g. the simulator's next to its types).
 template <class T>
 struct PortType;
 
@@ -27,10 +27,12 @@ struct Record;
 struct Image;
 struct FeatureVector;
 struct AffordanceDataset;
+struct CameraView;
 AFFORDFLOW_PORT_TYPE_NAME(PointCloud, "PointCloud");
 AFFORDFLOW_PORT_TYPE_NAME(Record, "Record");
 AFFORDFLOW_PORT_TYPE_NAME(Image, "Image");
 AFFORDFLOW_PORT_TYPE_NAME(FeatureVector, "FeatureVector");
 AFFORDFLOW_PORT_TYPE_NAME(AffordanceDataset, "Dataset");
+AFFORDFLOW_PORT_TYPE_NAME(CameraView, "CameraView");
 
 }  // namespace affordflow

@@ -9,6 +9,7 @@
 
 #include "affordflow/sim/grasp.h"
 #include "affordflow/sim/tool_model.h"
+#include "affordflow/types/camera_view.h"
 #include "affordflow/types/image.h"
 
 namespace affordflow::sim {
@@ -32,14 +33,9 @@ struct CameraConfig {
 /// (0,0), (-40,-20), (30,-20), (0,-20), (0,30).
 const std::vector<Eigen::Vector2d>& exploration_views();
 
-struct View {
-  Image depth;  ///< kDepth32F, metres along the optical axis, 0 = no measurement
-  Image label;  ///< kLabel16: 0 background, 1 tool, 2 hand, 3 table
-  Image color;  ///< kRgb8, shaded
-  CameraIntrinsics intrinsics;
-  Eigen::Isometry3d T_robot_camera = Eigen::Isometry3d::Identity();
-  Eigen::Isometry3d T_robot_hand = Eigen::Isometry3d::Identity();
-};
+/// A rendered view: depth (kDepth32F metres), labels, colour, intrinsics and the camera and hand
+/// poses; render_view() leaves its tool_pose and view indices unset (-1).
+using View = CameraView;
 
 /// Hand pose in R for exploration view `k` (index into exploration_views()).
 Eigen::Isometry3d exploration_hand_pose(const CameraConfig& cfg, int k);
