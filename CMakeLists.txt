@@ -58,17 +58,58 @@ find_package(CLI11 REQUIRED)
 find_package(MPI QUIET COMPONENTS C)
 find_package(PCL 1.13 REQUIRED COMPONENTS common io)
 
+# Build areas: engine <- nodes (core, io, perception; features, learning) <- {sim, dds, mcap} <-
+# tools. Every area but the engine and the core node library can be left out with
+# AFFORDFLOW_SKIP_AREAS (a list: features;learning;sim;dds;mcap); what needs a skipped area is
+# left out with it, and `affordflow_area(NAME)` tells whether an area is built.
+set(AFFORDFLOW_AREAS features learning sim dds mcap)
+foreach(area ${AFFORDFLOW_SKIP_AREAS})
+  if(NOT area IN_LIST AFFORDFLOW_AREAS)
+    message(FATAL_ERROR "AFFORDFLOW_SKIP_AREAS: unknown area '${area}' (areas: ${AFFORDFLOW_AREAS})")
+  endif()
+endforeach()
+function(affordflow_area area out)
+  if(area IN_LIST AFFORDFLOW_SKIP_AREAS)
+    set(${out} OFF PARENT_SCOPE)
+  else()
+    set(${out} ON PARENT_SCOPE)
+  endif()
+endfunction()
+
+# Each area's node adapters form one library, registered here; they register their node types
+# from static initialisers that nothing references by name, so affordflow::all_nodes links them
+# whole (the linker would drop the registrations otherwise). A node library links algorithm
+# libraries, never another node library (a library linked both whole and plain is an error).
+function(affordflow_node_library name)
+  add_library(${name} STATIC ${ARGN})
+  string(REPLACE "affordflow_" "" short ${name})
+  add_library(affordflow::${short} ALIAS ${name})
+  target_link_libraries(${name} PUBLIC affordflow::engine PRIVATE affordflow_warnings)
+  set_property(GLOBAL APPEND PROPERTY AFFORDFLOW_NODE_LIBRARIES ${name})
+endfunction()
+
 add_subdirectory(engine)
 add_subdirectory(nodes)
-if(EXISTS ${PROJECT_SOURCE_DIR}/sim/CMakeLists.txt)
+affordflow_area(sim AFFORDFLOW_WITH_SIM)
+affordflow_area(dds AFFORDFLOW_WITH_DDS)
+affordflow_area(mcap AFFORDFLOW_WITH_MCAP)
+if(AFFORDFLOW_WITH_SIM)
   add_subdirectory(sim)
 endif()
-if(EXISTS ${PROJECT_SOURCE_DIR}/dds/CMakeLists.txt AND NOT "dds" IN_LIST AFFORDFLOW_SKIP_AREAS)
+if(AFFORDFLOW_WITH_DDS)
   add_subdirectory(dds)
 endif()
-if(EXISTS ${PROJECT_SOURCE_DIR}/mcap/CMakeLists.txt AND NOT "mcap" IN_LIST AFFORDFLOW_SKIP_AREAS)
+if(AFFORDFLOW_WITH_MCAP)
   add_subdirectory(mcap)
 endif()
+
+add_library(affordflow_all_nodes INTERFACE)
+add_library(affordflow::all_nodes ALIAS affordflow_all_nodes)
+get_property(node_libraries GLOBAL PROPERTY AFFORDFLOW_NODE_LIBRARIES)
+foreach(lib ${node_libraries})
+  target_link_libraries(affordflow_all_nodes INTERFACE "$<LINK_LIBRARY:WHOLE_ARCHIVE,${lib}>")
+endforeach()
+
 add_subdirectory(tools)
 
 if(AFFORDFLOW_BUILD_TESTS)

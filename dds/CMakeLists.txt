@@ -50,23 +50,23 @@ target_link_libraries(affordflow_dds
   PUBLIC affordflow::engine affordflow_dds_types nlohmann_json::nlohmann_json
   PRIVATE spdlog::spdlog affordflow_warnings)
 
-# Node adapters join the whole-archive node library.
-target_sources(affordflow_nodes PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/nodes/dds_nodes.cpp
-                                        ${CMAKE_CURRENT_SOURCE_DIR}/nodes/edge_nodes.cpp)
-target_link_libraries(affordflow_nodes PUBLIC affordflow_dds PRIVATE spdlog::spdlog)
+affordflow_node_library(affordflow_dds_nodes nodes/dds_nodes.cpp nodes/edge_nodes.cpp)
+target_link_libraries(affordflow_dds_nodes PUBLIC affordflow::dds PRIVATE spdlog::spdlog)
 
 # The simulator as a DDS service (affordflow sim serve) and its client, the "dds" executor of
-# sim_action_trials.
+# sim_action_trials: the one part that knows both the simulator and the DDS transport.
 if(TARGET affordflow_sim)
   add_library(affordflow_sim_service STATIC src/sim_service.cpp)
+  add_library(affordflow::sim_service ALIAS affordflow_sim_service)
   target_link_libraries(affordflow_sim_service
-    PUBLIC affordflow_dds affordflow::sim
+    PUBLIC affordflow::dds affordflow::sim
     PRIVATE spdlog::spdlog affordflow_warnings)
-  target_sources(affordflow_nodes PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/nodes/sim_executor.cpp)
-  target_link_libraries(affordflow_nodes PUBLIC affordflow_sim_service)
+  affordflow_node_library(affordflow_sim_service_nodes nodes/sim_executor.cpp)
+  target_link_libraries(affordflow_sim_service_nodes PUBLIC affordflow::sim_service)
   if(TARGET affordflow_learning_algorithms)
     # Action selection on the servers: the learning nodes' executor "sim_dds".
-    target_sources(affordflow_nodes PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/nodes/sim_dds_action_executor.cpp)
+    target_sources(affordflow_sim_service_nodes PRIVATE nodes/sim_dds_action_executor.cpp)
+    target_link_libraries(affordflow_sim_service_nodes PUBLIC affordflow::learning_algorithms)
   endif()
 endif()
 
@@ -75,10 +75,3 @@ install(FILES ${AFFORDFLOW_SCHEMA_DIR}/builtin_interfaces.idl ${AFFORDFLOW_SCHEM
               ${AFFORDFLOW_SCHEMA_DIR}/affordflow_msgs.idl
         DESTINATION share/affordflow/schemas)
 install(FILES profiles/local_only.xml profiles/discovery_client.xml DESTINATION share/affordflow/dds)
-
-# tools/bench/bench_dds: two-process latency and throughput (a plain executable, not Google
-# Benchmark: it spawns its own subscriber process).
-if(AFFORDFLOW_BUILD_BENCH)
-  add_executable(bench_dds ${PROJECT_SOURCE_DIR}/tools/bench/bench_dds.cpp)
-  target_link_libraries(bench_dds PRIVATE affordflow::dds affordflow::all_nodes affordflow_warnings)
-endif()

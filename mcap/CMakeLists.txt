@@ -1,6 +1,5 @@
 # MCAP recording and replay. affordflow_mcap is the file format alone (writer, reader,
-# recovery, the ros2 profile's schemas): no engine dependency. The graph nodes (mcap_record,
-# mcap_source) join the whole-archive node library and use the DDS area's CDR codecs.
+# recovery, the ros2 profile's schemas): no engine dependency.
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(ZSTD REQUIRED IMPORTED_TARGET libzstd)
 pkg_check_modules(LZ4 REQUIRED IMPORTED_TARGET liblz4)
@@ -18,16 +17,17 @@ add_library(affordflow::mcap ALIAS affordflow_mcap)
 target_include_directories(affordflow_mcap PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 target_link_libraries(affordflow_mcap PRIVATE PkgConfig::ZSTD PkgConfig::LZ4 ZLIB::ZLIB affordflow_warnings)
 
-# Graph nodes and message codecs: need the DDS area (CDR types and codecs) and the simulator
-# (CameraView).
-if(TARGET affordflow_dds AND TARGET affordflow::sim)
+# Message codecs, provenance and the graph nodes (mcap_record, mcap_source): they use the DDS
+# area's CDR types and codecs.
+if(TARGET affordflow_dds)
   add_library(affordflow_mcap_codecs STATIC nodes/port_codecs.cpp nodes/provenance.cpp)
+  add_library(affordflow::mcap_codecs ALIAS affordflow_mcap_codecs)
   target_include_directories(affordflow_mcap_codecs PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/nodes>)
   target_link_libraries(affordflow_mcap_codecs
     PUBLIC affordflow::mcap affordflow::engine
-    PRIVATE affordflow::dds affordflow::sim yaml-cpp affordflow_warnings)
+    PRIVATE affordflow::dds yaml-cpp affordflow_warnings)
   target_compile_definitions(affordflow_mcap_codecs PRIVATE AFFORDFLOW_VERSION="${PROJECT_VERSION}")
-  target_sources(affordflow_nodes PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/nodes/mcap_nodes.cpp)
-  target_include_directories(affordflow_nodes PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/nodes)
-  target_link_libraries(affordflow_nodes PUBLIC affordflow_mcap_codecs PRIVATE affordflow::dds spdlog::spdlog)
+  affordflow_node_library(affordflow_mcap_nodes nodes/mcap_nodes.cpp)
+  target_link_libraries(affordflow_mcap_nodes PUBLIC affordflow::mcap_codecs
+                        PRIVATE affordflow::dds spdlog::spdlog)
 endif()

@@ -26,8 +26,9 @@ target_include_directories(affordflow_perception_algorithms SYSTEM PRIVATE ${Ope
 target_link_libraries(affordflow_perception_algorithms PUBLIC affordflow::types
                       PRIVATE nanoflann::nanoflann ${OpenCV_LIBS} affordflow_warnings)
 
-# Node adapters: thin classes that declare ports and parameters and call the algorithms.
-add_library(affordflow_nodes STATIC
+# Node adapters: thin classes that declare ports and parameters and call the algorithms. The
+# core node library (core, io, perception) is always built; the engine's tests use it.
+affordflow_node_library(affordflow_core_nodes
   core/counter_source.cpp
   core/pass_through.cpp
   core/port_types.cpp
@@ -37,21 +38,17 @@ add_library(affordflow_nodes STATIC
   perception/cloud_op_nodes.cpp
   perception/incorporation_nodes.cpp
 )
-target_include_directories(affordflow_nodes PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>)
-target_link_libraries(affordflow_nodes
-  PUBLIC affordflow::engine affordflow_io_algorithms affordflow_perception_algorithms
-  PRIVATE affordflow_warnings)
+target_include_directories(affordflow_core_nodes PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>)
+target_link_libraries(affordflow_core_nodes
+  PUBLIC affordflow_io_algorithms affordflow_perception_algorithms)
+add_library(affordflow::io_algorithms ALIAS affordflow_io_algorithms)
+add_library(affordflow::perception_algorithms ALIAS affordflow_perception_algorithms)
 
-# Nodes register themselves from static initialisers that nothing references by name: link the
-# library whole so the linker keeps every registration.
-add_library(affordflow_all_nodes INTERFACE)
-add_library(affordflow::all_nodes ALIAS affordflow_all_nodes)
-target_link_libraries(affordflow_all_nodes INTERFACE "$<LINK_LIBRARY:WHOLE_ARCHIVE,affordflow_nodes>")
-
-# Further areas: each nodes/<area>/CMakeLists.txt defines its algorithm library and adds its node
-# adapters to affordflow_nodes with target_sources().
+# Further areas: nodes/<area>/CMakeLists.txt defines the area's algorithm library and its node
+# library.
 foreach(area features learning)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/CMakeLists.txt AND NOT area IN_LIST AFFORDFLOW_SKIP_AREAS)
+  affordflow_area(${area} with_area)
+  if(with_area)
     add_subdirectory(${area})
   endif()
 endforeach()

@@ -1,5 +1,5 @@
-# The simulator: tool library, grasps, ODE world and actions, depth camera; its nodes join the
-# whole-archive node library.
+# The simulator: tool library, grasps, ODE world and actions, depth camera (affordflow::sim, over
+# the plain data types only), and its node types (affordflow::sim_nodes).
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(ODE REQUIRED IMPORTED_TARGET ode)
 find_package(assimp REQUIRED)
@@ -12,22 +12,24 @@ add_library(affordflow_sim STATIC
   src/tool_model.cpp
   src/world.cpp
 )
-add_library(affordflow::sim ALIAS affordflow_sim)
 target_include_directories(affordflow_sim PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 target_link_libraries(affordflow_sim
   PUBLIC affordflow::types
-  PRIVATE PkgConfig::ODE assimp::assimp embree affordflow_io_algorithms affordflow_warnings)
+  PRIVATE PkgConfig::ODE assimp::assimp embree affordflow::io_algorithms affordflow_warnings)
 
-# Node adapters join the whole-archive node library.
-target_sources(affordflow_nodes PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/nodes/sim_nodes.cpp
-                                        ${CMAKE_CURRENT_SOURCE_DIR}/nodes/incorporation_accuracy.cpp
-                                        ${CMAKE_CURRENT_SOURCE_DIR}/nodes/tool_canonical_cloud.cpp)
+add_library(affordflow::sim ALIAS affordflow_sim)
+
+# The simulator's node types: tool-pose sweeps, actions, camera views, ground truth.
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs)
-target_include_directories(affordflow_nodes PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/nodes>)
-target_include_directories(affordflow_nodes SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
-target_link_libraries(affordflow_nodes PRIVATE ${OpenCV_LIBS} nlohmann_json::nlohmann_json)
-target_link_libraries(affordflow_nodes PUBLIC affordflow_sim)
+affordflow_node_library(affordflow_sim_nodes nodes/sim_nodes.cpp nodes/incorporation_accuracy.cpp
+                        nodes/tool_canonical_cloud.cpp)
+target_include_directories(affordflow_sim_nodes PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/nodes>)
+target_include_directories(affordflow_sim_nodes SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+target_link_libraries(affordflow_sim_nodes
+  PUBLIC affordflow::sim affordflow::perception_algorithms
+  PRIVATE ${OpenCV_LIBS} nlohmann_json::nlohmann_json spdlog::spdlog)
 if(TARGET affordflow_learning_algorithms)
   # The dataset assembly node and the simulator's action executor need the learning area.
-  target_sources(affordflow_nodes PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/nodes/sim_learning_nodes.cpp)
+  target_sources(affordflow_sim_nodes PRIVATE nodes/sim_learning_nodes.cpp)
+  target_link_libraries(affordflow_sim_nodes PUBLIC affordflow::learning_algorithms)
 endif()

@@ -19,16 +19,19 @@ add_executable(node_tests
   unit/nodes/test_cloud_ops.cpp
   unit/nodes/test_table_io.cpp
 )
-target_link_libraries(node_tests PRIVATE affordflow_io_algorithms affordflow_perception_algorithms
+target_link_libraries(node_tests PRIVATE affordflow::io_algorithms affordflow::perception_algorithms
                                          GTest::gtest_main affordflow_warnings)
 gtest_discover_tests(node_tests WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
                      PROPERTIES TIMEOUT 120 DISCOVERY_TIMEOUT 60)
 
-# The CLI end to end: exit codes, golden diagnostics, runs of the shipped example graphs.
-add_test(NAME cli_end_to_end
-         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/cli_test.sh $<TARGET_FILE:affordflow>
-         WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
-set_tests_properties(cli_end_to_end PROPERTIES TIMEOUT 300)
+# The CLI end to end: exit codes, golden diagnostics, runs of the shipped example graphs (which
+# use every area).
+if(NOT AFFORDFLOW_SKIP_AREAS)
+  add_test(NAME cli_end_to_end
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/cli_test.sh $<TARGET_FILE:affordflow>
+           WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+  set_tests_properties(cli_end_to_end PROPERTIES TIMEOUT 300)
+endif()
 
 # The layering of the source areas (engine/ below nodes/, the simulator above engine/, nodes/,
 # dds/ and mcap/): fails naming the include that breaks it.
@@ -47,15 +50,20 @@ if(NOT AFFORDFLOW_SKIP_AREAS)
   set_tests_properties(docs_nodes_up_to_date PROPERTIES TIMEOUT 60)
 endif()
 
-# Per-area test suites: tests/unit/<area>/CMakeLists.txt.
-foreach(area features learning sim dds perception mcap)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/unit/${area}/CMakeLists.txt AND NOT area IN_LIST AFFORDFLOW_SKIP_AREAS)
+# Per-area test suites: tests/unit/<area>/CMakeLists.txt (the perception tests render views with
+# the simulator).
+foreach(area features learning sim dds mcap)
+  affordflow_area(${area} with_area)
+  if(with_area)
     add_subdirectory(unit/${area})
   endif()
 endforeach()
+if(TARGET affordflow_sim)
+  add_subdirectory(unit/perception)
+endif()
 
 # The thesis's main experiment end to end (about a minute): the README's first command.
-if(NOT "learning" IN_LIST AFFORDFLOW_SKIP_AREAS AND NOT "features" IN_LIST AFFORDFLOW_SKIP_AREAS)
+if(TARGET affordflow_learning_nodes AND TARGET affordflow_feature_nodes AND TARGET affordflow_sim_nodes)
   add_test(NAME main_experiment
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/main_experiment_test.sh
                    $<TARGET_FILE:affordflow>

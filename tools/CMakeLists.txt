@@ -1,28 +1,56 @@
-add_executable(affordflow
-  cli/main.cpp
-  cli/cmd_graph.cpp
-  cli/cmd_learn.cpp
-  cli/cmd_nodes.cpp
-  cli/cmd_run.cpp
-  cli/supervisor.cpp
-  cli/cmd_sim.cpp
-  cli/cmd_features.cpp
-  cli/cmd_topics.cpp
-  cli/cmd_incorporate.cpp
-  cli/cmd_bag.cpp
-  cli/cmd_record.cpp
-  cli/cmd_replay.cpp
-)
+# The affordflow CLI: the engine's sub-commands always, each area's when that area is built
+# (AFFORDFLOW_WITH_<AREA> tells main.cpp which to add).
+set(cli_sources cli/main.cpp cli/cmd_graph.cpp cli/cmd_nodes.cpp cli/cmd_run.cpp cli/supervisor.cpp)
+set(cli_libraries affordflow::engine affordflow::all_nodes affordflow::io_algorithms
+                  affordflow::perception_algorithms)
+set(cli_definitions)
+set(cli_includes)
+if(TARGET affordflow_features_algorithms)
+  list(APPEND cli_sources cli/cmd_features.cpp)
+  list(APPEND cli_libraries affordflow::features_algorithms)
+  list(APPEND cli_definitions AFFORDFLOW_WITH_FEATURES)
+endif()
+if(TARGET affordflow_learning_algorithms)
+  list(APPEND cli_sources cli/cmd_learn.cpp)
+  list(APPEND cli_libraries affordflow::learning_algorithms)
+  list(APPEND cli_definitions AFFORDFLOW_WITH_LEARNING)
+endif()
+if(TARGET affordflow_sim)
+  list(APPEND cli_sources cli/cmd_sim.cpp cli/cmd_incorporate.cpp)
+  list(APPEND cli_libraries affordflow::sim)
+  list(APPEND cli_includes ${PROJECT_SOURCE_DIR}/sim/nodes)  # incorporation_accuracy.h
+  list(APPEND cli_definitions AFFORDFLOW_WITH_SIM)
+endif()
+if(TARGET affordflow_sim_service)
+  list(APPEND cli_libraries affordflow::sim_service)
+  list(APPEND cli_definitions AFFORDFLOW_WITH_SIM_SERVICE)
+endif()
+if(TARGET affordflow_dds)
+  list(APPEND cli_sources cli/cmd_topics.cpp)
+  list(APPEND cli_libraries affordflow::dds)
+  list(APPEND cli_definitions AFFORDFLOW_WITH_DDS)
+endif()
+if(TARGET affordflow_mcap)
+  list(APPEND cli_sources cli/cmd_bag.cpp)
+  list(APPEND cli_libraries affordflow::mcap)
+  list(APPEND cli_definitions AFFORDFLOW_WITH_MCAP)
+endif()
+if(TARGET affordflow_mcap_codecs)
+  list(APPEND cli_sources cli/cmd_record.cpp cli/cmd_replay.cpp)
+  list(APPEND cli_libraries affordflow::mcap_codecs)
+  list(APPEND cli_definitions AFFORDFLOW_WITH_MCAP_CODECS)
+endif()
+
+add_executable(affordflow ${cli_sources})
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs)
-target_include_directories(affordflow PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(affordflow PRIVATE affordflow::engine affordflow::all_nodes
-                                         affordflow_learning_algorithms CLI11::CLI11
-                                         nlohmann_json::nlohmann_json spdlog::spdlog
-                                         affordflow::sim ${OpenCV_LIBS} affordflow_features_algorithms
-                                         affordflow_warnings)
-target_compile_definitions(affordflow PRIVATE AFFORDFLOW_VERSION="${PROJECT_VERSION}")
-target_link_libraries(affordflow PRIVATE affordflow_mcap_codecs affordflow_dds)
+target_include_directories(affordflow PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${cli_includes})
+target_include_directories(affordflow SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+target_link_libraries(affordflow PRIVATE ${cli_libraries} CLI11::CLI11 nlohmann_json::nlohmann_json
+                                         spdlog::spdlog ${OpenCV_LIBS} affordflow_warnings)
+target_compile_definitions(affordflow PRIVATE AFFORDFLOW_VERSION="${PROJECT_VERSION}"
+                                              ${cli_definitions})
 install(TARGETS affordflow RUNTIME DESTINATION bin)
+
 # The sub-commands share heavy headers (CLI11, nlohmann/json, Fast DDS through the DDS area):
 # compiled as one unit they parse them once instead of thirteen times.
 set_target_properties(affordflow PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 0)

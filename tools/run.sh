@@ -7,7 +7,8 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 bash tools/install_deps.sh
 cmake --preset release >/dev/null
-cmake --build --preset release
+# Only what the main job needs: the CLI and the libraries it links (no tests, no benchmarks).
+cmake --build --preset release --target affordflow
 graph="${1:-graphs/experiments/drag_affordances.yaml}"
 shift || true
 exec build/bin/affordflow run "$graph" "$@"

@@ -37,10 +37,11 @@ else
   failed_steps+=("release build"); failed=$((failed + 1))
 fi
 
-step "ASan + UBSan build and the engine and node-library tests"
-# The sanitizer build covers the engine (loader, scheduler, registry) and the io/perception node
-# libraries; the heavier areas are skipped in this preset to keep a CI run short.
-if cmake --preset asan >/dev/null && cmake --build --preset asan --target engine_tests node_tests; then
+step "ASan + UBSan build (every target of the preset) and the engine and node-library tests"
+# The sanitizer preset builds everything but the areas in its skip list (which keeps each area's
+# build honest on its own); the engine (loader, scheduler, registry) and io/perception tests run
+# under the sanitizers.
+if cmake --preset asan >/dev/null && cmake --build --preset asan; then
   for t in engine_tests node_tests; do
     if ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
         build-asan/bin/$t --gtest_brief=1 2>&1 | tee "build-asan/$t.log"; then :; fi

@@ -99,8 +99,6 @@ class ContextImpl final : public ProcessContext {
   void end_of_stream() override { eos_ = true; }
   bool stop_requested() const override;
   const NodeEnvironment& env() const override { return n_.env; }
-  int input_index(std::string_view port) const override { return n_.decl.input_index(port); }
-  int output_index(std::string_view port) const override { return n_.decl.output_index(port); }
   bool eos() const { return eos_; }
 
  private:

@@ -27,8 +27,6 @@ class NodeHarness::Context final : public ProcessContext {
   void end_of_stream() override { h_.ended_ = true; }
   bool stop_requested() const override { return false; }
   const NodeEnvironment& env() const override { return h_.env_; }
-  int input_index(std::string_view port) const override { return h_.decl_.input_index(port); }
-  int output_index(std::string_view port) const override { return h_.decl_.output_index(port); }
 
  private:
   NodeHarness& h_;

@@ -22,9 +22,9 @@
 #include "affordflow/mcap/reader.h"
 #include "affordflow/mcap/ros2.h"
 #include "affordflow/mcap/writer.h"
+#include "affordflow/types/camera_view.h"
 #include "port_codecs.h"
 #include "provenance.h"
-#include "sim_port_types.h"
 
 namespace affordflow::mcap_nodes {
 namespace {
@@ -227,7 +227,7 @@ class McapSource : public Node {
     std::vector<OutputPort<Image>> images;
     std::vector<OutputPort<Record>> records;
     std::vector<OutputPort<FeatureVector>> features;
-    std::vector<OutputPort<sim::View>> views;
+    std::vector<OutputPort<CameraView>> views;
   };
   static Ports declare(NodeDecl& d, const Params& p) {
     d.category("io");
@@ -242,7 +242,7 @@ class McapSource : public Node {
     ports.images = slot_outputs<Image>(d, kImages, p.images);
     ports.records = slot_outputs<Record>(d, kRecords, p.records);
     ports.features = slot_outputs<FeatureVector>(d, kFeatures, p.features);
-    ports.views = slot_outputs<sim::View>(d, kViews, p.views);
+    ports.views = slot_outputs<CameraView>(d, kViews, p.views);
     return ports;
   }
   McapSource(const Params& p, Ports ports) : p_(p), ports_(std::move(ports)) {}

@@ -19,10 +19,7 @@ target_link_libraries(affordflow_features_algorithms
   PUBLIC affordflow::types Eigen3::Eigen
   PRIVATE nanoflann::nanoflann ${OpenCV_LIBS} affordflow_warnings)
 
-# Node adapters, linked whole into affordflow_nodes with the other areas.
-target_sources(affordflow_nodes PRIVATE
-  ${CMAKE_CURRENT_SOURCE_DIR}/feature_nodes.cpp
-  ${CMAKE_CURRENT_SOURCE_DIR}/omsegi_nodes.cpp
-  ${CMAKE_CURRENT_SOURCE_DIR}/shape2d_nodes.cpp
-)
-target_link_libraries(affordflow_nodes PUBLIC affordflow_features_algorithms)
+add_library(affordflow::features_algorithms ALIAS affordflow_features_algorithms)
+
+affordflow_node_library(affordflow_feature_nodes feature_nodes.cpp omsegi_nodes.cpp shape2d_nodes.cpp)
+target_link_libraries(affordflow_feature_nodes PUBLIC affordflow::features_algorithms)

@@ -19,9 +19,10 @@ target_include_directories(affordflow_learning_algorithms PUBLIC
                            $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/..>)
 target_include_directories(affordflow_learning_algorithms SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 target_link_libraries(affordflow_learning_algorithms
-  PUBLIC affordflow::types affordflow_io_algorithms Threads::Threads
+  PUBLIC affordflow::types affordflow::io_algorithms Threads::Threads
   PRIVATE ${OpenCV_LIBS} nlohmann_json::nlohmann_json affordflow_warnings)
 
-# Node adapters join the whole-archive node library.
-target_sources(affordflow_nodes PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/learning_nodes.cpp)
-target_link_libraries(affordflow_nodes PUBLIC affordflow_learning_algorithms)
+add_library(affordflow::learning_algorithms ALIAS affordflow_learning_algorithms)
+
+affordflow_node_library(affordflow_learning_nodes learning_nodes.cpp)
+target_link_libraries(affordflow_learning_nodes PUBLIC affordflow::learning_algorithms)

@@ -390,36 +390,4 @@ PoseEstimate PoseEstimator::estimate(const std::vector<const CameraView*>& views
   return est;
 }
 
-// ---- Transitional: DepthFrame
-// --------------------------------------------------------------------
-
-namespace {
-CameraView to_view(const DepthFrame& f) {
-  CameraView v;
-  v.depth = f.depth;
-  v.intrinsics = f.intrinsics;
-  v.T_robot_camera = f.T_robot_camera;
-  v.T_robot_hand = f.T_robot_hand;
-  return v;
-}
-std::vector<CameraView> to_views(const std::vector<DepthFrame>& frames) {
-  std::vector<CameraView> out;
-  out.reserve(frames.size());
-  for (const DepthFrame& f : frames) out.push_back(to_view(f));
-  return out;
-}
-}  // namespace
-
-ViewCloud view_to_cloud(const DepthFrame& view, const ViewCloudParams& p) {
-  return view_to_cloud(to_view(view), p);
-}
-
-Reconstruction reconstruct(const std::vector<DepthFrame>& views, const ReconstructParams& p) {
-  return reconstruct(to_views(views), p);
-}
-
-PoseEstimate PoseEstimator::estimate(const std::vector<DepthFrame>& views) const {
-  return estimate(to_views(views));
-}
-
 }  // namespace affordflow

@@ -16,8 +16,6 @@
 
 namespace affordflow {
 
-struct DepthFrame;  // transitional, see the end of this file
-
 // The algorithms read a view's depth (kDepth32F metres or kDepth16Mm), intrinsics and camera
 // and hand poses (robot root frame R); they take the views by reference or pointer, never by
 // copy: a view's depth image is 1.2 MB.
@@ -157,8 +155,6 @@ class PoseEstimator {
   PoseEstimate estimate(const std::vector<const CameraView*>& views) const;
   /// The same for views held by value.
   PoseEstimate estimate(const std::vector<CameraView>& views) const;
-  /// Transitional (see DepthFrame below): copies the frames into CameraViews.
-  PoseEstimate estimate(const std::vector<DepthFrame>& views) const;
   /// One hand-frame view cloud; `frame` (optional) enables the free-space check.
   PoseEstimate estimate_cloud(const PointCloud& view, const CameraView* frame) const;
 
@@ -171,20 +167,5 @@ class PoseEstimator {
 
 /// Checks a canonical model: "" or the problem.
 std::string check_canonical(const PointCloud& model);
-
-// ---- Transitional ------------------------------------------------------------------------------
-// The former view type, for the two callers outside the node library that still build their views
-// as DepthFrames: tools/cli/cmd_incorporate.cpp and tools/bench/bench_perception.cpp. The
-// overloads taking DepthFrames (these two and PoseEstimator::estimate) copy each frame into a
-// CameraView. Remove them, and DepthFrame, once those callers pass CameraViews (sim::View is
-// CameraView) to the functions above.
-struct DepthFrame {
-  Image depth;
-  CameraIntrinsics intrinsics;
-  Eigen::Isometry3d T_robot_camera = Eigen::Isometry3d::Identity();
-  Eigen::Isometry3d T_robot_hand = Eigen::Isometry3d::Identity();
-};
-ViewCloud view_to_cloud(const DepthFrame& view, const ViewCloudParams& params);
-Reconstruction reconstruct(const std::vector<DepthFrame>& views, const ReconstructParams& params);
 
 }  // namespace affordflow

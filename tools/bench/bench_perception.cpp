@@ -21,7 +21,7 @@ using namespace affordflow;
 struct Scene {
   sim::ToolModel tool;
   sim::Grasp grasp{0, 0};
-  std::vector<DepthFrame> views;
+  std::vector<CameraView> views;
   PointCloud view_cloud;  // hand frame, voxelised 3 mm, moved by a known perturbation
   PointCloud target;      // the oriented model
 };
@@ -35,10 +35,7 @@ const Scene& scene() {
         best = t.cloud.size();
         sc.tool = t;
       }
-    for (int k = 0; k < 5; ++k) {
-      const sim::View v = sim::render_view(sc.tool, sc.grasp, k, 100 + k);
-      sc.views.push_back({v.depth, v.intrinsics, v.T_robot_camera, v.T_robot_hand});
-    }
+    for (int k = 0; k < 5; ++k) sc.views.push_back(sim::render_view(sc.tool, sc.grasp, k, 100 + k));
     ViewCloud vc = view_to_cloud(sc.views[0], {});
     Eigen::Isometry3d d = Eigen::Isometry3d::Identity();
     d.linear() =
@@ -56,7 +53,7 @@ const Scene& scene() {
 void BM_PoseEstimation(benchmark::State& state) {
   const Scene& s = scene();
   const PoseEstimator est(s.tool.cloud);
-  const std::vector<DepthFrame> one{s.views[0]};
+  const std::vector<CameraView> one{s.views[0]};
   int ok = 0;
   for (auto _ : state) {
     PoseEstimate e = est.estimate(one);

@@ -150,14 +150,12 @@ int run_accuracy(const std::string& out_path, const std::string& tools_dir, int 
     r.family = tool.family;
     r.phi = g.phi_deg;
     r.symmetry_period = periods[i / phis.size()];
-    std::vector<DepthFrame> views;
-    for (int k = 0; k < 5; ++k) {
-      const sim::View v =
-          sim::render_view(tool, g, k,
-                           sim::derive_seed(1, "accuracy/" + tool.name + "/" + std::to_string(i) +
-                                                   "/" + std::to_string(k)));
-      views.push_back({v.depth, v.intrinsics, v.T_robot_camera, v.T_robot_hand});
-    }
+    std::vector<CameraView> views;
+    for (int k = 0; k < 5; ++k)
+      views.push_back(sim::render_view(
+          tool, g, k,
+          sim::derive_seed(
+              1, "accuracy/" + tool.name + "/" + std::to_string(i) + "/" + std::to_string(k))));
     const Eigen::Vector3d tip = sim::tooltip_in_hand(tool, g);
     auto t0 = std::chrono::steady_clock::now();
     const Reconstruction rec = reconstruct(views, ReconstructParams{});

@@ -14,7 +14,9 @@
 #include <nlohmann/json.hpp>
 #include <thread>
 
+#ifdef AFFORDFLOW_WITH_DDS
 #include "affordflow/dds/placement.h"
+#endif
 #include "affordflow/engine/graph.h"
 #include "affordflow/engine/scheduler.h"
 #include "cli/commands.h"
@@ -142,7 +144,12 @@ void add_run_command(CLI::App& app, int* exit_code) {
     Graph part;
     const std::string own = child ? *process : std::string(kMainProcess);
     if (child || supervising) {
+#ifdef AFFORDFLOW_WITH_DDS
       Status s = dds::graph_for_process(graph, own, id, &part);
+#else
+      // Unreachable in practice: without a transport the loader rejects edges between processes.
+      Status s = Status::Error("this build has no DDS area: every node must run in process main");
+#endif
       if (!s.ok()) {
         std::cerr << "error: " << *file << ": " << s.message() << "\n";
         *exit_code = 2;

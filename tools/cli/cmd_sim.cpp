@@ -8,7 +8,9 @@
 #include <fstream>
 #include <iostream>
 
+#ifdef AFFORDFLOW_WITH_SIM_SERVICE
 #include "affordflow/dds/sim_service.h"
+#endif
 #include "affordflow/sim/camera.h"
 #include "affordflow/sim/tool_model.h"
 #include "affordflow/sim/world.h"
@@ -196,6 +198,7 @@ void add_sim_command(CLI::App& app, int* exit_code) {
     });
   }
 
+#ifdef AFFORDFLOW_WITH_SIM_SERVICE
   {
     auto* cmd = sim->add_subcommand(
         "serve",
@@ -239,6 +242,7 @@ void add_sim_command(CLI::App& app, int* exit_code) {
       *exit_code = dds::serve_simulator(o, a->workers);
     });
   }
+#endif
 
   {
     auto* cmd =

@@ -27,20 +27,21 @@ set_source_files_properties(${ros2_sources} PROPERTIES COMPILE_OPTIONS "-w")
 target_include_directories(ros2_pointcloud2_subscriber SYSTEM PRIVATE ${ros2_gen_dir})
 target_link_libraries(ros2_pointcloud2_subscriber PRIVATE fastrtps fastcdr affordflow_warnings)
 
-add_executable(dds_tests test_codecs.cpp test_pubsub.cpp test_processes.cpp test_sim_service.cpp)
+add_executable(dds_tests test_codecs.cpp test_pubsub.cpp test_processes.cpp)
+if(TARGET affordflow_sim_service)
+  target_sources(dds_tests PRIVATE test_sim_service.cpp)
+  target_link_libraries(dds_tests PRIVATE affordflow::sim_service)
+endif()
 target_link_libraries(dds_tests PRIVATE affordflow::dds affordflow::all_nodes GTest::gtest_main
                                         affordflow_warnings)
 add_dependencies(dds_tests ros2_pointcloud2_subscriber)
 if(TARGET affordflow_learning_algorithms)
   # The simulator service's action-selection executor (sim_dds) against the in-process one.
-  target_link_libraries(dds_tests PRIVATE affordflow_learning_algorithms)
+  target_link_libraries(dds_tests PRIVATE affordflow::learning_algorithms)
   target_compile_definitions(dds_tests PRIVATE AFFORDFLOW_HAVE_LEARNING)
 endif()
-# The multi-process tests drive the affordflow CLI (skipped when it is not built: the CLI links
-# the features and learning areas).
-if(NOT "features" IN_LIST AFFORDFLOW_SKIP_AREAS AND NOT "learning" IN_LIST AFFORDFLOW_SKIP_AREAS)
-  add_dependencies(dds_tests affordflow)
-endif()
+# The multi-process tests drive the affordflow CLI.
+add_dependencies(dds_tests affordflow)
 target_compile_definitions(dds_tests PRIVATE
   AFFORDFLOW_CLI="$<TARGET_FILE:affordflow>"
   ROS2_SUBSCRIBER="$<TARGET_FILE:ros2_pointcloud2_subscriber>"

@@ -11,7 +11,7 @@ add_executable(feature_tests
   test_shape2d.cpp
 )
 target_include_directories(feature_tests SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
-target_link_libraries(feature_tests PRIVATE affordflow_features_algorithms affordflow::all_nodes
+target_link_libraries(feature_tests PRIVATE affordflow::features_algorithms affordflow::all_nodes
                                             ${OpenCV_LIBS} GTest::gtest_main affordflow_warnings)
 gtest_discover_tests(feature_tests WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
                      PROPERTIES TIMEOUT 120 DISCOVERY_TIMEOUT 60)

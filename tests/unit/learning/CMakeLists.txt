@@ -11,7 +11,7 @@ add_executable(learning_tests
   test_som.cpp
   test_svm.cpp
 )
-target_link_libraries(learning_tests PRIVATE affordflow_learning_algorithms affordflow::all_nodes
+target_link_libraries(learning_tests PRIVATE affordflow::learning_algorithms affordflow::all_nodes
                                              GTest::gtest_main affordflow_warnings)
 gtest_discover_tests(learning_tests WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
                      PROPERTIES TIMEOUT 300 DISCOVERY_TIMEOUT 60)

@@ -271,15 +271,6 @@ TEST(CameraView, ViewsOfAToolPoseAreNamedByOneRule) {
   EXPECT_EQ(r.view, -1);
 }
 
-// The former view type still works for the callers that build DepthFrames (transitional).
-TEST(CameraView, DepthFramesGiveTheSameCloud) {
-  const sim::View v = sim::render_view(sim::make_tool("rake", 2), {0, 0}, 0, 11);
-  const DepthFrame f{v.depth, v.intrinsics, v.T_robot_camera, v.T_robot_hand};
-  const ViewCloud a = view_to_cloud(v, {}), b = view_to_cloud(f, {});
-  ASSERT_TRUE(a.error.empty()) << a.error;
-  EXPECT_TRUE(a.cloud.points == b.cloud.points);
-}
-
 TEST(ToolFrame, CanonicalToolsGiveTheCanonicalFrame) {
   for (const char* name : {"rake4", "hoe2", "hook7", "shovel5"}) {
     const sim::ToolModel tool = sim::tool_by_name(name);

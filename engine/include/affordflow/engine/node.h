@@ -230,6 +230,15 @@ class NodeDecl {
     int index = static_cast<int>(outputs_.size());
     return OutputBuilder<T>(output(std::move(name), PortType<T>::name, std::move(doc)), index);
   }
+  const std::string& doc() const { return doc_; }
+  const std::string& category() const { return category_; }
+  SyncPolicy sync() const { return sync_; }
+  const std::deque<InputPortDecl>& inputs() const { return inputs_; }
+  const std::deque<OutputPortDecl>& outputs() const { return outputs_; }
+  int input_index(std::string_view name) const;
+  int output_index(std::string_view name) const;
+
+ private:
   InputPortDecl& input(std::string name, std::string type, std::string doc) {
     InputPortDecl& in = inputs_.emplace_back();
     in.name = std::move(name);
@@ -245,15 +254,6 @@ class NodeDecl {
     return out;
   }
 
-  const std::string& doc() const { return doc_; }
-  const std::string& category() const { return category_; }
-  SyncPolicy sync() const { return sync_; }
-  const std::deque<InputPortDecl>& inputs() const { return inputs_; }
-  const std::deque<OutputPortDecl>& outputs() const { return outputs_; }
-  int input_index(std::string_view name) const;
-  int output_index(std::string_view name) const;
-
- private:
   std::string doc_;
   std::string category_ = "general";
   SyncPolicy sync_ = SyncPolicy::kSameTimestamp;
@@ -279,37 +279,9 @@ class ProcessContext {
  public:
   virtual ~ProcessContext() = default;
 
-  /// The input packet of this firing for a port (empty() when the port has none this time).
-  virtual const Packet& input(int index) const = 0;
-  const Packet& input(std::string_view port) const { return input(input_index(port)); }
-  template <class T>
-  const T& get(std::string_view port) const {
-    return input(port).template get<T>();
-  }
-  bool has(std::string_view port) const { return !input(port).empty(); }
-
-  /// Everything a collect input gathered (only for collect inputs, in arrival order).
-  virtual const std::vector<Packet>& collected(int index) const = 0;
-  const std::vector<Packet>& collected(std::string_view port) const {
-    return collected(input_index(port));
-  }
-
-  /// Timestamp of this firing (the inputs' common timestamp, or the triggering packet's).
-  virtual int64_t timestamp() const = 0;
-
-  /// Sends a packet on an output port; the engine assigns the sequence number.
-  virtual void emit(int output, Packet packet) = 0;
-  void emit(std::string_view port, Packet packet) { emit(output_index(port), std::move(packet)); }
-  template <class T>
-  void emit(std::string_view port, std::shared_ptr<const T> value, int64_t timestamp_ns) {
-    emit(output_index(port), make_packet<T>(std::move(value), timestamp_ns));
-  }
-  template <class T>
-  void emit(std::string_view port, std::shared_ptr<const T> value) {
-    emit(output_index(port), make_packet<T>(std::move(value), timestamp()));
-  }
-
-  /// Typed access through the handles a node's declare() returned.
+  /// The input of this firing on a port: the value (throws when the port has none this time; see
+  /// has()), the packet (empty() when none), whether there is one, and everything a collect
+  /// input gathered (in arrival order).
   template <class T>
   const T& get(InputPort<T> port) const {
     static_assert(!std::is_same_v<T, AnyValue>, "an AnyValue input is read with packet()");
@@ -327,6 +299,12 @@ class ProcessContext {
   const std::vector<Packet>& collected(InputPort<T> port) const {
     return collected(port.index);
   }
+
+  /// Timestamp of this firing (the inputs' common timestamp, or the triggering packet's).
+  virtual int64_t timestamp() const = 0;
+
+  /// Sends a value on an output port, at `timestamp_ns` or the firing's timestamp; the engine
+  /// assigns the sequence number.
   template <class T>
   void emit(OutputPort<T> port, std::type_identity_t<std::shared_ptr<const T>> value,
             int64_t timestamp_ns) {
@@ -350,8 +328,12 @@ class ProcessContext {
   virtual bool stop_requested() const = 0;
 
   virtual const NodeEnvironment& env() const = 0;
-  virtual int input_index(std::string_view port) const = 0;
-  virtual int output_index(std::string_view port) const = 0;
+
+ protected:
+  // By port index, for the typed accessors above; implemented by the scheduler and the harness.
+  virtual const Packet& input(int index) const = 0;
+  virtual const std::vector<Packet>& collected(int index) const = 0;
+  virtual void emit(int output, Packet packet) = 0;
 };
 
 class Node {

@@ -47,10 +47,10 @@ struct PortTypeRegistration {
 
 /// Registers C++ type T under NAME (a string literal, PortType<T>::name) at static-initialisation
 /// time.
-#define AFFORDFLOW_REGISTER_PORT_TYPE(T, NAME, DOC)                                              \
-  static_assert(std::string_view(::affordflow::PortType<T>::name) == NAME,                       \
-                "a port type registers under its PortType<T>::name");                            \
-  static const ::affordflow::PortTypeRegistration<T> AFFORDFLOW_CONCAT(af_port_type_, __LINE__)( \
-      NAME, DOC)
+#define AFFORDFLOW_REGISTER_PORT_TYPE(T, NAME, DOC)                                   \
+  static_assert(std::string_view(::affordflow::PortType<T>::name) == NAME,            \
+                "a port type registers under its PortType<T>::name");                 \
+  static const ::affordflow::PortTypeRegistration<T> AFFORDFLOW_CONCAT(af_port_type_, \
+                                                                       __COUNTER__)(NAME, DOC)
 
 }  // namespace affordflow

@@ -94,12 +94,7 @@ struct NodeRegistration {
     info.params = describe_params<P>();
     info.declare = [](const ParamValues& values) {
       NodeDecl d;
-      if constexpr (kTyped) {
-        (void)NodeT::declare(d, assign_params<P>(values));
-      } else {
-        (void)values;
-        NodeT::declare(d);
-      }
+      (void)NodeT::declare(d, assign_params<P>(values));
       return d;
     };
     ParamValues defaults;
@@ -114,20 +109,17 @@ struct NodeRegistration {
       }
     };
     info.create = [](const ParamValues& values) -> std::unique_ptr<Node> {
-      if constexpr (kTyped) {
-        P p = assign_params<P>(values);
-        NodeDecl d;
-        auto ports = NodeT::declare(d, p);
-        return std::make_unique<NodeT>(p, std::move(ports));
-      } else {
-        return std::make_unique<NodeT>(assign_params<P>(values));
-      }
+      P p = assign_params<P>(values);
+      NodeDecl d;  // the same declaration the loader checked: the handles' indices match it
+      auto ports = NodeT::declare(d, p);
+      return std::make_unique<NodeT>(p, std::move(ports));
     };
     NodeRegistry::instance().add(std::move(info));
   }
 };
 
+// __COUNTER__, not __LINE__: the names stay unique when several files compile as one unity unit.
 #define AFFORDFLOW_REGISTER_NODE(NodeT) \
-  static const ::affordflow::NodeRegistration<NodeT> AFFORDFLOW_CONCAT(af_node_reg_, __LINE__) {}
+  static const ::affordflow::NodeRegistration<NodeT> AFFORDFLOW_CONCAT(af_node_reg_, __COUNTER__) {}
 
 }  // namespace affordflow
