@@ -3,7 +3,6 @@ add_executable(learning_tests
   test_architectures.cpp
   test_dataset.cpp
   test_evaluation.cpp
-  test_experiment_nodes.cpp
   test_grnn.cpp
   test_kmeans.cpp
   test_nodes.cpp
@@ -13,6 +12,11 @@ add_executable(learning_tests
 )
 target_link_libraries(learning_tests PRIVATE affordflow::learning_algorithms affordflow::all_nodes
                                              GTest::gtest_main affordflow_warnings)
+if(TARGET affordflow_sim)
+  # The dataset assembly node and the simulator's executor (tool-poses from the simulator).
+  target_sources(learning_tests PRIVATE test_experiment_nodes.cpp)
+  target_link_libraries(learning_tests PRIVATE affordflow::sim)
+endif()
 gtest_discover_tests(learning_tests WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
                      PROPERTIES TIMEOUT 300 DISCOVERY_TIMEOUT 60)
 
