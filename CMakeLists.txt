@@ -102,6 +102,9 @@ endif()
 if(AFFORDFLOW_WITH_MCAP)
   add_subdirectory(mcap)
 endif()
+if(AFFORDFLOW_WITH_SIM AND AFFORDFLOW_WITH_DDS)
+  add_subdirectory(sim/service)  # the simulator over DDS: the one part that knows both
+endif()
 
 add_library(affordflow_all_nodes INTERFACE)
 add_library(affordflow::all_nodes ALIAS affordflow_all_nodes)

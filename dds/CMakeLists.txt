@@ -53,23 +53,6 @@ target_link_libraries(affordflow_dds
 affordflow_node_library(affordflow_dds_nodes nodes/dds_nodes.cpp nodes/edge_nodes.cpp)
 target_link_libraries(affordflow_dds_nodes PUBLIC affordflow::dds PRIVATE spdlog::spdlog)
 
-# The simulator as a DDS service (affordflow sim serve) and its client, the "dds" executor of
-# sim_action_trials: the one part that knows both the simulator and the DDS transport.
-if(TARGET affordflow_sim)
-  add_library(affordflow_sim_service STATIC src/sim_service.cpp)
-  add_library(affordflow::sim_service ALIAS affordflow_sim_service)
-  target_link_libraries(affordflow_sim_service
-    PUBLIC affordflow::dds affordflow::sim
-    PRIVATE spdlog::spdlog affordflow_warnings)
-  affordflow_node_library(affordflow_sim_service_nodes nodes/sim_executor.cpp)
-  target_link_libraries(affordflow_sim_service_nodes PUBLIC affordflow::sim_service)
-  if(TARGET affordflow_learning_algorithms)
-    # Action selection on the servers: the learning nodes' executor "sim_dds".
-    target_sources(affordflow_sim_service_nodes PRIVATE nodes/sim_dds_action_executor.cpp)
-    target_link_libraries(affordflow_sim_service_nodes PUBLIC affordflow::learning_algorithms)
-  endif()
-endif()
-
 install(FILES ${AFFORDFLOW_SCHEMA_DIR}/builtin_interfaces.idl ${AFFORDFLOW_SCHEMA_DIR}/std_msgs.idl
               ${AFFORDFLOW_SCHEMA_DIR}/sensor_msgs.idl ${AFFORDFLOW_SCHEMA_DIR}/geometry_msgs.idl
               ${AFFORDFLOW_SCHEMA_DIR}/affordflow_msgs.idl

@@ -13,6 +13,7 @@ add_library(affordflow_engine STATIC
   src/port_types.cpp
   src/registry.cpp
   src/scheduler.cpp
+  src/stop_signal.cpp
   src/testing.cpp
 )
 add_library(affordflow::engine ALIAS affordflow_engine)

@@ -12,6 +12,7 @@
 #include <stdexcept>
 #include <thread>
 
+#include "affordflow/common/parallel.h"
 #include "learning/dataset_io.h"
 #include "learning/random.h"
 
@@ -344,43 +345,18 @@ ExperimentResults run_experiment(const AffordanceDataset& ds, const ExperimentOp
   workers = std::max(1, std::min<int>(workers, static_cast<int>(jobs.size())));
   const int som_threads = std::max(1, (o.threads > 0 ? o.threads : workers) / workers);
   std::vector<JobOutput> outputs(jobs.size());
-  std::atomic<size_t> next{0};
   std::atomic<size_t> done{0};
   std::mutex progress_mutex;
-  std::exception_ptr failure;
-  std::mutex failure_mutex;
-  auto work = [&] {
-    for (;;) {
-      const size_t j = next.fetch_add(1);
-      if (j >= jobs.size()) return;
-      {
-        std::lock_guard<std::mutex> lock(failure_mutex);
-        if (failure) return;
-      }
-      try {
-        outputs[j] = evaluate(ds, o, jobs[j], som_threads);
-      } catch (...) {
-        std::lock_guard<std::mutex> lock(failure_mutex);
-        if (!failure) failure = std::current_exception();
-        return;
-      }
-      const size_t finished = done.fetch_add(1) + 1;
-      if (o.progress) {
-        std::lock_guard<std::mutex> lock(progress_mutex);
-        o.progress(std::string(split_name(jobs[j].kind)) + " " + jobs[j].preset + " " +
-                   jobs[j].split->label + " (" + std::to_string(finished) + "/" +
-                   std::to_string(jobs.size()) + ")");
-      }
+  parallel_for(jobs.size(), workers, [&](size_t j) {
+    outputs[j] = evaluate(ds, o, jobs[j], som_threads);
+    const size_t finished = done.fetch_add(1) + 1;
+    if (o.progress) {
+      std::lock_guard<std::mutex> lock(progress_mutex);
+      o.progress(std::string(split_name(jobs[j].kind)) + " " + jobs[j].preset + " " +
+                 jobs[j].split->label + " (" + std::to_string(finished) + "/" +
+                 std::to_string(jobs.size()) + ")");
     }
-  };
-  if (workers == 1) {
-    work();
-  } else {
-    std::vector<std::thread> pool;
-    for (int w = 0; w < workers; ++w) pool.emplace_back(work);
-    for (auto& t : pool) t.join();
-  }
-  if (failure) std::rethrow_exception(failure);
+  });
 
   std::map<std::pair<int, std::string>, std::vector<size_t>> by_group;
   for (size_t j = 0; j < jobs.size(); ++j) {

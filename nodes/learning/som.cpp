@@ -9,6 +9,7 @@
 #include <unordered_map>
 #include <vector>
 
+#include "affordflow/common/parallel.h"
 #include "learning/random.h"
 #include "learning/simd_matmul.h"
 
@@ -27,27 +28,10 @@ int resolve_threads(int threads) {
   return hw == 0 ? 1 : static_cast<int>(hw);
 }
 
-/// Calls f(begin, end) on `threads` contiguous slices of [0, count) in parallel (the calling
-/// thread takes the first); slices start at multiples of simd::kRowBlock. Each index is handled
-/// by one call, so work that writes only its own indices gives the same bytes for any thread
-/// count.
+/// f(begin, end) on contiguous slices of [0, count) that start at multiples of simd::kRowBlock.
 template <class F>
 void parallel_ranges(int count, int threads, const F& f) {
-  constexpr int align = simd::kRowBlock;
-  threads = std::max(1, std::min(threads, (count + align - 1) / align));
-  if (threads <= 1) {
-    if (count > 0) f(0, count);
-    return;
-  }
-  const int chunk = ((count + threads - 1) / threads + align - 1) / align * align;
-  std::vector<std::thread> pool;
-  for (int t = 1; t < threads; ++t) {
-    const int begin = t * chunk;
-    const int end = std::min(count, begin + chunk);
-    if (begin < end) pool.emplace_back([&f, begin, end] { f(begin, end); });
-  }
-  f(0, std::min(count, chunk));
-  for (auto& th : pool) th.join();
+  parallel_slices(count, threads, simd::kRowBlock, f);
 }
 
 /// Rows of `samples` as float rows [x, 1], so that a product with the columns [-2 w, |w|^2]

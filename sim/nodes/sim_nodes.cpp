@@ -5,9 +5,9 @@
 #include <filesystem>
 #include <memory>
 
+#include "affordflow/common/parallel.h"
 #include "affordflow/engine/registry.h"
 #include "affordflow/sim/camera.h"
-#include "affordflow/sim/parallel.h"
 #include "affordflow/sim/remote.h"
 #include "affordflow/sim/tool_pose.h"
 #include "affordflow/sim/world.h"

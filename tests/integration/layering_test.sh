@@ -4,7 +4,9 @@
 #     any header of sim/, e.g. sim/nodes/sim_port_types.h): the core node library builds without
 #     the simulator;
 #   - a file under engine/ includes anything of nodes/, sim/, dds/ or mcap/;
-#   - a file under nodes/ includes anything of dds/ or mcap/.
+#   - a file under nodes/ includes anything of dds/ or mcap/;
+#   - a file of the simulator (sim/, but for sim/service/, the simulator over DDS, which is the
+#     one part that knows both) includes anything of dds/ or mcap/: sim, dds and mcap are peers.
 # An include belongs to the area holding the file it names: the includer's own directory first,
 # else every file of the five areas whose path ends with the included path ("perception/icp.h" is
 # nodes/, "affordflow/sim/camera.h" is sim/); an include found in the includer's own area is
@@ -15,9 +17,7 @@ set -u
 ROOT="${1:-.}"
 cd "$ROOT" || exit 2
 
-# Known exception, to be removed after the move: the simulator service, moving to the
-# simulator's side (out of dds/). Until then these files may include the simulator.
-SIM_EXCEPTIONS="dds/src/sim_service.cpp dds/include/affordflow/dds/sim_service.h dds/nodes/sim_executor.cpp"
+SIM_EXCEPTIONS=""  # files outside sim/ allowed to include the simulator: none
 
 AREAS=(engine nodes sim dds mcap)
 for a in "${AREAS[@]}"; do
@@ -33,7 +33,7 @@ find "${AREAS[@]}" -type f | LC_ALL=C sort >"$FILES"
 
 # Include lines of the checked areas' sources: FILE:LINE:#include ...
 grep -n -H -E '^[[:space:]]*#[[:space:]]*include[[:space:]]*[<"]' \
-  $(grep -E '^(engine|nodes|dds|mcap)/.*\.(h|hpp|cpp|cc|cxx|inl)$' "$FILES") |
+  $(grep -E '^(engine|nodes|dds|mcap|sim)/.*\.(h|hpp|cpp|cc|cxx|inl)$' "$FILES") |
   awk -v files="$FILES" -v exceptions="$SIM_EXCEPTIONS" '
     function area(path) { return substr(path, 1, index(path, "/") - 1) }
     function dirname(path) { sub(/\/[^\/]*$/, "", path); return path }
@@ -68,6 +68,12 @@ grep -n -H -E '^[[:space:]]*#[[:space:]]*include[[:space:]]*[<"]' \
       }
       if (from in to) next
       where = file ":" line " includes \"" inc "\""
+      if (from == "sim") {
+        if (file !~ /^sim\/service\//)
+          for (t in to)
+            if (t == "dds" || t == "mcap") fail(where " (" t "/): sim/ and " t "/ are peers")
+        next
+      }
       if ("sim" in to && !(file in sim_exception))
         fail(where " (sim/): the simulator is above " from "/")
       if (from == "engine")
@@ -79,5 +85,5 @@ grep -n -H -E '^[[:space:]]*#[[:space:]]*include[[:space:]]*[<"]' \
     END {
       if (checked == 0) { print "FAIL: no includes found (wrong directory?)"; exit 1 }
       if (failures > 0) { print "FAIL: " failures " layering violation(s)"; exit 1 }
-      print "layering ok: " checked " includes of engine/ nodes/ dds/ mcap/ checked"
+      print "layering ok: " checked " includes of engine/ nodes/ sim/ dds/ mcap/ checked"
     }'

@@ -9,9 +9,9 @@
 #include <iostream>
 #include <map>
 
+#include "affordflow/common/parallel.h"
 #include "affordflow/sim/camera.h"
 #include "affordflow/sim/grasp.h"
-#include "affordflow/sim/parallel.h"
 #include "affordflow/sim/tool_model.h"
 #include "affordflow/sim/world.h"
 #include "cli/commands.h"
@@ -140,9 +140,9 @@ int run_accuracy(const std::string& out_path, const std::string& tools_dir, int 
   const std::vector<double> phis{-90, 0, 90};
   std::vector<sim::AccuracyRow> rows(tools.size() * phis.size());
   std::vector<int> periods(tools.size());
-  sim::parallel_for(tools.size(), threads,
-                    [&](size_t t) { periods[t] = sim::symmetry_period(tools[t]); });
-  sim::parallel_for(rows.size(), threads, [&](size_t i) {
+  parallel_for(tools.size(), threads,
+               [&](size_t t) { periods[t] = sim::symmetry_period(tools[t]); });
+  parallel_for(rows.size(), threads, [&](size_t i) {
     const sim::ToolModel& tool = tools[i / phis.size()];
     const sim::Grasp g{phis[i % phis.size()], 0};
     sim::AccuracyRow& r = rows[i];

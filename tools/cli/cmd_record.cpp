@@ -17,6 +17,7 @@
 #include "affordflow/dds/codecs.h"
 #include "affordflow/dds/participant.h"
 #include "affordflow/dds/topic_names.h"
+#include "affordflow/engine/stop_signal.h"
 #include "affordflow/mcap/ros2.h"
 #include "affordflow/mcap/writer.h"
 #include "cli/commands.h"
@@ -29,11 +30,6 @@ namespace {
 namespace ad = affordflow::dds;
 namespace fdds = eprosima::fastdds::dds;
 using Clock = std::chrono::steady_clock;
-
-std::atomic<bool> g_record_stop{false};
-extern "C" void on_record_signal(int) {
-  g_record_stop.store(true);
-}
 
 struct Recorded {
   std::string ros_topic;
@@ -82,11 +78,7 @@ void add_record_command(CLI::App& app, int* exit_code) {
   cmd->add_option("--chunk-kib", o->chunk_kib, "uncompressed chunk size, KiB")
       ->check(CLI::Range(int64_t{1}, int64_t{1} << 20));
   cmd->callback([=]() {
-    struct sigaction sa {};
-    sa.sa_handler = on_record_signal;
-    sigemptyset(&sa.sa_mask);
-    sigaction(SIGINT, &sa, nullptr);
-    sigaction(SIGTERM, &sa, nullptr);
+    install_stop_signals();
     Status s;
     auto participant = ad::Participant::create({o->domain, o->profile}, &s);
     if (!participant) {
@@ -99,7 +91,7 @@ void add_record_command(CLI::App& app, int* exit_code) {
     for (const auto& t : o->topics) wanted.push_back(ad::dds_topic_from_user(t));
     std::map<std::string, std::vector<ad::RemoteEndpoint>> writers;
     const auto until = Clock::now() + std::chrono::duration<double>(o->wait);
-    while (!g_record_stop.load()) {
+    while (stop_signals() == 0) {
       writers.clear();
       for (const auto& e : participant->remote_endpoints())
         if (e.writer) writers[e.topic].push_back(e);
@@ -201,7 +193,7 @@ void add_record_command(CLI::App& app, int* exit_code) {
     const auto start = Clock::now();
     uint64_t total = 0;
     std::vector<uint8_t> bytes;
-    while (wr.ok() && !g_record_stop.load()) {
+    while (wr.ok() && stop_signals() == 0) {
       if (o->duration > 0 && Clock::now() - start >= std::chrono::duration<double>(o->duration))
         break;
       if (o->count > 0 && total >= o->count) break;

@@ -13,6 +13,7 @@
 
 #include "affordflow/engine/graph.h"
 #include "affordflow/engine/scheduler.h"
+#include "affordflow/engine/stop_signal.h"
 #include "affordflow/mcap/reader.h"
 #include "cli/commands.h"
 
@@ -21,11 +22,6 @@ namespace affordflow::cli {
 namespace fs = std::filesystem;
 
 namespace {
-
-std::atomic<int> g_replay_stop{0};
-extern "C" void on_replay_signal(int) {
-  g_replay_stop.fetch_add(1);
-}
 
 std::string quote(const std::string& s) {
   std::string q = "\"";
@@ -222,15 +218,10 @@ void add_replay_command(CLI::App& app, int* exit_code) {
       *exit_code = 1;
       return;
     }
-    struct sigaction sa {};
-    sa.sa_handler = on_replay_signal;
-    sigemptyset(&sa.sa_mask);
-    sigaction(SIGINT, &sa, nullptr);
-    sigaction(SIGTERM, &sa, nullptr);
     RunOptions options;
     options.threads = o->threads;
     options.run_dir = run_dir;
-    options.stop_requests = &g_replay_stop;
+    options.stop_requests = install_stop_signals();
     RunSummary summary = run_graph(graph, options);
     std::ofstream(fs::path(run_dir) / "summary.json") << summary.to_json() << "\n";
     if (!o->quiet) {

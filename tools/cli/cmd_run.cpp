@@ -19,6 +19,7 @@
 #endif
 #include "affordflow/engine/graph.h"
 #include "affordflow/engine/scheduler.h"
+#include "affordflow/engine/stop_signal.h"
 #include "cli/commands.h"
 #include "cli/supervisor.h"
 
@@ -27,21 +28,6 @@ namespace affordflow::cli {
 namespace fs = std::filesystem;
 
 namespace {
-
-std::atomic<int> g_stop_requests{0};
-
-extern "C" void on_stop_signal(int) {
-  g_stop_requests.fetch_add(1);
-}
-
-void install_signal_handlers() {
-  struct sigaction sa {};
-  sa.sa_handler = on_stop_signal;
-  sigemptyset(&sa.sa_mask);
-  sa.sa_flags = 0;
-  sigaction(SIGINT, &sa, nullptr);
-  sigaction(SIGTERM, &sa, nullptr);
-}
 
 std::string default_run_dir(const std::string& graph_name) {
   std::time_t t = std::time(nullptr);
@@ -202,11 +188,11 @@ void add_run_command(CLI::App& app, int* exit_code) {
         std::cerr << ", and " << kMainProcess << " (this one, pid " << ::getpid() << ")\n";
       }
     }
-    install_signal_handlers();
+    std::atomic<int>* stop_requests = install_stop_signals();
     RunOptions options;
     options.threads = *threads;
     options.run_dir = run_dir;
-    options.stop_requests = &g_stop_requests;
+    options.stop_requests = stop_requests;
     const bool tty = isatty(STDERR_FILENO) != 0;
     options.progress_period_s = tty ? 0.25 : 5.0;
     bool progress_shown = false;
@@ -235,7 +221,7 @@ void add_run_command(CLI::App& app, int* exit_code) {
     std::thread supervision;
     if (supervising)
       supervision =
-          std::thread([&] { supervisor.run(&g_stop_requests, std::chrono::milliseconds(10000)); });
+          std::thread([&] { supervisor.run(stop_requests, std::chrono::milliseconds(10000)); });
     RunSummary summary = run_graph(part, options);
     if (progress_shown) std::cerr << "\n";
     if (supervising) {

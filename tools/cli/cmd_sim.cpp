@@ -9,7 +9,7 @@
 #include <iostream>
 
 #ifdef AFFORDFLOW_WITH_SIM_SERVICE
-#include "affordflow/dds/sim_service.h"
+#include "affordflow/sim_service/server.h"
 #endif
 #include "affordflow/sim/camera.h"
 #include "affordflow/sim/tool_model.h"
@@ -235,11 +235,11 @@ void add_sim_command(CLI::App& app, int* exit_code) {
         *exit_code = 2;
         return;
       }
-      dds::SimServerOptions o;
+      sim_service::SimServerOptions o;
       o.domain = a->domain;
       o.profile = a->profile;
       o.name = a->name;
-      *exit_code = dds::serve_simulator(o, a->workers);
+      *exit_code = sim_service::serve_simulator(o, a->workers);
     });
   }
 #endif

@@ -17,6 +17,7 @@
 #include "affordflow/dds/codecs.h"
 #include "affordflow/dds/participant.h"
 #include "affordflow/dds/topic_names.h"
+#include "affordflow/engine/stop_signal.h"
 #include "cli/commands.h"
 
 namespace affordflow::cli {
@@ -26,19 +27,6 @@ namespace {
 namespace ad = affordflow::dds;
 namespace fdds = eprosima::fastdds::dds;
 using Clock = std::chrono::steady_clock;
-
-std::atomic<bool> g_topics_stop{false};
-extern "C" void on_topics_signal(int) {
-  g_topics_stop.store(true);
-}
-
-void install_topics_signals() {
-  struct sigaction sa {};
-  sa.sa_handler = on_topics_signal;
-  sigemptyset(&sa.sa_mask);
-  sigaction(SIGINT, &sa, nullptr);
-  sigaction(SIGTERM, &sa, nullptr);
-}
 
 struct CommonOptions {
   int domain = -1;
@@ -89,7 +77,7 @@ std::vector<ad::RemoteEndpoint> wait_for_publisher(const ad::Participant& p,
         if (e.writer && e.topic == dds_topic) writers.push_back(e);
       return writers;
     }
-    if (g_topics_stop.load() || Clock::now() >= until) return {};
+    if (stop_signals() > 0 || Clock::now() >= until) return {};
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }
 }
@@ -243,7 +231,7 @@ void add_topics_command(CLI::App& app, int* exit_code) {
     cmd->add_option("--points", *points, "points (or values) shown per message")
         ->check(CLI::Range(0, 1000));
     cmd->callback([=]() {
-      install_topics_signals();
+      install_stop_signals();
       auto p = open_participant(*o);
       if (!p) {
         *exit_code = 1;
@@ -254,7 +242,7 @@ void add_topics_command(CLI::App& app, int* exit_code) {
       int received = 0;
       auto last = Clock::now();
       fdds::SampleInfo info;
-      while (!g_topics_stop.load() && (*count == 0 || received < *count)) {
+      while (stop_signals() == 0 && (*count == 0 || received < *count)) {
         if (r.reader->take_next_sample(r.sample.get(), &info) == ReturnCode_t::RETCODE_OK) {
           if (!info.valid_data) continue;
           ++received;
@@ -272,7 +260,7 @@ void add_topics_command(CLI::App& app, int* exit_code) {
       const uint64_t bad = p->undecodable(r.codec->dds_type());
       if (bad > 0) std::cerr << "warning: " << bad << " undecodable message(s) dropped\n";
       p->subscriber()->delete_datareader(r.reader);
-      *exit_code = (*count == 0 || received >= *count || g_topics_stop.load()) ? 0 : 1;
+      *exit_code = (*count == 0 || received >= *count || stop_signals() > 0) ? 0 : 1;
       if (*exit_code != 0)
         std::cerr << "error: " << received << " of " << *count
                   << " message(s) within the timeout\n";
@@ -296,7 +284,7 @@ void add_topics_command(CLI::App& app, int* exit_code) {
     cmd->add_option("--timeout", *timeout, "give up when no publisher appears within this long (s)")
         ->check(CLI::Range(0.1, 86400.0));
     cmd->callback([=]() {
-      install_topics_signals();
+      install_stop_signals();
       auto p = open_participant(*o);
       if (!p) {
         *exit_code = 1;
@@ -309,7 +297,7 @@ void add_topics_command(CLI::App& app, int* exit_code) {
       auto next_print = start + std::chrono::seconds(1);
       uint64_t total = 0;
       fdds::SampleInfo info;
-      while (!g_topics_stop.load()) {
+      while (stop_signals() == 0) {
         const auto now = Clock::now();
         if (*duration > 0 && now - start > std::chrono::duration<double>(*duration)) break;
         while (r.reader->take_next_sample(r.sample.get(), &info) == ReturnCode_t::RETCODE_OK) {

@@ -21,9 +21,12 @@
 #include <sstream>
 #include <thread>
 
-#include "affordflow/dds/sim_service.h"
+#include "affordflow/dds/participant.h"
 #include "affordflow/sim/tool_model.h"
 #include "affordflow/sim/world.h"
+#include "affordflow/sim_service/client.h"
+#include "affordflow/sim_service/server.h"
+#include "affordflow/sim_service/topics.h"
 #include "affordflow_msgsPubSubTypes.h"
 #ifdef AFFORDFLOW_HAVE_LEARNING
 #include "learning/evaluation.h"
@@ -31,6 +34,8 @@
 
 namespace affordflow::dds {
 namespace {
+
+using namespace affordflow::sim_service;
 
 namespace fs = std::filesystem;
 namespace msg = affordflow_msgs::msg;

@@ -4,11 +4,11 @@ target_link_libraries(mcap_format_tests PRIVATE affordflow::mcap GTest::gtest_ma
 gtest_discover_tests(mcap_format_tests WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
                      PROPERTIES TIMEOUT 300 DISCOVERY_TIMEOUT 60)
 
-# Message types, codecs and nodes (need the DDS area's generated types; views from the simulator).
-if(TARGET affordflow_mcap_codecs AND TARGET affordflow_sim)
+# Message types, codecs and nodes (need the DDS area's generated types).
+if(TARGET affordflow_mcap_codecs)
   add_executable(mcap_message_tests test_messages.cpp)
   target_link_libraries(mcap_message_tests PRIVATE affordflow::mcap_codecs affordflow::dds
-                        affordflow::sim affordflow::all_nodes GTest::gtest_main affordflow_warnings)
+                        affordflow::all_nodes GTest::gtest_main affordflow_warnings)
   gtest_discover_tests(mcap_message_tests WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
                        PROPERTIES TIMEOUT 120 DISCOVERY_TIMEOUT 60)
 endif()

@@ -17,7 +17,7 @@
 #include "affordflow/mcap/reader.h"
 #include "affordflow/mcap/ros2.h"
 #include "affordflow/mcap/writer.h"
-#include "affordflow/sim/camera.h"
+#include "affordflow/types/camera_view.h"
 #include "affordflow/types/feature_vector.h"
 #include "affordflow/types/image.h"
 #include "affordflow/types/point_cloud.h"
@@ -333,7 +333,7 @@ TEST(McapPortCodecs, RoundTrips) {
       EXPECT_FALSE(c->decode(bytes.data(), cut, &out).ok()) << cut;
   }
   {
-    sim::View v;
+    CameraView v;
     v.depth = Image(4, 3, PixelFormat::kDepth32F);
     v.depth.data[5] = 7;
     v.label = Image(4, 3, PixelFormat::kLabel16);
@@ -345,9 +345,9 @@ TEST(McapPortCodecs, RoundTrips) {
     v.T_robot_camera.translation() = Eigen::Vector3d(0.1, -0.2, 0.3);
     auto c = make_port_codec("CameraView");
     ASSERT_TRUE(c);
-    ASSERT_TRUE(c->encode(make_packet<sim::View>(v, 16 * 3 + 2), bytes).ok());
+    ASSERT_TRUE(c->encode(make_packet<CameraView>(v, view_timestamp(3, 2)), bytes).ok());
     ASSERT_TRUE(c->decode(bytes.data(), bytes.size(), &out).ok());
-    const auto& w = out.get<sim::View>();
+    const auto& w = out.get<CameraView>();
     EXPECT_EQ(out.timestamp_ns, 50);
     EXPECT_EQ(w.depth.data, v.depth.data);
     EXPECT_EQ(w.depth.format, PixelFormat::kDepth32F);

@@ -2,10 +2,10 @@
 // (sim_action_trials executor: dds).
 #include <stdexcept>
 
-#include "affordflow/dds/sim_service.h"
 #include "affordflow/sim/remote.h"
+#include "affordflow/sim_service/client.h"
 
-namespace affordflow::dds {
+namespace affordflow::sim_service {
 namespace {
 
 const bool kRegistered = [] {
@@ -20,4 +20,4 @@ const bool kRegistered = [] {
 }();
 
 }  // namespace
-}  // namespace affordflow::dds
+}  // namespace affordflow::sim_service

@@ -6,10 +6,10 @@
 #include <memory>
 #include <stdexcept>
 
-#include "affordflow/dds/sim_service.h"
+#include "affordflow/sim_service/client.h"
 #include "learning/evaluation.h"
 
-namespace affordflow::dds {
+namespace affordflow::sim_service {
 namespace {
 
 learning::ActionExecutor dds_executor(const AffordanceDataset& ds) {
@@ -33,4 +33,4 @@ const bool kRegistered = [] {
 }();
 
 }  // namespace
-}  // namespace affordflow::dds
+}  // namespace affordflow::sim_service

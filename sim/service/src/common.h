@@ -1,0 +1,151 @@
+// What the simulator service's server, supervisor and client share: the topics' type support
+// that drops undecodable samples, their QoS, request checks and the stop signal (internal).
+#pragma once
+
+#include <unistd.h>
+#include <fastdds/dds/publisher/DataWriter.hpp>
+#include <fastdds/dds/publisher/qos/DataWriterQos.hpp>
+#include <fastdds/dds/subscriber/DataReader.hpp>
+#include <fastdds/dds/subscriber/DataReaderListener.hpp>
+#include <fastdds/dds/subscriber/SampleInfo.hpp>
+#include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
+
+#include <sys/wait.h>
+#include <algorithm>
+#include <charconv>
+#include <chrono>
+#include <cmath>
+#include <condition_variable>
+#include <csignal>
+#include <cstdio>
+#include <deque>
+#include <map>
+#include <mutex>
+#include <random>
+#include <set>
+#include <thread>
+#include <vector>
+
+#include "affordflow/dds/participant.h"
+#include "affordflow/engine/stop_signal.h"
+#include "affordflow_msgsPubSubTypes.h"
+
+namespace affordflow::sim_service::detail {
+
+using namespace affordflow::dds;  // Participant, FailureCounter, fdds, resolve_domain ...
+namespace msg = affordflow_msgs::msg;
+
+using Clock = std::chrono::steady_clock;
+
+constexpr int32_t kDepth = 1024;  // history of the request and result topics
+/// A request unanswered this long by a server that still sends heartbeats is sent again (a
+/// backstop: requests are reliable, and a window's worth of actions takes well under a second).
+constexpr std::chrono::seconds kRequestTimeout{15};
+
+/// The generated type support with a deserialize() that never throws (fastcdr throws e.g. for a
+/// boolean byte other than 0/1) and counts what it drops. The service's messages hold strings and
+/// scalars only, whose lengths fastcdr checks against the payload.
+template <class PubSub>
+class GuardedPubSub : public PubSub {
+ public:
+  explicit GuardedPubSub(FailureCounter failures) : failures_(std::move(failures)) {}
+  bool deserialize(eprosima::fastrtps::rtps::SerializedPayload_t* payload, void* data) override {
+    bool ok = false;
+    try {
+      ok = PubSub::deserialize(payload, data);
+    } catch (...) {
+      ok = false;
+    }
+    if (!ok && failures_) failures_->fetch_add(1, std::memory_order_relaxed);
+    return ok;
+  }
+
+ private:
+  FailureCounter failures_;
+};
+
+template <class PubSub>
+std::string type_name() {
+  PubSub probe;
+  return probe.getName();
+}
+
+template <class PubSub>
+fdds::Topic* service_topic(Participant& p, const char* name, Status* status) {
+  fdds::Topic* t = p.topic(
+      name, type_name<PubSub>(),
+      [](FailureCounter c) { return fdds::TypeSupport(new GuardedPubSub<PubSub>(std::move(c))); },
+      status);
+  if (t) p.expect(name, type_name<PubSub>());
+  return t;
+}
+
+template <class Qos>
+void work_qos(Qos& q) {
+  q.reliability().kind = fdds::RELIABLE_RELIABILITY_QOS;
+  // Transient-local: an endpoint matched a moment after a sample was written still gets it
+  // (a client may hear a server's heartbeat before its request writer matched the server).
+  q.durability().kind = fdds::TRANSIENT_LOCAL_DURABILITY_QOS;
+  q.history().kind = fdds::KEEP_LAST_HISTORY_QOS;
+  q.history().depth = kDepth;
+  q.resource_limits().max_instances = 1;
+  q.resource_limits().max_samples = kDepth;
+  q.resource_limits().max_samples_per_instance = kDepth;
+}
+
+template <class Qos>
+void status_qos(Qos& q) {
+  q.reliability().kind = fdds::RELIABLE_RELIABILITY_QOS;
+  q.durability().kind = fdds::VOLATILE_DURABILITY_QOS;
+  q.history().kind = fdds::KEEP_LAST_HISTORY_QOS;
+  q.history().depth = 16;
+}
+
+inline std::string host_name() {
+  char buf[256] = {};
+  if (::gethostname(buf, sizeof buf - 1) != 0 || !buf[0]) return "host";
+  return buf;
+}
+
+inline std::string default_server_name() {
+  return host_name() + ":" + std::to_string(::getpid());
+}
+
+/// Empty when the request can be executed, else why not.
+inline std::string check_request(const msg::ActionRequest& r) {
+  if (r.action() != "drag" && r.action() != "pull")
+    return "action '" + r.action() + "' is not drag or pull";
+  if (!std::isfinite(r.phi_deg()) || std::abs(r.phi_deg()) > 180)
+    return "phi_deg outside -180..180";
+  if (!std::isfinite(r.delta_cm()) || std::abs(r.delta_cm()) > 10)
+    return "delta_cm outside -10..10";
+  if (!std::isfinite(r.param()) || std::abs(r.param()) > 1e6) return "param is not finite";
+  if (r.action() == "pull" && std::abs(r.param()) > 20) return "pull alpha_cm outside -20..20";
+  return "";
+}
+
+template <class Entity>
+void delete_reader(Participant& p, Entity*& r) {
+  if (!r) return;
+  r->set_listener(nullptr);
+  p.subscriber()->delete_datareader(r);
+  r = nullptr;
+}
+
+template <class Entity>
+void delete_writer(Participant& p, Entity*& w) {
+  if (!w) return;
+  p.publisher()->delete_datawriter(w);
+  w = nullptr;
+}
+
+/// SIGINT/SIGTERM (the process-wide counter) or `stop` ask the server loop to end.
+inline void install_stop_handlers() {
+  install_stop_signals();
+}
+
+inline bool stop_asked(const std::atomic<bool>* stop) {
+  return stop_signals() > 0 || (stop && stop->load());
+}
+
+}  // namespace affordflow::sim_service::detail
