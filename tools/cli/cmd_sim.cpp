@@ -4,6 +4,10 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include <unistd.h>
+
+#include <chrono>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -11,10 +15,12 @@
 #ifdef AFFORDFLOW_WITH_SIM_SERVICE
 #include "affordflow/sim_service/server.h"
 #endif
+#include "affordflow/engine/stop_signal.h"
 #include "affordflow/sim/camera.h"
 #include "affordflow/sim/tool_model.h"
 #include "affordflow/sim/world.h"
 #include "cli/commands.h"
+#include "cli/supervisor.h"
 
 namespace affordflow::cli {
 
@@ -235,11 +241,44 @@ void add_sim_command(CLI::App& app, int* exit_code) {
         *exit_code = 2;
         return;
       }
+      std::atomic<int>* stop_requests = install_stop_signals();
+      if (a->workers > 1) {
+        // One server per process (the simulator steps one world at a time per process), each
+        // this executable again with one worker, under the supervisor that runs a graph's
+        // processes: output prefixed by worker, all stopped when one fails or on SIGINT/SIGTERM,
+        // and none left behind when this process dies.
+        std::string base = a->name;
+        if (base.empty()) {
+          char host[256] = {};
+          if (::gethostname(host, sizeof host - 1) != 0 || !host[0]) std::strcpy(host, "host");
+          base = std::string(host) + ":" + std::to_string(::getpid());
+        }
+        std::vector<ChildProcess> children;
+        for (int k = 0; k < a->workers; ++k) {
+          ChildProcess c;
+          c.name = base + "/" + std::to_string(k);
+          c.args = {"sim", "serve", "--workers", "1", "--name", c.name};
+          if (a->domain >= 0) c.args.insert(c.args.end(), {"--domain", std::to_string(a->domain)});
+          if (!a->profile.empty()) c.args.insert(c.args.end(), {"--dds-profile", a->profile});
+          for (const auto& t : a->tools) c.args.insert(c.args.end(), {"--tools", t});
+          children.push_back(std::move(c));
+        }
+        Supervisor supervisor;
+        std::string error;
+        if (!supervisor.start(std::move(children), &error)) {
+          std::fprintf(stderr, "error: sim serve: %s\n", error.c_str());
+          *exit_code = 1;
+          return;
+        }
+        supervisor.run(stop_requests, std::chrono::milliseconds(10000));
+        *exit_code = supervisor.any_failed() ? 1 : 0;
+        return;
+      }
       sim_service::SimServerOptions o;
       o.domain = a->domain;
       o.profile = a->profile;
       o.name = a->name;
-      *exit_code = sim_service::serve_simulator(o, a->workers);
+      *exit_code = sim_service::serve_simulator(o);
     });
   }
 #endif

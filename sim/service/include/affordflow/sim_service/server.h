@@ -1,5 +1,4 @@
-// The simulator service's server and the supervisor of its worker processes (topics.h has the
-// protocol).
+// The simulator service's server (topics.h has the protocol).
 #pragma once
 
 #include <atomic>
@@ -42,10 +41,10 @@ class SimServer {
   std::unique_ptr<Impl> impl_;
 };
 
-/// `affordflow sim serve`: `workers` servers, each its own process (named NAME/0 ...; with one
-/// worker, this process and NAME), until SIGINT or SIGTERM (or `stop` becomes true). Returns the
-/// exit code: 0 after a requested stop, 1 when a server could not start or a worker failed.
-int serve_simulator(const SimServerOptions& options, int workers,
-                    const std::atomic<bool>* stop = nullptr);
+/// `affordflow sim serve`: one server in this process (named options.name, default hostname:pid)
+/// until SIGINT or SIGTERM (or `stop` becomes true), with a line on stderr when it starts and
+/// stops. Returns the exit code: 0 after a requested stop, 1 when the server could not start.
+/// (`--workers N` runs N such processes under the CLI's process supervisor.)
+int serve_simulator(const SimServerOptions& options, const std::atomic<bool>* stop = nullptr);
 
 }  // namespace affordflow::sim_service
