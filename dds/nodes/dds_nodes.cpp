@@ -20,21 +20,12 @@
 #include "affordflow/dds/participant.h"
 #include "affordflow/dds/topic_names.h"
 #include "affordflow/engine/registry.h"
+#include "typed_emitter.h"
 
 namespace affordflow::dds {
 namespace {
 
 using Clock = std::chrono::steady_clock;
-
-/// Emits a decoded packet on the output chosen by the parameters.
-using Emitter = std::function<void(ProcessContext&, Packet)>;
-/// Adds the emitter of `port` under its port type's name.
-template <class T>
-void add_emitter(std::map<std::string, Emitter>& by_type, OutputPort<T> port) {
-  by_type[PortType<T>::name] = [port](ProcessContext& ctx, Packet packet) {
-    ctx.emit(port, std::move(packet));
-  };
-}
 
 std::string codec_types_text() {
   std::string s;
@@ -308,12 +299,7 @@ class DdsSubscribe : public Node {
   }
   DdsSubscribe(const Params& p, Ports ports) : p_(p) {
     // The output of the declared `type` (one_of() admits only these four).
-    std::map<std::string, Emitter> by_type;
-    add_emitter(by_type, ports.cloud);
-    add_emitter(by_type, ports.image);
-    add_emitter(by_type, ports.record);
-    add_emitter(by_type, ports.features);
-    if (auto it = by_type.find(p_.type); it != by_type.end()) emit_ = it->second;
+    emit_ = emitter_for(p_.type, ports.cloud, ports.image, ports.record, ports.features);
   }
   ~DdsSubscribe() override { close(); }
 

@@ -26,14 +26,12 @@
 #include "affordflow/dds/placement.h"
 #include "affordflow/engine/graph.h"
 #include "affordflow/engine/registry.h"
+#include "typed_emitter.h"
 
 namespace affordflow::dds {
 namespace {
 
 using Clock = std::chrono::steady_clock;
-
-/// Emits a decoded packet on the output chosen by the parameters.
-using Emitter = std::function<void(ProcessContext&, Packet)>;
 
 eprosima::fastrtps::Duration_t duration(double seconds) {
   const auto ms = static_cast<int64_t>(seconds * 1000);
@@ -248,13 +246,6 @@ OutputBuilder<T> typed_output(NodeDecl& d) {
   const std::string type = PortType<T>::name;
   return d.output<T>(type, "packets of type " + type);
 }
-/// Adds the emitter of `port` under its port type's name.
-template <class T>
-void add_emitter(std::map<std::string, Emitter>& by_type, OutputPort<T> port) {
-  by_type[PortType<T>::name] = [port](ProcessContext& ctx, Packet packet) {
-    ctx.emit(port, std::move(packet));
-  };
-}
 
 struct ReceiveParams {
   std::string topic;
@@ -297,12 +288,7 @@ class ProcessEdgeReceive : public Node {
             typed_output<Record>(d)};
   }
   ProcessEdgeReceive(const Params& p, Ports ports) : p_(p) {
-    std::map<std::string, Emitter> by_type;
-    add_emitter(by_type, ports.features);
-    add_emitter(by_type, ports.image);
-    add_emitter(by_type, ports.cloud);
-    add_emitter(by_type, ports.record);
-    if (auto it = by_type.find(p_.type); it != by_type.end()) emit_ = it->second;
+    emit_ = emitter_for(p_.type, ports.features, ports.image, ports.cloud, ports.record);
   }
   ~ProcessEdgeReceive() override { close(); }
 
