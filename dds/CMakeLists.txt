@@ -40,6 +40,8 @@ set_target_properties(affordflow_dds_types PROPERTIES POSITION_INDEPENDENT_CODE 
 
 add_library(affordflow_dds STATIC
   src/codecs.cpp
+  src/conversions.cpp
+  src/edge_qos.cpp
   src/participant.cpp
   src/placement.cpp
   src/topic_names.cpp

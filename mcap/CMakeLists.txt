@@ -17,17 +17,17 @@ add_library(affordflow::mcap ALIAS affordflow_mcap)
 target_include_directories(affordflow_mcap PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 target_link_libraries(affordflow_mcap PRIVATE PkgConfig::ZSTD PkgConfig::LZ4 ZLIB::ZLIB affordflow_warnings)
 
-# Message codecs, provenance and the graph nodes (mcap_record, mcap_source): they use the DDS
-# area's CDR types and codecs.
+# Provenance and the graph nodes (mcap_record, mcap_source): messages go through the DDS area's
+# codecs (dds/codecs.h), the one message layer of DDS and MCAP.
 if(TARGET affordflow_dds)
-  add_library(affordflow_mcap_codecs STATIC nodes/port_codecs.cpp nodes/provenance.cpp)
-  add_library(affordflow::mcap_codecs ALIAS affordflow_mcap_codecs)
-  target_include_directories(affordflow_mcap_codecs PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/nodes>)
-  target_link_libraries(affordflow_mcap_codecs
+  add_library(affordflow_mcap_provenance STATIC nodes/provenance.cpp)
+  add_library(affordflow::mcap_provenance ALIAS affordflow_mcap_provenance)
+  target_include_directories(affordflow_mcap_provenance PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/nodes>)
+  target_link_libraries(affordflow_mcap_provenance
     PUBLIC affordflow::mcap affordflow::engine
-    PRIVATE affordflow::dds yaml-cpp affordflow_warnings)
-  target_compile_definitions(affordflow_mcap_codecs PRIVATE AFFORDFLOW_VERSION="${PROJECT_VERSION}")
+    PRIVATE yaml-cpp affordflow_warnings)
+  target_compile_definitions(affordflow_mcap_provenance PRIVATE AFFORDFLOW_VERSION="${PROJECT_VERSION}")
   affordflow_node_library(affordflow_mcap_nodes nodes/mcap_nodes.cpp)
-  target_link_libraries(affordflow_mcap_nodes PUBLIC affordflow::mcap_codecs
-                        PRIVATE affordflow::dds spdlog::spdlog)
+  target_link_libraries(affordflow_mcap_nodes PUBLIC affordflow::mcap_provenance affordflow::dds
+                        PRIVATE spdlog::spdlog)
 endif()

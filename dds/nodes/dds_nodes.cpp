@@ -1,11 +1,16 @@
 // Graph endpoints on DDS topics: dds_publish (any port type with a codec -> topic) and
 // dds_subscribe (topic -> an output of a declared type).
 #include <spdlog/spdlog.h>
+#include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/publisher/DataWriter.hpp>
+#include <fastdds/dds/publisher/Publisher.hpp>
 #include <fastdds/dds/publisher/qos/DataWriterQos.hpp>
 #include <fastdds/dds/subscriber/DataReader.hpp>
 #include <fastdds/dds/subscriber/SampleInfo.hpp>
+#include <fastdds/dds/subscriber/Subscriber.hpp>
 #include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
+#include <fastdds/dds/topic/Topic.hpp>
+#include <fastdds/dds/topic/TypeSupport.hpp>
 
 #include <algorithm>
 #include <chrono>
@@ -20,6 +25,10 @@
 #include "affordflow/dds/participant.h"
 #include "affordflow/dds/topic_names.h"
 #include "affordflow/engine/registry.h"
+#include "affordflow/types/camera_view.h"
+#include "affordflow/types/image.h"
+#include "affordflow/types/point_cloud.h"
+#include "affordflow/types/record.h"
 #include "typed_emitter.h"
 
 namespace affordflow::dds {
@@ -95,8 +104,8 @@ struct PublishParams : EndpointParams {
   void visit(V& v) {
     visit_endpoint(v);
     v("type", type,
-      "port type expected on the input (PointCloud, Image, Record, FeatureVector); empty = the "
-      "type of the first packet");
+      "port type expected on the input (PointCloud, Image, Record, FeatureVector, CameraView); "
+      "empty = the type of the first packet");
     v("wait_for_subscribers", wait_for_subscribers,
       "before the first message, wait until this many subscribers have matched", range(0, 1000));
     v("wait_timeout_s", wait_timeout_s,
@@ -255,8 +264,8 @@ struct SubscribeParams : EndpointParams {
     visit_endpoint(v);
     v("type", type,
       "port type of the topic's messages; packets leave on the output of that type (cloud, "
-      "image, record, features)",
-      one_of({"PointCloud", "Image", "Record", "FeatureVector"}));
+      "image, record, features, view)",
+      one_of({"PointCloud", "Image", "Record", "FeatureVector", "CameraView"}));
     v("count", count, "stop after this many messages; 0 = no limit", at_least(0));
     v("idle_timeout_s", idle_timeout_s,
       "stop when no message came for this long (from the start, then from the last message); "
@@ -281,6 +290,7 @@ class DdsSubscribe : public Node {
     OutputPort<Image> image;
     OutputPort<Record> record;
     OutputPort<FeatureVector> features;
+    OutputPort<CameraView> view;
   };
   static Ports declare(NodeDecl& d, const Params&) {
     d.category("dds").doc(
@@ -295,11 +305,15 @@ class DdsSubscribe : public Node {
                 .frame_from_param("frame"),
             d.output<Record>("record", "type Record: affordflow_msgs/Record messages"),
             d.output<FeatureVector>("features",
-                                    "type FeatureVector: affordflow_msgs/FeatureVector messages")};
+                                    "type FeatureVector: affordflow_msgs/FeatureVector messages"),
+            d.output<CameraView>("view",
+                                 "type CameraView: affordflow_msgs/CameraView messages (depth, "
+                                 "labels, colour, intrinsics, poses)")};
   }
   DdsSubscribe(const Params& p, Ports ports) : p_(p) {
-    // The output of the declared `type` (one_of() admits only these four).
-    emit_ = emitter_for(p_.type, ports.cloud, ports.image, ports.record, ports.features);
+    // The output of the declared `type` (one_of() admits only the codecs' types).
+    emit_ =
+        emitter_for(p_.type, ports.cloud, ports.image, ports.record, ports.features, ports.view);
   }
   ~DdsSubscribe() override { close(); }
 

@@ -7,11 +7,16 @@
 // marker, and fails when no sender appears (start_timeout_s) or the sender disappears without
 // one (lost_timeout_s).
 #include <spdlog/spdlog.h>
+#include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/publisher/DataWriter.hpp>
+#include <fastdds/dds/publisher/Publisher.hpp>
 #include <fastdds/dds/publisher/qos/DataWriterQos.hpp>
 #include <fastdds/dds/subscriber/DataReader.hpp>
 #include <fastdds/dds/subscriber/SampleInfo.hpp>
+#include <fastdds/dds/subscriber/Subscriber.hpp>
 #include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
+#include <fastdds/dds/topic/Topic.hpp>
+#include <fastdds/dds/topic/TypeSupport.hpp>
 
 #include <chrono>
 #include <functional>
@@ -26,6 +31,8 @@
 #include "affordflow/dds/placement.h"
 #include "affordflow/engine/graph.h"
 #include "affordflow/engine/registry.h"
+#include "affordflow/types/camera_view.h"
+#include "affordflow/types/record.h"
 #include "typed_emitter.h"
 
 namespace affordflow::dds {
@@ -274,6 +281,7 @@ class ProcessEdgeReceive : public Node {
   /// One output per codec port type, named by the type, in codec_port_types() order (the
   /// placement wires the output named by the edge's type).
   struct Ports {
+    OutputPort<CameraView> view;
     OutputPort<FeatureVector> features;
     OutputPort<Image> image;
     OutputPort<PointCloud> cloud;
@@ -284,11 +292,12 @@ class ProcessEdgeReceive : public Node {
         "The other end of an edge between processes, inserted by process placement (`process:`): "
         "emits the edge's packets (timestamps kept, in order) and ends at the sender's end "
         "marker.");
-    return {typed_output<FeatureVector>(d), typed_output<Image>(d), typed_output<PointCloud>(d),
-            typed_output<Record>(d)};
+    return {typed_output<CameraView>(d), typed_output<FeatureVector>(d), typed_output<Image>(d),
+            typed_output<PointCloud>(d), typed_output<Record>(d)};
   }
   ProcessEdgeReceive(const Params& p, Ports ports) : p_(p) {
-    emit_ = emitter_for(p_.type, ports.features, ports.image, ports.cloud, ports.record);
+    emit_ =
+        emitter_for(p_.type, ports.view, ports.features, ports.image, ports.cloud, ports.record);
   }
   ~ProcessEdgeReceive() override { close(); }
 

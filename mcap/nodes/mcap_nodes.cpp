@@ -14,6 +14,7 @@
 #include <thread>
 #include <vector>
 
+#include "affordflow/dds/codecs.h"
 #include "affordflow/dds/topic_names.h"
 #include "affordflow/engine/node.h"
 #include "affordflow/engine/params.h"
@@ -23,7 +24,6 @@
 #include "affordflow/mcap/ros2.h"
 #include "affordflow/mcap/writer.h"
 #include "affordflow/types/camera_view.h"
-#include "port_codecs.h"
 #include "provenance.h"
 
 namespace affordflow::mcap_nodes {
@@ -119,7 +119,7 @@ class McapRecord : public Node {
         Status s = make_channel(i, p);
         if (!s.ok()) return s;
       }
-      Status s = codecs_[i]->encode(p, buffer_);
+      Status s = codecs_[i]->encode_cdr(p, buffer_);
       if (!s.ok()) return Status::Error("in" + std::to_string(i) + ": " + s.message());
       const uint64_t t = p.timestamp_ns < 0 ? 0 : static_cast<uint64_t>(p.timestamp_ns);
       mcap::Result r = writer_.write(channels_[i], static_cast<uint32_t>(p.sequence), t, t,
@@ -139,10 +139,10 @@ class McapRecord : public Node {
   Status make_channel(size_t i, const Packet& p) {
     const PortTypeInfo* info = PortTypeRegistry::instance().find(p.type);
     const std::string type = info ? info->name : p.type.name();
-    codecs_[i] = make_port_codec(type);
+    codecs_[i] = dds::make_codec_for_port_type(type);
     if (!codecs_[i]) {
       std::string known;
-      for (const auto& t : port_codec_types()) known += (known.empty() ? "" : ", ") + t;
+      for (const auto& t : dds::codec_port_types()) known += (known.empty() ? "" : ", ") + t;
       return Status::Error("input in" + std::to_string(i) + " carries " + type +
                            ", which has no message codec (recordable: " + known + ")");
     }
@@ -164,7 +164,7 @@ class McapRecord : public Node {
   std::string name_, path_;
   mcap::Writer writer_;
   std::vector<uint16_t> channels_;
-  std::vector<std::unique_ptr<PortCodec>> codecs_;
+  std::vector<std::unique_ptr<dds::TopicCodec>> codecs_;
   std::vector<uint8_t> buffer_;
 };
 AFFORDFLOW_REGISTER_NODE(McapRecord);
@@ -272,7 +272,7 @@ class McapSource : public Node {
       auto it = routes_.find(m.channel_id);
       if (it == routes_.end()) continue;
       Packet p;
-      Status s = it->second.codec->decode(m.data, m.size, &p);
+      Status s = it->second.codec->decode_cdr(m.data, m.size, &p);
       if (!s.ok())
         return Status::Error(path_ + ": channel '" + it->second.topic + "', message " +
                              std::to_string(m.sequence) + ": " + s.message());
@@ -313,7 +313,7 @@ class McapSource : public Node {
       route.emit = [port](ProcessContext& ctx, Packet packet) {
         ctx.emit(port, std::move(packet));
       };
-      route.codec = make_port_codec(PortType<T>::name);
+      route.codec = dds::make_codec_for_port_type(PortType<T>::name);
       route.topic = topics[i];
     }
     return Status::Ok();
@@ -336,7 +336,7 @@ class McapSource : public Node {
   struct Route {
     std::function<void(ProcessContext&, Packet)> emit;  ///< on the list entry's output
     std::string topic;
-    std::unique_ptr<PortCodec> codec;
+    std::unique_ptr<dds::TopicCodec> codec;
   };
   Params p_;
   Ports ports_;

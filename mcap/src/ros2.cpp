@@ -130,21 +130,6 @@ std::vector<std::string> known_types() {
   return v;
 }
 
-std::string ros_type_from_dds(const std::string& dds_type) {
-  // pkg::msg::dds_::Type_
-  const std::string_view s = dds_type;
-  const auto a = s.find("::msg::dds_::");
-  if (a == std::string_view::npos || s.empty() || s.back() != '_') return dds_type;
-  const std::string_view type = s.substr(a + 13, s.size() - a - 14);
-  return std::string(s.substr(0, a)) + "/msg/" + std::string(type);
-}
-
-std::string dds_type_from_ros(const std::string& ros_type) {
-  const auto a = ros_type.find("/msg/");
-  if (a == std::string::npos) return ros_type;
-  return ros_type.substr(0, a) + "::msg::dds_::" + ros_type.substr(a + 5) + "_";
-}
-
 std::string offered_qos_yaml(const Qos& q) {
   // Deadline, lifespan and liveliness lease: "infinite" as rmw reports them.
   const char* inf = "\n    sec: 2147483647\n    nsec: 4294967295";

@@ -24,5 +24,5 @@ target_link_libraries(affordflow_learning_algorithms
 
 add_library(affordflow::learning_algorithms ALIAS affordflow_learning_algorithms)
 
-affordflow_node_library(affordflow_learning_nodes learning_nodes.cpp)
+affordflow_node_library(affordflow_learning_nodes learn_config.cpp learning_nodes.cpp)
 target_link_libraries(affordflow_learning_nodes PUBLIC affordflow::learning_algorithms)

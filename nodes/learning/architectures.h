@@ -79,7 +79,9 @@ enum class MultiModelVariant {
 
 struct MultiModelOptions {
   MultiModelVariant variant = MultiModelVariant::kOriented;
-  SomShape som{8, 10, Lattice::kHexagonal};
+  /// The parallel SOMs' size (the thesis gives none for 6.3; graphs/experiments/multi_model.yaml
+  /// uses 8 x 10).
+  SomShape som{15, 20, Lattice::kHexagonal};
   SomTrainOptions som_training;
   int k_min = 2;
   int k_max = 12;

@@ -40,7 +40,7 @@ struct ExperimentOptions {
   int executions = 2;
   ActionExecutor executor;               ///< null = replay_executor(dataset)
   std::string executor_name = "replay";  ///< reported in the results
-  int threads = 1;                       ///< splits evaluated in parallel (0 = all cores)
+  int threads = 0;                       ///< splits evaluated in parallel (0 = all cores)
   bool keep_predictions = true;          ///< store every test prediction in the results
   std::function<void(const std::string&)> progress;  ///< called from one thread at a time
 };

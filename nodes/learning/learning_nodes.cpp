@@ -26,6 +26,7 @@
 #include "io/table_io.h"
 #include "learning/dataset_io.h"
 #include "learning/experiment.h"
+#include "learning/learn_config.h"
 #include "learning/report.h"
 
 namespace affordflow {
@@ -202,74 +203,21 @@ class RecordsToDataset : public Node {
   Ports ports_;
 };
 
-struct LearnParams {
-  std::string method = "som-grnn";
-  std::vector<std::string> features = {"BALAN"};
-  std::vector<std::string> splits = {"RAND", "1OUT"};
-  int runs = 50;
-  int folds = 4;
-  int tool_runs = 0;
-  int seed = 1;
-  int som_rows = 15;
-  int som_cols = 20;
-  std::string lattice = "hexagonal";
-  int epochs = 100;
-  bool augmentation = true;
-  std::string variant = "oriented";
-  bool action_selection = true;
-  std::string action_features;
-  int executions = 2;
-  std::string executor = "replay";
+/// The experiment's configuration (learn_config.h, shared with `affordflow learn`) and where
+/// its results go.
+struct LearnParams : LearnConfig {
   std::string results = "results.json";
   std::string report;
   std::string title;
-  int threads = 1;
 
   template <class V>
   void visit(V& v) {
-    v("method", method, "architecture: som-grnn (6.4), multi-model (6.3), effect-categories (6.2)",
-      one_of({"som-grnn", "multi-model", "effect-categories"}));
-    v("features", features, "feature presets to evaluate (column prefixes, e.g. BALAN, EGI, OCCUP)",
-      non_empty());
-    v("splits", splits, "RAND (k-fold over trials) and/or 1OUT (leave one tool out)", non_empty());
-    v("runs", runs, "RAND splits (partition / fold pairs)", at_least(1));
-    v("folds", folds, "RAND folds", range(2, 100));
-    v("tool_runs", tool_runs, "1OUT: 0 = every tool once, else a seeded choice of that many tools",
-      at_least(0));
-    v("seed", seed, "seed of every random draw", at_least(0));
-    v("som_rows", som_rows, "SOM lattice rows (som-grnn: both SOMs; multi-model: its SOM)",
-      range(1, 1000));
-    v("som_cols", som_cols, "SOM lattice columns", range(1, 1000));
-    v("lattice", lattice, "SOM lattice", one_of({"hexagonal", "rectangular"}));
-    v("epochs", epochs, "batch SOM epochs", range(1, 100000));
-    v("augmentation", augmentation, "som-grnn: train the tool-pose SOM on augmented vectors too");
-    v("variant", variant, "multi-model: oriented features, or canonical features + grasp",
-      one_of({"oriented", "canonical"}));
-    v("action_selection", action_selection, "run action selection with the 1OUT models");
-    v("action_features", action_features, "preset for action selection; empty = the first");
-    v("executions", executions, "action-selection executions per tool-pose", range(1, 1000));
-    v("executor", executor,
-      "who executes selected actions: replay (recorded effects) or one a "
-      "simulator registered");
+    LearnConfig::visit(v);
     v("results", results, "results JSON file (relative to the run directory); empty = none");
     v("report", report,
       "directory for report.md and the pictures (relative to the run directory, '.' = the run "
       "directory itself); empty = no report");
     v("title", title, "title of report.md; empty = \"Affordance learning report\"");
-    v("threads", threads, "splits evaluated in parallel (0 = all cores)", range(0, 256));
-  }
-
-  std::string validate() const {
-    for (const auto& s : splits) {
-      SplitKind k;
-      if (!parse_split(s, k)) return "splits: unknown split '" + s + "' (known: RAND, 1OUT)";
-    }
-    if (!find_action_executor(executor)) {
-      std::string known;
-      for (const auto& n : action_executor_names()) known += (known.empty() ? "" : ", ") + n;
-      return "executor: unknown executor '" + executor + "' (known: " + known + ")";
-    }
-    return "";
   }
 };
 
@@ -312,13 +260,11 @@ class LearnAffordances : public Node {
   Status process(ProcessContext& ctx) override {
     if (!ctx.has(ports_.dataset)) return Status::Ok();
     const AffordanceDataset& ds = ctx.get(ports_.dataset);
-    ExperimentOptions o = options();
+    ExperimentOptions o = p_.to_options();
+    o.keep_predictions = !p_.report.empty();  // the report plots the test predictions
     ExperimentResults r;
     try {
-      if (auto factory = find_action_executor(p_.executor)) {
-        o.executor = factory(ds);
-        o.executor_name = p_.executor;
-      }
+      p_.with_executor(ds, o);
       r = run_experiment(ds, o);
     } catch (const std::exception& e) {
       return Status::Error(e.what());
@@ -339,38 +285,6 @@ class LearnAffordances : public Node {
   }
 
  private:
-  ExperimentOptions options() const {
-    ExperimentOptions o;
-    parse_method(p_.method, o.method);
-    o.features = p_.features;
-    o.splits.clear();
-    for (const auto& s : p_.splits) {
-      SplitKind k;
-      if (parse_split(s, k)) o.splits.push_back(k);
-    }
-    o.runs = p_.runs;
-    o.folds = p_.folds;
-    o.tool_runs = p_.tool_runs;
-    o.seed = static_cast<uint64_t>(p_.seed);
-    Lattice lattice = Lattice::kHexagonal;
-    parse_lattice(p_.lattice, lattice);
-    const SomShape shape{p_.som_rows, p_.som_cols, lattice};
-    o.som_grnn.tool_pose_som = shape;
-    o.som_grnn.affordance_som = shape;
-    o.som_grnn.som_training.epochs = p_.epochs;
-    o.som_grnn.use_augmentation = p_.augmentation;
-    o.multi_model.som = shape;
-    o.multi_model.som_training.epochs = p_.epochs;
-    o.multi_model.variant =
-        p_.variant == "canonical" ? MultiModelVariant::kCanonical : MultiModelVariant::kOriented;
-    o.action_selection = p_.action_selection;
-    o.action_features = p_.action_features;
-    o.executions = p_.executions;
-    o.threads = p_.threads;
-    o.keep_predictions = !p_.report.empty();  // the report plots the test predictions
-    return o;
-  }
-
   Status write_report_files(const AffordanceDataset& ds, const ExperimentOptions& o,
                             const ExperimentResults& r) const {
     try {

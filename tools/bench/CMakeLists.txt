@@ -39,9 +39,9 @@ if(TARGET affordflow_sim)
 endif()
 
 # MCAP recording and replay throughput.
-if(TARGET affordflow_mcap_codecs AND TARGET affordflow_sim)  # the clouds come from the simulator
+if(TARGET affordflow_mcap_provenance AND TARGET affordflow_sim)  # the clouds come from the simulator
   add_executable(bench_mcap bench_mcap.cpp)
-  target_link_libraries(bench_mcap PRIVATE affordflow::mcap_codecs affordflow::all_nodes affordflow::sim
+  target_link_libraries(bench_mcap PRIVATE affordflow::mcap_provenance affordflow::dds affordflow::all_nodes affordflow::sim
                                            benchmark::benchmark affordflow_warnings)
 endif()
 

@@ -16,13 +16,13 @@
 #include <filesystem>
 #include <random>
 
+#include "affordflow/dds/codecs.h"
 #include "affordflow/engine/graph.h"
 #include "affordflow/engine/scheduler.h"
 #include "affordflow/mcap/reader.h"
 #include "affordflow/mcap/ros2.h"
 #include "affordflow/mcap/writer.h"
 #include "affordflow/sim/tool_model.h"
-#include "port_codecs.h"
 
 namespace fs = std::filesystem;
 using namespace affordflow;
@@ -57,10 +57,10 @@ PointCloud make_cloud(int message) {
 const std::vector<std::vector<uint8_t>>& messages() {
   static const std::vector<std::vector<uint8_t>> all = [] {
     std::vector<std::vector<uint8_t>> v;
-    auto codec = mcap_nodes::make_port_codec("PointCloud");
+    auto codec = dds::make_codec_for_port_type("PointCloud");
     for (int i = 0; i < 64; ++i) {  // 64 distinct clouds, cycled
       std::vector<uint8_t> bytes;
-      codec->encode(make_packet<PointCloud>(make_cloud(i), i * 33'333'333), bytes);
+      codec->encode_cdr(make_packet<PointCloud>(make_cloud(i), i * 33'333'333), bytes);
       v.push_back(std::move(bytes));
     }
     return v;
@@ -146,7 +146,7 @@ void BM_McapWriteEncode(benchmark::State& state) {
   const std::string path = bench_path("bench_mcap_encode.mcap");
   std::vector<PointCloud> clouds;
   for (int i = 0; i < 64; ++i) clouds.push_back(make_cloud(i));
-  auto codec = mcap_nodes::make_port_codec("PointCloud");
+  auto codec = dds::make_codec_for_port_type("PointCloud");
   std::vector<uint8_t> bytes;
   for (auto _ : state) {
     mcap::Writer w;
@@ -158,7 +158,7 @@ void BM_McapWriteEncode(benchmark::State& state) {
       const int64_t t = static_cast<int64_t>(i) * 33'333'333;
       auto cloud =
           std::make_shared<const PointCloud>(clouds[static_cast<size_t>(i) % clouds.size()]);
-      codec->encode(make_packet<PointCloud>(cloud, t), bytes);
+      codec->encode_cdr(make_packet<PointCloud>(cloud, t), bytes);
       w.write(c, static_cast<uint32_t>(i), static_cast<uint64_t>(t), static_cast<uint64_t>(t),
               bytes.data(), bytes.size());
     }

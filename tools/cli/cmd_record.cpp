@@ -3,9 +3,14 @@
 // reliable, re-serialised as the CDR it arrived as, and written with log_time = reception time
 // (ns since the epoch) and publish_time = the writer's source timestamp.
 #include <fastdds/rtps/common/SerializedPayload.h>
+#include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/subscriber/DataReader.hpp>
 #include <fastdds/dds/subscriber/SampleInfo.hpp>
+#include <fastdds/dds/subscriber/Subscriber.hpp>
 #include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
+
+#include <fastdds/dds/topic/Topic.hpp>
+#include <fastdds/dds/topic/TypeSupport.hpp>
 
 #include <atomic>
 #include <chrono>
@@ -34,7 +39,6 @@ using Clock = std::chrono::steady_clock;
 struct Recorded {
   std::string ros_topic;
   std::unique_ptr<ad::TopicCodec> codec;
-  fdds::TypeSupport type;
   fdds::DataReader* reader = nullptr;
   std::shared_ptr<void> sample;
   uint16_t channel = 0;
@@ -174,9 +178,8 @@ void add_record_command(CLI::App& app, int* exit_code) {
         *exit_code = 1;
         return;
       }
-      rec->type = rec->codec->make_type_support(nullptr);
       rec->sample = rec->codec->new_sample();
-      const std::string ros_type = mcap::ros2::ros_type_from_dds(rec->codec->dds_type());
+      const std::string& ros_type = rec->codec->ros_type();
       const uint16_t schema = writer.add_schema(ros_type, mcap::ros2::kSchemaEncoding,
                                                 mcap::ros2::schema_text(ros_type));
       mcap::ros2::Qos offered;
@@ -206,15 +209,13 @@ void add_record_command(CLI::App& app, int* exit_code) {
           if (!info.valid_data) continue;
           any = true;
           const uint64_t log_time = now_ns();
-          eprosima::fastrtps::rtps::SerializedPayload_t payload(
-              rec->type->getSerializedSizeProvider(rec->sample.get())());
-          if (!rec->type.serialize(rec->sample.get(), &payload)) continue;
+          if (!rec->codec->sample_to_cdr(rec->sample.get(), bytes).ok()) continue;
           const auto& st = info.source_timestamp;
           const uint64_t publish =
               st.seconds() < 0 ? log_time
                                : static_cast<uint64_t>(st.seconds()) * 1000000000ull + st.nanosec();
-          wr = writer.write(rec->channel, rec->sequence++, log_time, publish, payload.data,
-                            payload.length);
+          wr = writer.write(rec->channel, rec->sequence++, log_time, publish, bytes.data(),
+                            bytes.size());
           if (wr.ok()) {
             ++rec->count;
             ++total;

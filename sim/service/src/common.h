@@ -1,14 +1,20 @@
 // What the simulator service's server, supervisor and client share: the topics' type support
-// that drops undecodable samples, their QoS, request checks and the stop signal (internal).
+// (GuardedPubSubType: undecodable samples dropped and counted), their QoS, request checks and the
+// stop signal (internal).
 #pragma once
 
 #include <unistd.h>
+#include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/publisher/DataWriter.hpp>
+#include <fastdds/dds/publisher/Publisher.hpp>
 #include <fastdds/dds/publisher/qos/DataWriterQos.hpp>
 #include <fastdds/dds/subscriber/DataReader.hpp>
 #include <fastdds/dds/subscriber/DataReaderListener.hpp>
 #include <fastdds/dds/subscriber/SampleInfo.hpp>
+#include <fastdds/dds/subscriber/Subscriber.hpp>
 #include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
+#include <fastdds/dds/topic/Topic.hpp>
+#include <fastdds/dds/topic/TypeSupport.hpp>
 
 #include <sys/wait.h>
 #include <algorithm>
@@ -27,6 +33,7 @@
 #include <vector>
 
 #include "affordflow/dds/participant.h"
+#include "affordflow/dds/type_support.h"
 #include "affordflow/engine/stop_signal.h"
 #include "affordflow_msgsPubSubTypes.h"
 
@@ -42,28 +49,6 @@ constexpr int32_t kDepth = 1024;  // history of the request and result topics
 /// backstop: requests are reliable, and a window's worth of actions takes well under a second).
 constexpr std::chrono::seconds kRequestTimeout{15};
 
-/// The generated type support with a deserialize() that never throws (fastcdr throws e.g. for a
-/// boolean byte other than 0/1) and counts what it drops. The service's messages hold strings and
-/// scalars only, whose lengths fastcdr checks against the payload.
-template <class PubSub>
-class GuardedPubSub : public PubSub {
- public:
-  explicit GuardedPubSub(FailureCounter failures) : failures_(std::move(failures)) {}
-  bool deserialize(eprosima::fastrtps::rtps::SerializedPayload_t* payload, void* data) override {
-    bool ok = false;
-    try {
-      ok = PubSub::deserialize(payload, data);
-    } catch (...) {
-      ok = false;
-    }
-    if (!ok && failures_) failures_->fetch_add(1, std::memory_order_relaxed);
-    return ok;
-  }
-
- private:
-  FailureCounter failures_;
-};
-
 template <class PubSub>
 std::string type_name() {
   PubSub probe;
@@ -74,7 +59,9 @@ template <class PubSub>
 fdds::Topic* service_topic(Participant& p, const char* name, Status* status) {
   fdds::Topic* t = p.topic(
       name, type_name<PubSub>(),
-      [](FailureCounter c) { return fdds::TypeSupport(new GuardedPubSub<PubSub>(std::move(c))); },
+      [](FailureCounter c) {
+        return fdds::TypeSupport(new GuardedPubSubType<PubSub>(std::move(c)));
+      },
       status);
   if (t) p.expect(name, type_name<PubSub>());
   return t;

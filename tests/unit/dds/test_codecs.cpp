@@ -2,15 +2,18 @@
 // input.
 #include <fastdds/rtps/common/SerializedPayload.h>
 #include <gtest/gtest.h>
+#include <fastdds/dds/topic/TypeSupport.hpp>
 
 #include <cmath>
 #include <cstring>
 #include <limits>
 
 #include "affordflow/dds/codecs.h"
+#include "affordflow/dds/conversions.h"
 #include "affordflow/dds/placement.h"
 #include "affordflow/dds/topic_names.h"
 #include "affordflow/engine/registry.h"
+#include "affordflow/types/camera_view.h"
 
 namespace affordflow::dds {
 namespace {
@@ -282,6 +285,60 @@ TEST(DdsCodecs, FeatureVectorRoundTrip) {
   Packet q = through_cdr<FeatureVector>("FeatureVector", fv, 1);
   ASSERT_TRUE(q.get<FeatureVector>().names);
   EXPECT_EQ(q.get<FeatureVector>().names->size(), 296u);
+}
+
+TEST(DdsCodecs, CameraViewRoundTripIsExact) {
+  CameraView v;
+  v.depth = Image(4, 3, PixelFormat::kDepth32F);
+  v.depth.data[5] = 7;
+  v.label = Image(4, 3, PixelFormat::kLabel16);
+  v.color = Image(4, 3, PixelFormat::kRgb8);
+  v.color.data[2] = 200;
+  v.intrinsics.width = 4;
+  v.intrinsics.height = 3;
+  v.intrinsics.fx = 525.5;
+  v.T_robot_camera.linear() =
+      Eigen::AngleAxisd(0.3, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
+  v.T_robot_camera.translation() = Eigen::Vector3d(0.1, -0.2, 0.3);
+  v.T_robot_hand.translation() = Eigen::Vector3d(-0.3, 0.1, 0.05);
+  Packet p = through_cdr<CameraView>("CameraView", v, view_timestamp(3, 2));
+  const CameraView& w = p.get<CameraView>();
+  EXPECT_EQ(p.timestamp_ns, view_timestamp(3, 2));
+  EXPECT_EQ(w.depth.data, v.depth.data);
+  EXPECT_EQ(w.label.format, PixelFormat::kLabel16);
+  EXPECT_EQ(w.color.data, v.color.data);
+  EXPECT_EQ(w.intrinsics.fx, 525.5);
+  EXPECT_TRUE(w.T_robot_camera.matrix() == v.T_robot_camera.matrix());  // bit exact
+  EXPECT_TRUE(w.T_robot_hand.matrix() == v.T_robot_hand.matrix());
+  auto codec = make_codec_for_ros_type("affordflow_msgs/msg/CameraView");
+  ASSERT_TRUE(codec);
+  EXPECT_EQ(codec->port_type(), "CameraView");
+  EXPECT_EQ(codec->dds_type(), "affordflow_msgs::msg::dds_::CameraView_");
+}
+
+/// The byte API (what MCAP files hold) gives the same bytes as a DDS sample serialised by the
+/// type support, and decodes them back.
+TEST(DdsCodecs, CdrBytesAreTheWireBytes) {
+  auto codec = make_codec_for_port_type("PointCloud");
+  const Packet in = make_packet<PointCloud>(sample_cloud(5, true, false), 77);
+  std::vector<uint8_t> bytes;
+  ASSERT_TRUE(codec->encode_cdr(in, bytes).ok());
+  auto ts = codec->make_type_support(nullptr);
+  auto sample = codec->new_sample();
+  ASSERT_TRUE(codec->encode(in, sample.get()).ok());
+  eprosima::fastrtps::rtps::SerializedPayload_t payload(
+      ts->getSerializedSizeProvider(sample.get())());
+  ASSERT_TRUE(ts->serialize(sample.get(), &payload));
+  EXPECT_EQ(bytes, std::vector<uint8_t>(payload.data, payload.data + payload.length));
+  std::vector<uint8_t> again;
+  ASSERT_TRUE(codec->sample_to_cdr(sample.get(), again).ok());
+  EXPECT_EQ(again, bytes);
+  Packet out;
+  ASSERT_TRUE(codec->decode_cdr(bytes.data(), bytes.size(), &out).ok());
+  expect_same(out.get<PointCloud>(), in.get<PointCloud>());
+  EXPECT_EQ(out.timestamp_ns, 77);
+  for (size_t cut = 0; cut < bytes.size(); cut += 5)
+    EXPECT_FALSE(codec->decode_cdr(bytes.data(), cut, &out).ok()) << cut;
 }
 
 TEST(DdsCodecs, EncodeRejectsWrongPacketsAndInconsistentValues) {

@@ -4,8 +4,13 @@
 #include <gtest/gtest.h>
 #include <sys/stat.h>
 #include <unistd.h>
+#include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/publisher/DataWriter.hpp>
+#include <fastdds/dds/publisher/Publisher.hpp>
+#include <fastdds/dds/subscriber/Subscriber.hpp>
+#include <fastdds/dds/topic/Topic.hpp>
 #include <fastdds/dds/topic/TopicDataType.hpp>
+#include <fastdds/dds/topic/TypeSupport.hpp>
 
 #include <chrono>
 #include <cstring>
@@ -16,9 +21,12 @@
 #include <thread>
 
 #include "affordflow/dds/codecs.h"
+#include "affordflow/dds/conversions.h"
 #include "affordflow/dds/participant.h"
 #include "affordflow/dds/topic_names.h"
 #include "affordflow/engine/testing.h"
+#include "affordflow/types/point_cloud.h"
+#include "affordflow/types/record.h"
 #include "sensor_msgsPubSubTypes.h"
 
 namespace affordflow::dds {

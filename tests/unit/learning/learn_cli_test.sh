@@ -36,6 +36,14 @@ expect unknown-preset 1 "features 'BALAN' not in the dataset" -- \
   "$AF" learn --dataset "$DATA/small" --som 2x3
 expect bad-split 2 "unknown split 'HALF'" -- "$AF" learn "${SMALL[@]}" --split HALF
 expect no-dataset 2 "--dataset DIR is required" -- "$AF" learn
+# The options are the learn_affordances node's parameters, with its checks and messages.
+expect bad-range 2 "--executions: is 0, outside the allowed range" -- "$AF" learn "${SMALL[@]}" --executions 0
+expect bad-method 2 "--method: is 'foo', not one of: som-grnn, multi-model" -- \
+  "$AF" learn "${SMALL[@]}" --method foo
+expect bad-int 2 "--folds: expected an integer, got 'x'" -- "$AF" learn "${SMALL[@]}" --folds x
+expect bad-shape 2 "--som-rows: is 0, outside the allowed range" -- \
+  "$AF" learn --dataset "$DATA/small" --features F --som-rows 0
+expect bad-executor 2 "executor: unknown executor 'nope'" -- "$AF" learn "${SMALL[@]}" --executor nope
 
 # Same seed, same bytes; any thread count.
 "$AF" learn "${SMALL[@]}" --json --no-timing --threads 1 >"$TMP/a.json" || fail=1

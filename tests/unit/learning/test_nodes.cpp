@@ -12,6 +12,7 @@
 #include "affordflow/types/affordance_dataset.h"
 #include "affordflow/types/record.h"
 #include "learning/dataset_io.h"
+#include "learning/learn_config.h"
 
 namespace affordflow {
 namespace {
@@ -112,6 +113,53 @@ TEST(LearningNodes, LearnerRejectsUnknownSplitsAndExecutors) {
                std::invalid_argument);
   EXPECT_THROW(NodeHarness("learn_affordances", {{"executor", std::string("nope")}}),
                std::invalid_argument);
+}
+
+// The node's defaults are the algorithms' own: the default node and a default ExperimentOptions
+// describe the same experiment, and the architecture keeps its own SOM size.
+TEST(LearningNodes, DefaultsAreTheAlgorithmsDefaults) {
+  using learning::ExperimentOptions;
+  const ExperimentOptions want;
+  const ExperimentOptions got = learning::LearnConfig{}.to_options();
+  EXPECT_EQ(got.method, want.method);
+  EXPECT_EQ(got.features, want.features);
+  EXPECT_EQ(got.splits, want.splits);
+  EXPECT_EQ(got.runs, want.runs);
+  EXPECT_EQ(got.folds, want.folds);
+  EXPECT_EQ(got.tool_runs, want.tool_runs);
+  EXPECT_EQ(got.seed, want.seed);
+  EXPECT_EQ(got.threads, want.threads);
+  EXPECT_EQ(got.executions, want.executions);
+  EXPECT_EQ(got.action_selection, want.action_selection);
+  EXPECT_EQ(got.executor_name, want.executor_name);
+  EXPECT_EQ(got.som_grnn.tool_pose_som.rows, want.som_grnn.tool_pose_som.rows);
+  EXPECT_EQ(got.som_grnn.tool_pose_som.cols, want.som_grnn.tool_pose_som.cols);
+  EXPECT_EQ(got.som_grnn.affordance_som.rows, want.som_grnn.affordance_som.rows);
+  EXPECT_EQ(got.som_grnn.som_training.epochs, want.som_grnn.som_training.epochs);
+  EXPECT_EQ(got.som_grnn.use_augmentation, want.som_grnn.use_augmentation);
+  EXPECT_EQ(got.multi_model.som.rows, want.multi_model.som.rows);
+  EXPECT_EQ(got.multi_model.som.cols, want.multi_model.som.cols);
+  EXPECT_EQ(got.multi_model.variant, want.multi_model.variant);
+  // An explicit size applies to whichever architecture runs.
+  learning::LearnConfig c;
+  c.som_rows = 3;
+  c.som_cols = 4;
+  c.lattice = "rectangular";
+  const ExperimentOptions o = c.to_options();
+  EXPECT_EQ(o.multi_model.som.rows, 3);
+  EXPECT_EQ(o.multi_model.som.cols, 4);
+  EXPECT_EQ(o.multi_model.som.lattice, learning::Lattice::kRectangular);
+  EXPECT_EQ(o.som_grnn.affordance_som.cols, 4);
+  // The node's parameter schema starts with LearnConfig's.
+  const NodeTypeInfo* info = NodeRegistry::instance().find("learn_affordances");
+  ASSERT_NE(info, nullptr);
+  const std::vector<ParamInfo> config = describe_params<learning::LearnConfig>();
+  ASSERT_GE(info->params.size(), config.size());
+  for (size_t i = 0; i < config.size(); ++i) {
+    EXPECT_EQ(info->params[i].name, config[i].name);
+    EXPECT_EQ(param_value_text(info->params[i].default_value),
+              param_value_text(config[i].default_value));
+  }
 }
 
 }  // namespace

@@ -4,10 +4,10 @@ target_link_libraries(mcap_format_tests PRIVATE affordflow::mcap GTest::gtest_ma
 gtest_discover_tests(mcap_format_tests WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
                      PROPERTIES TIMEOUT 300 DISCOVERY_TIMEOUT 60)
 
-# Message types, codecs and nodes (need the DDS area's generated types).
-if(TARGET affordflow_mcap_codecs)
+# Message codecs (the DDS area's) and the MCAP nodes.
+if(TARGET affordflow_mcap_provenance)
   add_executable(mcap_message_tests test_messages.cpp)
-  target_link_libraries(mcap_message_tests PRIVATE affordflow::mcap_codecs affordflow::dds
+  target_link_libraries(mcap_message_tests PRIVATE affordflow::mcap_provenance affordflow::dds
                         affordflow::all_nodes GTest::gtest_main affordflow_warnings)
   gtest_discover_tests(mcap_message_tests WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
                        PROPERTIES TIMEOUT 120 DISCOVERY_TIMEOUT 60)
@@ -23,9 +23,9 @@ if(NOT AFFORDFLOW_SKIP_AREAS)
 endif()
 
 # Recording DDS topics with `affordflow record` (needs the CLI).
-if(TARGET affordflow_mcap_codecs)
+if(TARGET affordflow_mcap_provenance)
   add_executable(mcap_dds_tests test_dds_record.cpp)
-  target_link_libraries(mcap_dds_tests PRIVATE affordflow::mcap_codecs affordflow::all_nodes
+  target_link_libraries(mcap_dds_tests PRIVATE affordflow::mcap_provenance affordflow::dds affordflow::all_nodes
                         GTest::gtest_main affordflow_warnings)
   add_dependencies(mcap_dds_tests affordflow)
   target_compile_definitions(mcap_dds_tests PRIVATE

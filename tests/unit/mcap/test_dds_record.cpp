@@ -10,11 +10,11 @@
 #include <filesystem>
 #include <fstream>
 
+#include "affordflow/dds/codecs.h"
 #include "affordflow/mcap/reader.h"
 #include "affordflow/mcap/ros2.h"
 #include "affordflow/mcap/writer.h"
 #include "affordflow/types/point_cloud.h"
-#include "port_codecs.h"
 
 namespace fs = std::filesystem;
 using namespace affordflow;
@@ -33,7 +33,7 @@ bool isolated() {
 void make_source(const std::string& path) {
   mcap::Writer w;
   ASSERT_TRUE(w.open(path).ok());
-  auto codec = mcap_nodes::make_port_codec("PointCloud");
+  auto codec = dds::make_codec_for_port_type("PointCloud");
   const uint16_t s =
       w.add_schema(codec->ros_type(), "ros2msg", mcap::ros2::schema_text(codec->ros_type()));
   const uint16_t c = w.add_channel(s, "/bench/cloud", "cdr");
@@ -48,7 +48,7 @@ void make_source(const std::string& path) {
       cloud.normals[k] = Eigen::Vector3f(0, 0, 1);
     }
     const int64_t t = i * kPeriodNs;
-    ASSERT_TRUE(codec->encode(make_packet<PointCloud>(cloud, t), bytes).ok());
+    ASSERT_TRUE(codec->encode_cdr(make_packet<PointCloud>(cloud, t), bytes).ok());
     ASSERT_TRUE(w.write(c, static_cast<uint32_t>(i), static_cast<uint64_t>(t),
                         static_cast<uint64_t>(t), bytes.data(), bytes.size())
                     .ok());
@@ -116,14 +116,14 @@ TEST(McapDdsRecord, ThirtyHertzCloudsLoseNothing) {
   for (const auto& c : s.chunks) EXPECT_EQ(c.compression, "zstd");
   ASSERT_FALSE(s.metadata.empty());
   // Every cloud, in order, intact.
-  auto codec = mcap_nodes::make_port_codec("PointCloud");
+  auto codec = dds::make_codec_for_port_type("PointCloud");
   mcap::RecordCursor cursor(r);
   mcap::MessageView m;
   int i = 0;
   uint64_t first_log = 0, last_log = 0;
   while (cursor.next_message(&m)) {
     Packet pk;
-    ASSERT_TRUE(codec->decode(m.data, m.size, &pk).ok());
+    ASSERT_TRUE(codec->decode_cdr(m.data, m.size, &pk).ok());
     EXPECT_EQ(pk.timestamp_ns, i * kPeriodNs) << i;
     EXPECT_EQ(pk.get<PointCloud>().size(), static_cast<size_t>(kPoints));
     EXPECT_EQ(pk.get<PointCloud>().points[7].y(), 0.01f * i);

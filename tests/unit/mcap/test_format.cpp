@@ -481,10 +481,6 @@ TEST(McapWriter, FullDiskGivesErrorAndValidFile) {
 }
 
 TEST(McapRos2, SchemasAndNames) {
-  EXPECT_EQ(ros2::ros_type_from_dds("sensor_msgs::msg::dds_::PointCloud2_"),
-            "sensor_msgs/msg/PointCloud2");
-  EXPECT_EQ(ros2::dds_type_from_ros("affordflow_msgs/msg/Record"),
-            "affordflow_msgs::msg::dds_::Record_");
   const std::string t = ros2::schema_text("sensor_msgs/msg/PointCloud2");
   EXPECT_EQ(t.rfind("std_msgs/Header header\n", 0), 0u) << t;
   EXPECT_NE(t.find("\nMSG: sensor_msgs/PointField\n"), std::string::npos);

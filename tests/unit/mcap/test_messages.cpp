@@ -11,6 +11,7 @@
 #include <regex>
 #include <sstream>
 
+#include "affordflow/dds/codecs.h"
 #include "affordflow/engine/graph.h"
 #include "affordflow/engine/registry.h"
 #include "affordflow/engine/testing.h"
@@ -24,7 +25,6 @@
 #include "affordflow/types/record.h"
 #include "affordflow_msgsPubSubTypes.h"
 #include "geometry_msgsPubSubTypes.h"
-#include "port_codecs.h"
 #include "sensor_msgsPubSubTypes.h"
 
 namespace fs = std::filesystem;
@@ -301,8 +301,10 @@ TEST(McapMessages, SchemaTextsMatchTheIdl) {
   }
 }
 
-TEST(McapPortCodecs, RoundTrips) {
-  using mcap_nodes::make_port_codec;
+TEST(McapMessageCodecs, RoundTripsAsCdrBytes) {
+  const auto make_port_codec = [](const std::string& t) {
+    return dds::make_codec_for_port_type(t);
+  };
   std::vector<uint8_t> bytes;
   Packet out;
   {
@@ -312,8 +314,8 @@ TEST(McapPortCodecs, RoundTrips) {
     auto c = make_port_codec("PointCloud");
     ASSERT_TRUE(c);
     EXPECT_EQ(c->ros_type(), "sensor_msgs/msg/PointCloud2");
-    ASSERT_TRUE(c->encode(make_packet<PointCloud>(cloud, 1234567890123), bytes).ok());
-    ASSERT_TRUE(c->decode(bytes.data(), bytes.size(), &out).ok());
+    ASSERT_TRUE(c->encode_cdr(make_packet<PointCloud>(cloud, 1234567890123), bytes).ok());
+    ASSERT_TRUE(c->decode_cdr(bytes.data(), bytes.size(), &out).ok());
     EXPECT_EQ(out.timestamp_ns, 1234567890123);
     EXPECT_EQ(out.get<PointCloud>().points, cloud.points);
     EXPECT_EQ(out.get<PointCloud>().frame, "hand");
@@ -322,15 +324,15 @@ TEST(McapPortCodecs, RoundTrips) {
     PointCloud holes = cloud;
     holes.points.insert(holes.points.begin() + 1, Eigen::Vector3f(NAN, 0.f, 0.f));
     holes.normals = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
-    ASSERT_TRUE(c->encode(make_packet<PointCloud>(holes, 5), bytes).ok());
-    ASSERT_TRUE(c->decode(bytes.data(), bytes.size(), &out).ok());
+    ASSERT_TRUE(c->encode_cdr(make_packet<PointCloud>(holes, 5), bytes).ok());
+    ASSERT_TRUE(c->decode_cdr(bytes.data(), bytes.size(), &out).ok());
     EXPECT_EQ(out.get<PointCloud>().points, cloud.points);
     ASSERT_EQ(out.get<PointCloud>().normals.size(), 2u);
     EXPECT_EQ(out.get<PointCloud>().normals[1], Eigen::Vector3f(0, 0, 1));
-    ASSERT_TRUE(c->encode(make_packet<PointCloud>(cloud, 1234567890123), bytes).ok());
+    ASSERT_TRUE(c->encode_cdr(make_packet<PointCloud>(cloud, 1234567890123), bytes).ok());
     // Damaged CDR: an error, never a crash.
     for (size_t cut = 0; cut < bytes.size(); cut += 7)
-      EXPECT_FALSE(c->decode(bytes.data(), cut, &out).ok()) << cut;
+      EXPECT_FALSE(c->decode_cdr(bytes.data(), cut, &out).ok()) << cut;
   }
   {
     CameraView v;
@@ -345,8 +347,8 @@ TEST(McapPortCodecs, RoundTrips) {
     v.T_robot_camera.translation() = Eigen::Vector3d(0.1, -0.2, 0.3);
     auto c = make_port_codec("CameraView");
     ASSERT_TRUE(c);
-    ASSERT_TRUE(c->encode(make_packet<CameraView>(v, view_timestamp(3, 2)), bytes).ok());
-    ASSERT_TRUE(c->decode(bytes.data(), bytes.size(), &out).ok());
+    ASSERT_TRUE(c->encode_cdr(make_packet<CameraView>(v, view_timestamp(3, 2)), bytes).ok());
+    ASSERT_TRUE(c->decode_cdr(bytes.data(), bytes.size(), &out).ok());
     const auto& w = out.get<CameraView>();
     EXPECT_EQ(out.timestamp_ns, 50);
     EXPECT_EQ(w.depth.data, v.depth.data);
@@ -361,8 +363,8 @@ TEST(McapPortCodecs, RoundTrips) {
     rec.columns = std::make_shared<const std::vector<std::string>>(std::vector<std::string>{"a"});
     rec.values = {RecordValue(int64_t{5})};
     auto c = make_port_codec("Record");
-    ASSERT_TRUE(c->encode(make_packet<Record>(rec, 3), bytes).ok());
-    ASSERT_TRUE(c->decode(bytes.data(), bytes.size(), &out).ok());
+    ASSERT_TRUE(c->encode_cdr(make_packet<Record>(rec, 3), bytes).ok());
+    ASSERT_TRUE(c->decode_cdr(bytes.data(), bytes.size(), &out).ok());
     EXPECT_EQ(out.get<Record>().values, rec.values);
   }
   EXPECT_EQ(make_port_codec("ToolPose"), nullptr);

@@ -13,12 +13,6 @@
 // else 0.
 #pragma once
 
-#include <fastdds/dds/domain/DomainParticipant.hpp>
-#include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
-#include <fastdds/dds/publisher/Publisher.hpp>
-#include <fastdds/dds/subscriber/Subscriber.hpp>
-#include <fastdds/dds/topic/Topic.hpp>
-
 #include <atomic>
 #include <cstdint>
 #include <functional>
@@ -31,6 +25,16 @@
 
 #include "affordflow/dds/codecs.h"
 #include "affordflow/engine/status.h"
+
+// Fast DDS's classes are only named here; code that calls them includes their headers.
+namespace eprosima::fastdds::dds {
+class DomainParticipant;
+class DomainParticipantQos;
+class Publisher;
+class Subscriber;
+class Topic;
+class TypeSupport;
+}  // namespace eprosima::fastdds::dds
 
 namespace affordflow::dds {
 

@@ -19,10 +19,6 @@ inline constexpr const char* kQosKey = "offered_qos_profiles";
 std::string schema_text(const std::string& ros_type);
 /// Every message type with a definition here, sorted.
 std::vector<std::string> known_types();
-/// "sensor_msgs::msg::dds_::PointCloud2_" -> "sensor_msgs/msg/PointCloud2" (other names as is).
-std::string ros_type_from_dds(const std::string& dds_type);
-/// "sensor_msgs/msg/PointCloud2" -> "sensor_msgs::msg::dds_::PointCloud2_".
-std::string dds_type_from_ros(const std::string& ros_type);
 
 /// A publisher's offered QoS (rmw enum values: reliability 1 reliable / 2 best effort;
 /// durability 1 transient local / 2 volatile; history 1 keep last / 2 keep all).
