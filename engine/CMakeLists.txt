@@ -8,6 +8,12 @@ add_library(affordflow_engine STATIC
   src/diagnostics.cpp
   src/graph_export.cpp
   src/loader.cpp
+  src/loader_contracts.cpp
+  src/loader_edges.cpp
+  src/loader_includes.cpp
+  src/loader_interface.cpp
+  src/loader_nodes.cpp
+  src/loader_yaml.cpp
   src/node.cpp
   src/params.cpp
   src/port_types.cpp
