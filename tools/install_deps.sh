@@ -16,8 +16,9 @@ packages=(
   libode-dev
   # DDS transport + recordings
   libfastrtps-dev libfastcdr-dev fastddsgen fastdds-tools libzstd-dev liblz4-dev zlib1g-dev
-  # tests and benchmarks; Node.js for the @mcap/core cross-check (tests/mcap_js)
-  libgtest-dev libgmock-dev libbenchmark-dev nodejs
+  # tests and benchmarks; Node.js for the @mcap/core cross-check (tests/mcap_js); NumPy for the
+  # model-file check (tests/unit/learning/model_numpy_test.py reads saved models as a user would)
+  libgtest-dev libgmock-dev libbenchmark-dev nodejs python3-numpy
 )
 
 missing=()

@@ -67,6 +67,7 @@ nodes:
       threads: "${threads}"
       results: results.json
       report: .
+      models: models
       title: "Drag affordances of 50 simulated tools (thesis 6.4)"
 edges:
   - {from: poses.pose, to: model.pose}

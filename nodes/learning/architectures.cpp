@@ -296,4 +296,73 @@ Eigen::MatrixXd SomGrnnModel::predict(const Eigen::MatrixXd& features) const {
   return out;
 }
 
+// ---- parts, for model files ------------------------------------------------------------------
+
+SomGrnnModel SomGrnnModel::from_parts(Som tool_pose_som, Som affordance_som, Eigen::MatrixX2d x_som,
+                                      Eigen::MatrixX2d y_som, double sigma) {
+  if (x_som.rows() != y_som.rows() || x_som.rows() == 0)
+    throw std::invalid_argument("som-grnn: " + std::to_string(x_som.rows()) + " GRNN inputs but " +
+                                std::to_string(y_som.rows()) + " targets");
+  if (!(sigma > 0.0) || !std::isfinite(sigma))
+    throw std::invalid_argument("som-grnn: GRNN sigma " + std::to_string(sigma));
+  SomGrnnModel m;
+  m.options_.tool_pose_som = tool_pose_som.shape();
+  m.options_.affordance_som = affordance_som.shape();
+  m.tool_pose_som_ = std::make_shared<const Som>(std::move(tool_pose_som));
+  m.affordance_som_ = std::make_shared<const Som>(std::move(affordance_som));
+  m.x_som_ = std::move(x_som);
+  m.y_som_ = std::move(y_som);
+  m.grnn_ = Grnn(m.x_som_, m.y_som_, sigma);
+  m.sigma_search_.sigma = sigma;
+  return m;
+}
+
+MultiModel::Parts MultiModel::parts() const {
+  Parts p;
+  p.variant = options_.variant;
+  p.som = *som_;
+  p.unit_category = unit_category_;
+  p.action_values = action_values_;
+  p.input_scale = input_scale_;
+  p.grnns = models_;
+  p.fallback = fallback_;
+  p.quality = quality_;
+  return p;
+}
+
+MultiModel MultiModel::from_parts(Parts p) {
+  const auto k = static_cast<Eigen::Index>(p.action_values.size());
+  const Eigen::Index inputs = p.variant == MultiModelVariant::kCanonical ? 3 : 1;
+  if (static_cast<int>(p.unit_category.size()) != p.som.units())
+    throw std::invalid_argument("multi-model: " + std::to_string(p.unit_category.size()) +
+                                " unit categories for " + std::to_string(p.som.units()) +
+                                " SOM units");
+  for (int c : p.unit_category)
+    if (c < 0 || c >= static_cast<int>(p.grnns.size()))
+      throw std::invalid_argument("multi-model: unit category " + std::to_string(c) + " of " +
+                                  std::to_string(p.grnns.size()));
+  if (p.input_scale.size() != inputs)
+    throw std::invalid_argument("multi-model: " + std::to_string(p.input_scale.size()) +
+                                " input scales, the variant needs " + std::to_string(inputs));
+  if (p.fallback.size() != k)
+    throw std::invalid_argument("multi-model: fallback of " + std::to_string(p.fallback.size()) +
+                                " values for " + std::to_string(k) + " actions");
+  for (const auto& g : p.grnns)
+    if (g && (g->inputs().cols() != inputs || g->targets().cols() != 1))
+      throw std::invalid_argument("multi-model: a category GRNN maps " +
+                                  std::to_string(g->inputs().cols()) + " inputs to " +
+                                  std::to_string(g->targets().cols()) + " outputs");
+  MultiModel m;
+  m.options_.variant = p.variant;
+  m.options_.som = p.som.shape();
+  m.som_ = std::make_shared<const Som>(std::move(p.som));
+  m.unit_category_ = std::move(p.unit_category);
+  m.quality_ = p.quality;
+  m.action_values_ = std::move(p.action_values);
+  m.input_scale_ = std::move(p.input_scale);
+  m.models_ = std::move(p.grnns);
+  m.fallback_ = std::move(p.fallback);
+  return m;
+}
+
 }  // namespace affordflow::learning

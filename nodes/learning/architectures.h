@@ -105,6 +105,24 @@ class MultiModel {
 
   int categories() const { return static_cast<int>(models_.size()); }
   const Som& som() const { return *som_; }
+  MultiModelVariant variant() const { return options_.variant; }
+
+  /// What prediction needs (model files): the SOM, the category of each unit, one GRNN per
+  /// category (none: the category had no training sample, it predicts `fallback`).
+  struct Parts {
+    MultiModelVariant variant = MultiModelVariant::kOriented;
+    Som som;
+    std::vector<int> unit_category;
+    std::vector<double> action_values;
+    Eigen::RowVectorXd input_scale;
+    std::vector<std::shared_ptr<const Grnn>> grnns;
+    Eigen::RowVectorXd fallback;
+    double quality = 0.0;
+  };
+  Parts parts() const;
+  /// Predicts exactly as the model whose parts() these are; throws std::invalid_argument for
+  /// inconsistent parts.
+  static MultiModel from_parts(Parts parts);
   const std::vector<int>& unit_category() const { return unit_category_; }
   double quality() const { return quality_; }
 
@@ -155,6 +173,12 @@ class SomGrnnModel {
   const SigmaSearchResult& sigma_search() const { return sigma_search_; }
   const Eigen::MatrixX2d& x_som() const { return x_som_; }
   const Eigen::MatrixX2d& y_som() const { return y_som_; }
+
+  /// A model from saved parts (model files): the GRNN maps x_som to y_som with width sigma, and
+  /// predictions equal those of the model the parts came from. Throws std::invalid_argument for
+  /// inconsistent parts.
+  static SomGrnnModel from_parts(Som tool_pose_som, Som affordance_som, Eigen::MatrixX2d x_som,
+                                 Eigen::MatrixX2d y_som, double sigma);
 
  private:
   SomGrnnOptions options_;

@@ -314,6 +314,64 @@ SomGrnnModel train_on_all(const AffordanceDataset& ds, const ExperimentOptions& 
   return SomGrnnModel::train(data, so, derive_seed(o.seed, {0xA11, hash_text(preset)}));
 }
 
+AffordanceModel train_affordance_model(const AffordanceDataset& ds, const ExperimentOptions& o,
+                                       const std::string& preset) {
+  const std::string column = feature_column(o, preset);
+  if (!ds.features.count(column)) {
+    throw std::invalid_argument("features '" + column +
+                                "' not in the dataset (its presets: " + known_presets(ds) + ")");
+  }
+  ModelInfo info;
+  info.preset = column;
+  info.feature_dim = static_cast<int>(ds.features.at(column).cols());
+  info.action = ds.action;
+  info.action_values = ds.action_values;
+  info.action_unit = ds.action == "drag" ? "deg" : ds.action == "pull" ? "cm" : "";
+  info.effect_unit = "m";
+  std::set<std::string> seen;
+  for (const TrialInfo& t : ds.trials) {
+    if (!seen.insert(tool_pose_key(t)).second) continue;
+    TrialInfo pose = t;
+    pose.trial = 0;
+    info.tool_poses.push_back(pose);
+  }
+  info.dataset_fingerprint = dataset_fingerprint(ds, column);
+  info.trials = ds.size();
+  info.seed = o.seed;
+  info.parameters["method"] = method_name(o.method);
+  info.parameters["features"] = preset;
+  switch (o.method) {
+    case Method::kSomGrnn: {
+      const SomGrnnOptions& so = o.som_grnn;
+      info.parameters["tool_pose_som"] = shape_text(so.tool_pose_som);
+      info.parameters["affordance_som"] = shape_text(so.affordance_som);
+      info.parameters["lattice"] = lattice_name(so.tool_pose_som.lattice);
+      info.parameters["epochs"] = std::to_string(so.som_training.epochs);
+      info.parameters["augmentation"] = so.use_augmentation ? "true" : "false";
+      return AffordanceModel(std::move(info), train_on_all(ds, o, preset));
+    }
+    case Method::kMultiModel: {
+      MultiModelOptions mo = o.multi_model;
+      mo.som_training.threads = o.threads;
+      info.parameters["som"] = shape_text(mo.som);
+      info.parameters["lattice"] = lattice_name(mo.som.lattice);
+      info.parameters["epochs"] = std::to_string(mo.som_training.epochs);
+      info.parameters["variant"] =
+          mo.variant == MultiModelVariant::kCanonical ? "canonical" : "oriented";
+      std::vector<size_t> all(ds.size());
+      for (size_t i = 0; i < all.size(); ++i) all[i] = i;
+      const TrainingData data = training_data(ds, column, all, false);
+      return AffordanceModel(
+          std::move(info),
+          MultiModel::train(data, mo, derive_seed(o.seed, {0xA11, hash_text(preset)})));
+    }
+    case Method::kEffectCategories:
+      break;
+  }
+  throw std::invalid_argument(std::string("models of ") + method_name(o.method) +
+                              " cannot be saved (its SVMs have no file format yet)");
+}
+
 ExperimentResults run_experiment(const AffordanceDataset& ds, const ExperimentOptions& o) {
   if (std::string e = check_experiment(ds, o); !e.empty()) throw std::invalid_argument(e);
   const auto start = Clock::now();

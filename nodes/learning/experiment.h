@@ -15,6 +15,7 @@
 #include "affordflow/types/affordance_dataset.h"
 #include "learning/architectures.h"
 #include "learning/evaluation.h"
+#include "learning/model.h"
 
 namespace affordflow::learning {
 
@@ -120,6 +121,13 @@ ExperimentResults run_experiment(const AffordanceDataset& dataset,
 /// the options use it), seeded from options.seed: for pictures of the SOMs, not for evaluation.
 SomGrnnModel train_on_all(const AffordanceDataset& dataset, const ExperimentOptions& options,
                           const std::string& preset);
+
+/// The model of `preset` an experiment's options describe, trained on every trial of the dataset
+/// (for som-grnn the same model as train_on_all), with its manifest information: what a robot
+/// uses after the evaluation. som-grnn and multi-model; throws std::invalid_argument for
+/// effect-categories (its SVMs have no file format yet) or a preset the dataset lacks.
+AffordanceModel train_affordance_model(const AffordanceDataset& dataset,
+                                       const ExperimentOptions& options, const std::string& preset);
 
 /// The results as JSON (layout: seed, splits.SPLIT.PRESET.{mae_cm, mae_bl_cm,
 /// pi_pct, runs}, action_selection.{features, S_pct, G_pct, per_family}, timing_s; plus extra

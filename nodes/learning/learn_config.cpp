@@ -2,9 +2,14 @@
 
 namespace affordflow::learning {
 
+const ExperimentOptions& LearnConfig::defaults() {
+  static const ExperimentOptions o;
+  return o;
+}
+
 std::vector<std::string> LearnConfig::default_split_names() {
   std::vector<std::string> names;
-  for (SplitKind k : ExperimentOptions{}.splits) names.emplace_back(split_name(k));
+  for (SplitKind k : defaults().splits) names.emplace_back(split_name(k));
   return names;
 }
 

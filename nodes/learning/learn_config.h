@@ -13,24 +13,24 @@
 namespace affordflow::learning {
 
 struct LearnConfig {
-  std::string method = method_name(ExperimentOptions{}.method);
-  std::vector<std::string> features = ExperimentOptions{}.features;
+  std::string method = method_name(defaults().method);
+  std::vector<std::string> features = defaults().features;
   std::vector<std::string> splits = default_split_names();
-  int runs = ExperimentOptions{}.runs;
-  int folds = ExperimentOptions{}.folds;
-  int tool_runs = ExperimentOptions{}.tool_runs;
-  int seed = static_cast<int>(ExperimentOptions{}.seed);
-  int som_rows = SomGrnnOptions{}.tool_pose_som.rows;
-  int som_cols = SomGrnnOptions{}.tool_pose_som.cols;
+  int runs = defaults().runs;
+  int folds = defaults().folds;
+  int tool_runs = defaults().tool_runs;
+  int seed = static_cast<int>(defaults().seed);
+  int som_rows = defaults().som_grnn.tool_pose_som.rows;
+  int som_cols = defaults().som_grnn.tool_pose_som.cols;
   std::string lattice = "hexagonal";
-  int epochs = SomTrainOptions{}.epochs;
-  bool augmentation = SomGrnnOptions{}.use_augmentation;
+  int epochs = defaults().som_grnn.som_training.epochs;
+  bool augmentation = defaults().som_grnn.use_augmentation;
   std::string variant = "oriented";
-  bool action_selection = ExperimentOptions{}.action_selection;
-  std::string action_features = ExperimentOptions{}.action_features;
-  int executions = ExperimentOptions{}.executions;
-  std::string executor = ExperimentOptions{}.executor_name;
-  int threads = ExperimentOptions{}.threads;
+  bool action_selection = defaults().action_selection;
+  std::string action_features = defaults().action_features;
+  int executions = defaults().executions;
+  std::string executor = defaults().executor_name;
+  int threads = defaults().threads;
 
   template <class V>
   void visit(V& v) {
@@ -69,6 +69,8 @@ struct LearnConfig {
   void with_executor(const AffordanceDataset& dataset, ExperimentOptions& o) const;
 
   static std::vector<std::string> default_split_names();
+  /// A default ExperimentOptions, the source of every default above.
+  static const ExperimentOptions& defaults();
 };
 
 }  // namespace affordflow::learning

@@ -209,6 +209,7 @@ struct LearnParams : LearnConfig {
   std::string results = "results.json";
   std::string report;
   std::string title;
+  std::string models;
 
   template <class V>
   void visit(V& v) {
@@ -218,6 +219,16 @@ struct LearnParams : LearnConfig {
       "directory for report.md and the pictures (relative to the run directory, '.' = the run "
       "directory itself); empty = no report");
     v("title", title, "title of report.md; empty = \"Affordance learning report\"");
+    v("models", models,
+      "directory for the models trained on every trial, one model directory per preset "
+      "(relative to the run directory; som-grnn and multi-model); empty = none");
+  }
+
+  std::string validate() const {
+    if (std::string e = LearnConfig::validate(); !e.empty()) return e;
+    if (!models.empty() && method == "effect-categories")
+      return "models: effect-categories models cannot be saved yet (som-grnn and multi-model can)";
+    return "";
   }
 };
 
@@ -253,6 +264,7 @@ class LearnAffordances : public Node {
   Status open(const NodeEnvironment& env) override {
     results_path_ = p_.results.empty() ? std::string() : env.write_path(p_.results);
     report_dir_ = p_.report.empty() ? std::string() : env.write_path(p_.report);
+    models_dir_ = p_.models.empty() ? std::string() : env.write_path(p_.models);
     title_ = p_.title.empty() ? std::string("Affordance learning report") : p_.title;
     return Status::Ok();
   }
@@ -279,6 +291,17 @@ class LearnAffordances : public Node {
     }
     if (!report_dir_.empty()) {
       if (Status s = write_report_files(ds, o, r); !s.ok()) return s;
+    }
+    if (!models_dir_.empty()) {
+      for (const std::string& preset : o.features) {
+        try {
+          const AffordanceModel model = train_affordance_model(ds, o, preset);
+          const std::string dir = (fs::path(models_dir_) / preset).string();
+          if (std::string e = save_model(model, dir); !e.empty()) return Status::Error(e);
+        } catch (const std::exception& e) {
+          return Status::Error(std::string("models: ") + e.what());
+        }
+      }
     }
     emit_records(ctx, r);
     return Status::Ok();
@@ -354,6 +377,7 @@ class LearnAffordances : public Node {
   Ports ports_;
   std::string results_path_;
   std::string report_dir_;
+  std::string models_dir_;
   std::string title_;
 };
 

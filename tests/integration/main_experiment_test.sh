@@ -20,7 +20,8 @@ else
   bad "graph runs"; cat "$TMP/log"; exit 1
 fi
 for f in report.md results.json affordance_vectors.png som_tool_pose.png som_affordance.png \
-    umatrix.png drag_trials.csv dataset/trials.csv dataset/augmented.csv dataset/dataset.json; do
+    umatrix.png drag_trials.csv dataset/trials.csv dataset/augmented.csv dataset/dataset.json \
+    models/BALAN/model.json models/EGI/model.json models/OCCUP/model.json; do
   if [ -s "$RUN/$f" ]; then ok "writes $f"; else bad "writes $f"; fi
 done
 for pattern in '^\| RAND \| BALAN \|' '^\| 1OUT \| OCCUP \|' '^\| \*\*total\*\* \|' \
@@ -58,7 +59,10 @@ PY
 
 # The exported dataset reproduces every metric through the CLI (same settings as the graph).
 if "$AF" learn --dataset "$RUN/dataset" --features BALAN,EGI,OCCUP --split RAND,1OUT \
-    --no-augmentation --executor sim --json --no-timing >"$TMP/cli.json" 2>"$TMP/err"; then
+    --no-augmentation --executor sim --json --no-timing --save-model "$TMP/models" \
+    >"$TMP/cli.json" 2>"$TMP/err"; then
+  if diff -r "$RUN/models" "$TMP/models" >/dev/null; then ok "learn --save-model writes the graph's models"; else
+    bad "learn --save-model writes the graph's models"; diff -r "$RUN/models" "$TMP/models" | head; fi
   if python3 - "$RUN/results.json" "$TMP/cli.json" <<'PY'; then ok "learn reproduces the experiment"; else bad "learn reproduces the experiment"; fi
 import json, sys
 a = json.load(open(sys.argv[1])); b = json.load(open(sys.argv[2]))
@@ -71,6 +75,18 @@ PY
 else
   bad "learn on the exported dataset"; cat "$TMP/err"
 fi
+
+# The saved model predicts every trial of the dataset it was trained on.
+if "$AF" predict --model "$RUN/models/BALAN" --features "$RUN/dataset/trials.csv" --json \
+    >"$TMP/pred.json" 2>"$TMP/err" &&
+  python3 - "$TMP/pred.json" <<'PY'; then ok "predict with the run's BALAN model"; else bad "predict with the run's BALAN model"; cat "$TMP/err"; fi
+import json, math, sys
+p = json.load(open(sys.argv[1]))
+rows = p["predictions"]
+assert len(rows) == 600, len(rows)
+assert all(len(r["effects"]) == 8 and all(math.isfinite(e) for e in r["effects"]) for r in rows)
+assert p["effect_unit"] == "m" and p["action_unit"] == "deg"
+PY
 
 # A dataset with a missing column is a clear error naming it.
 mkdir -p "$TMP/broken"

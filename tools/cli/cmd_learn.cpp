@@ -29,6 +29,7 @@ struct LearnArgs {
   bool json = false;
   bool no_timing = false;
   std::string out;
+  std::string save_model;
   bool progress = false;
   std::string write_synthetic;
   bool synthetic_shuffled = false;
@@ -62,6 +63,11 @@ int run_learn(const LearnArgs& a) {
       std::cerr << "error: --som: expected ROWSxCOLS (e.g. 15x20), got '" << a.som << "'\n";
       return 2;
     }
+  }
+  if (!a.save_model.empty() && config.method == "effect-categories") {
+    std::cerr << "error: --save-model: effect-categories models cannot be saved yet (som-grnn and "
+                 "multi-model can)\n";
+    return 2;
   }
   if (!a.write_synthetic.empty()) {
     SyntheticDatasetOptions so;
@@ -104,6 +110,23 @@ int run_learn(const LearnArgs& a) {
     std::cerr << "error: " << e.what() << "\n";
     return 1;
   }
+  if (!a.save_model.empty()) {
+    for (const std::string& preset : o.features) {
+      try {
+        const AffordanceModel model = train_affordance_model(r.dataset, o, preset);
+        const std::string dir = a.save_model + "/" + preset;
+        if (std::string e = save_model(model, dir); !e.empty()) {
+          std::cerr << "error: " << e << "\n";
+          return 1;
+        }
+        std::cerr << "saved the " << preset << " model (trained on all " << r.dataset.size()
+                  << " trials) to " << dir << "\n";
+      } catch (const std::exception& e) {
+        std::cerr << "error: --save-model: " << e.what() << "\n";
+        return 1;
+      }
+    }
+  }
   const std::string json = results_json(results, !a.no_timing);
   if (!a.out.empty()) {
     std::ofstream f(a.out, std::ios::binary | std::ios::trunc);
@@ -132,6 +155,9 @@ void add_learn_command(CLI::App& app, int* exit_code) {
   cmd->add_flag("--no-timing", a->no_timing,
                 "leave timing_s out of the JSON (then the same seed gives the same bytes)");
   cmd->add_option("--out", a->out, "also write results.json to this file");
+  cmd->add_option("--save-model", a->save_model,
+                  "also train each preset's model on every trial and save it to DIR/PRESET "
+                  "(som-grnn, multi-model; read by affordflow predict and predict_affordance)");
   cmd->add_flag("--progress", a->progress, "print a line to stderr per finished split");
   cmd->add_option("--write-synthetic", a->write_synthetic,
                   "write a synthetic dataset (features of --features) to DIR and exit");

@@ -17,6 +17,7 @@ void add_nodes_command(CLI::App& app, int* exit_code);
 void add_features_command(CLI::App& app, int* exit_code);
 void add_sim_command(CLI::App& app, int* exit_code);
 void add_learn_command(CLI::App& app, int* exit_code);
+void add_predict_command(CLI::App& app, int* exit_code);
 void add_topics_command(CLI::App& app, int* exit_code);
 void add_incorporate_command(CLI::App& app, int* exit_code);
 void add_bag_command(CLI::App& app, int* exit_code);

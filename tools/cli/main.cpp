@@ -25,6 +25,9 @@ int main(int argc, char** argv) {
 #ifdef AFFORDFLOW_WITH_LEARNING
   affordflow::cli::add_learn_command(app, &exit_code);
 #endif
+#ifdef AFFORDFLOW_WITH_PREDICT
+  affordflow::cli::add_predict_command(app, &exit_code);
+#endif
 #ifdef AFFORDFLOW_WITH_DDS
   affordflow::cli::add_topics_command(app, &exit_code);
 #endif

@@ -5,6 +5,7 @@ add_executable(learning_tests
   test_evaluation.cpp
   test_grnn.cpp
   test_kmeans.cpp
+  test_model.cpp
   test_nodes.cpp
   test_simd.cpp
   test_som.cpp
@@ -25,3 +26,14 @@ add_test(NAME learn_cli
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/learn_cli_test.sh $<TARGET_FILE:affordflow>
          WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 set_tests_properties(learn_cli PROPERTIES TIMEOUT 300)
+
+# Saved models read with NumPy alone and their predictions recomputed independently. Debian's
+# python3 (python3-numpy), not whatever python3 comes first on PATH.
+find_program(AFFORDFLOW_SYSTEM_PYTHON3 python3 PATHS /usr/bin NO_DEFAULT_PATH)
+if(AFFORDFLOW_SYSTEM_PYTHON3 AND TARGET affordflow)
+  add_test(NAME model_files_numpy
+           COMMAND ${AFFORDFLOW_SYSTEM_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/model_numpy_test.py
+                   $<TARGET_FILE:affordflow>
+           WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+  set_tests_properties(model_files_numpy PROPERTIES TIMEOUT 120 SKIP_RETURN_CODE 77)
+endif()

@@ -54,4 +54,30 @@ if cmp -s "$TMP/a.json" "$TMP/b.json"; then echo "ok   deterministic"; else echo
 "$AF" learn --write-synthetic "$TMP/syn" >/dev/null || fail=1
 expect synthetic 0 "^RAND +BALAN +[0-9.]+ +[0-9.]+ +[3-9][0-9]\.[0-9] " -- \
   "$AF" learn --dataset "$TMP/syn" --som 6x8 --epochs 20 --runs 4 --split RAND
+
+# Saved models and `affordflow predict`: the model's own layout only.
+expect save-model 0 "saved the BALAN model \(trained on all 240 trials\)" -- \
+  "$AF" learn --dataset "$TMP/syn" --som 6x8 --epochs 10 --runs 2 --split RAND \
+  --no-action-selection --save-model "$TMP/models"
+expect predict-table 0 "<- best" -- \
+  "$AF" predict --model "$TMP/models/BALAN" --features "$TMP/syn/trials.csv"
+# 24 unnamed columns (as `features omsegi` writes them): only --descriptor says what they are.
+python3 -c 'import csv, sys
+rows = list(csv.reader(open(sys.argv[1])))
+cols = [i for i, c in enumerate(rows[0]) if c.startswith("BALAN_")]
+w = csv.writer(open(sys.argv[2], "w", newline=""))
+w.writerow(["v%d" % i for i in range(len(cols))])
+for r in rows[1:4]: w.writerow([r[i] for i in cols])' "$TMP/syn/trials.csv" "$TMP/plain.csv" || fail=1
+expect predict-unnamed 1 "say which features they are with --descriptor" -- \
+  "$AF" predict --model "$TMP/models/BALAN" --features "$TMP/plain.csv"
+expect predict-wrong-preset 1 "the model reads BALAN feature vectors \(omsegi:BALAN, 24 values\), got omsegi:EGI" -- \
+  "$AF" predict --model "$TMP/models/BALAN" --features "$TMP/plain.csv" --descriptor omsegi:EGI
+expect predict-described 0 "<- best" -- \
+  "$AF" predict --model "$TMP/models/BALAN" --features "$TMP/plain.csv" --descriptor omsegi:BALAN
+expect predict-grasp 2 "takes no grasp" -- \
+  "$AF" predict --model "$TMP/models/BALAN" --features "$TMP/syn/trials.csv" --phi 0 --delta 0
+expect predict-no-model 1 "not a model directory" -- \
+  "$AF" predict --model "$TMP/nothing" --features "$TMP/syn/trials.csv"
+expect save-effect-categories 2 "effect-categories models cannot be saved yet" -- \
+  "$AF" learn --dataset "$TMP/syn" --method effect-categories --save-model "$TMP/m2"
 exit $fail

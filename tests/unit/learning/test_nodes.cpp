@@ -10,9 +10,11 @@
 #include "affordflow/engine/registry.h"
 #include "affordflow/engine/testing.h"
 #include "affordflow/types/affordance_dataset.h"
+#include "affordflow/types/feature_vector.h"
 #include "affordflow/types/record.h"
 #include "learning/dataset_io.h"
 #include "learning/learn_config.h"
+#include "learning/model.h"
 
 namespace affordflow {
 namespace {
@@ -113,6 +115,77 @@ TEST(LearningNodes, LearnerRejectsUnknownSplitsAndExecutors) {
                std::invalid_argument);
   EXPECT_THROW(NodeHarness("learn_affordances", {{"executor", std::string("nope")}}),
                std::invalid_argument);
+}
+
+// learn_affordances `models:` saves what predict_affordance loads; the node's predictions are the
+// saved model's, and a vector of another layout is refused with a message naming the node.
+TEST(LearningNodes, SavedModelsPredictInAGraphNode) {
+  NodeEnvironment env;
+  env.graph_dir = ".";
+  std::random_device rd;
+  const fs::path run = fs::temp_directory_path() / ("affordflow_predict_" + std::to_string(rd()));
+  env.run_dir = run.string();
+  learning::SyntheticDatasetOptions so;
+  const AffordanceDataset ds = learning::make_synthetic_dataset(so);
+  NodeHarness learn("learn_affordances",
+                    {{"splits", std::vector<std::string>{"RAND"}},
+                     {"runs", int64_t{2}},
+                     {"som_rows", int64_t{6}},
+                     {"som_cols", int64_t{8}},
+                     {"epochs", int64_t{10}},
+                     {"action_selection", false},
+                     {"results", std::string("")},
+                     {"models", std::string("models")}},
+                    env);
+  ASSERT_TRUE(learn.open().ok());
+  Status s = learn.fire({{"dataset", make_packet<AffordanceDataset>(ds, 0)}});
+  ASSERT_TRUE(s.ok()) << s.message();
+  const std::string model_dir = (run / "models" / "BALAN").string();
+  const learning::ModelLoadResult saved = learning::load_model(model_dir);
+  ASSERT_EQ(saved.error, "");
+
+  NodeEnvironment penv = env;
+  penv.name = "predict";
+  NodeHarness predict("predict_affordance", {{"model", model_dir}}, penv);
+  ASSERT_TRUE(predict.open().ok());
+  const Eigen::MatrixXd& x = ds.features.at("BALAN");
+  for (Eigen::Index r = 0; r < 5; ++r) {
+    FeatureVector fv;
+    fv.descriptor = "omsegi:BALAN";
+    for (Eigen::Index c = 0; c < x.cols(); ++c) fv.values.push_back(static_cast<float>(x(r, c)));
+    s = predict.fire({{"features", make_packet<FeatureVector>(fv, 100 + r)}});
+    ASSERT_TRUE(s.ok()) << s.message();
+  }
+  const auto& out = predict.outputs("prediction");
+  ASSERT_EQ(out.size(), 5u);
+  EXPECT_EQ(out[2].timestamp_ns, 102);
+  const Record& rec = out[0].get<Record>();
+  EXPECT_EQ(std::get<std::string>(rec.values[0]), "omsegi:BALAN");
+  EXPECT_EQ(rec.columns->size(), 3u + 8u);
+  // The node reads float vectors: its prediction is the model's on the float-rounded features.
+  Eigen::MatrixXd xf = x.topRows(1).cast<float>().cast<double>();
+  const Eigen::MatrixXd yf = saved.model->predict(xf);
+  for (Eigen::Index k = 0; k < 8; ++k)
+    EXPECT_EQ(rec.number("eff_" + std::to_string(k)), yf(0, k)) << k;
+  Eigen::Index best = 0;
+  yf.row(0).maxCoeff(&best);
+  EXPECT_EQ(rec.number("best_action"), ds.action_values[static_cast<size_t>(best)]);
+
+  FeatureVector egi;
+  egi.descriptor = "omsegi:EGI";
+  egi.values.assign(static_cast<size_t>(x.cols()), 0.1f);
+  s = predict.fire({{"features", make_packet<FeatureVector>(egi, 9)}});
+  EXPECT_FALSE(s.ok());
+  EXPECT_NE(s.message().find("node 'predict', input features: the model reads BALAN"),
+            std::string::npos)
+      << s.message();
+
+  NodeHarness missing("predict_affordance", {{"model", (run / "nope").string()}}, penv);
+  s = missing.open();
+  EXPECT_FALSE(s.ok());
+  EXPECT_NE(s.message().find("not a model directory"), std::string::npos) << s.message();
+  std::error_code ec;
+  fs::remove_all(run, ec);
 }
 
 // The node's defaults are the algorithms' own: the default node and a default ExperimentOptions
