@@ -266,6 +266,13 @@ double schedule_value(Decay decay, double start, double end, double t) {
   return start;
 }
 
+struct Som::BmuCache {
+  BmuCache(const Eigen::MatrixXd& prototypes)
+      : centre(prototypes.colwise().mean()), search(prototypes, centre) {}
+  Eigen::RowVectorXd centre;
+  BmuSearch search;
+};
+
 Som::Som(SomShape shape, Eigen::MatrixXd prototypes)
     : shape_(shape), prototypes_(std::move(prototypes)), positions_(lattice_positions(shape)) {
   if (prototypes_.rows() != shape_.units()) {
@@ -273,6 +280,9 @@ Som::Som(SomShape shape, Eigen::MatrixXd prototypes)
                                 " prototypes for a lattice of " + std::to_string(shape_.units()) +
                                 " units");
   }
+  // Prepared once: a model that maps one vector at a time (prediction) would otherwise convert
+  // and pack every prototype per query.
+  bmu_cache_ = std::make_shared<const BmuCache>(prototypes_);
 }
 
 int Som::bmu(const Eigen::VectorXd& sample) const {
@@ -288,9 +298,10 @@ std::vector<int> Som::bmus(const Eigen::MatrixXd& samples, int threads) const {
   std::vector<int> out(samples.rows());
   if (samples.rows() == 0) return out;
   std::vector<float> partial(samples.rows());
-  const Eigen::RowVectorXd centre = prototypes_.colwise().mean();
-  BmuSearch(prototypes_, centre)
-      .run(augmented_rows(samples.rowwise() - centre), out.data(), partial.data(), threads);
+  const std::shared_ptr<const BmuCache> cache =
+      bmu_cache_ ? bmu_cache_ : std::make_shared<const BmuCache>(prototypes_);
+  cache->search.run(augmented_rows(samples.rowwise() - cache->centre), out.data(), partial.data(),
+                    threads);
   return out;
 }
 

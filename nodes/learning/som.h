@@ -20,6 +20,7 @@
 
 #include <Eigen/Core>
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -98,9 +99,11 @@ class Som {
   double topographic_error(const Eigen::MatrixXd& samples) const;
 
  private:
+  struct BmuCache;  // the prototypes prepared for the BMU search, once per map
   SomShape shape_;
   Eigen::MatrixXd prototypes_;
   Eigen::MatrixX2d positions_;
+  std::shared_ptr<const BmuCache> bmu_cache_;
 };
 
 struct SomTrainResult {

@@ -12,6 +12,9 @@ if(TARGET affordflow_learning_algorithms)
   add_executable(bench_som bench_som.cpp)
   target_link_libraries(bench_som PRIVATE affordflow::learning_algorithms benchmark::benchmark
                                           affordflow_warnings)
+  add_executable(bench_model bench_model.cpp)
+  target_link_libraries(bench_model PRIVATE affordflow::learning_algorithms benchmark::benchmark
+                                            affordflow_warnings)
 endif()
 
 # Functional features, with PCL's NormalEstimation for comparison (PCL only in this executable).
