@@ -28,5 +28,5 @@ set_source_files_properties(model.cpp PROPERTIES COMPILE_DEFINITIONS AFFORDFLOW_
 
 add_library(affordflow::learning_algorithms ALIAS affordflow_learning_algorithms)
 
-affordflow_node_library(affordflow_learning_nodes learn_config.cpp learning_nodes.cpp predict_node.cpp)
+affordflow_node_library(affordflow_learning_nodes learn_config.cpp learning_nodes.cpp map_nodes.cpp predict_node.cpp)
 target_link_libraries(affordflow_learning_nodes PUBLIC affordflow::learning_algorithms)

@@ -13,8 +13,10 @@
 #include "affordflow/types/feature_vector.h"
 #include "affordflow/types/record.h"
 #include "learning/dataset_io.h"
+#include "learning/grnn.h"
 #include "learning/learn_config.h"
 #include "learning/model.h"
+#include "learning/som.h"
 
 namespace affordflow {
 namespace {
@@ -184,6 +186,104 @@ TEST(LearningNodes, SavedModelsPredictInAGraphNode) {
   s = missing.open();
   EXPECT_FALSE(s.ok());
   EXPECT_NE(s.message().find("not a model directory"), std::string::npos) << s.message();
+  std::error_code ec;
+  fs::remove_all(run, ec);
+}
+
+std::vector<Packet> vectors_of(const Eigen::MatrixXd& m, const std::string& descriptor) {
+  std::vector<Packet> out;
+  for (Eigen::Index r = 0; r < m.rows(); ++r) {
+    FeatureVector f;
+    f.descriptor = descriptor;
+    for (Eigen::Index c = 0; c < m.cols(); ++c) f.values.push_back(static_cast<float>(m(r, c)));
+    out.push_back(make_packet<FeatureVector>(f, 10 * r));
+  }
+  return out;
+}
+
+Eigen::MatrixXd matrix_of(const std::vector<Packet>& packets) {
+  Eigen::MatrixXd m(static_cast<Eigen::Index>(packets.size()),
+                    static_cast<Eigen::Index>(packets.front().get<FeatureVector>().values.size()));
+  for (size_t r = 0; r < packets.size(); ++r)
+    for (size_t c = 0; c < packets[r].get<FeatureVector>().values.size(); ++c)
+      m(static_cast<Eigen::Index>(r), static_cast<Eigen::Index>(c)) =
+          packets[r].get<FeatureVector>().values[c];
+  return m;
+}
+
+// som_map and grnn_regressor are the architecture's stages: the same SOM and GRNN as the
+// algorithms give, saved and loaded without change, with errors naming the node.
+TEST(LearningNodes, SomMapAndGrnnRegressorAreTheAlgorithms) {
+  NodeEnvironment env;
+  env.graph_dir = ".";
+  env.name = "stage";
+  std::random_device rd;
+  const fs::path run = fs::temp_directory_path() / ("affordflow_stages_" + std::to_string(rd()));
+  env.run_dir = run.string();
+  learning::SyntheticDatasetOptions so;
+  const AffordanceDataset ds = learning::make_synthetic_dataset(so);
+  const std::vector<Packet> features = vectors_of(ds.features.at("BALAN"), "omsegi:BALAN");
+  const Eigen::MatrixXd x = matrix_of(features);  // float-rounded, as the node sees them
+
+  NodeHarness som("som_map",
+                  {{"rows", int64_t{5}},
+                   {"cols", int64_t{6}},
+                   {"epochs", int64_t{10}},
+                   {"save", std::string("som.npy")}},
+                  env);
+  ASSERT_TRUE(som.open().ok());
+  Status s = som.fire_collected({{"vectors", features}});
+  ASSERT_TRUE(s.ok()) << s.message();
+  const auto& coords = som.outputs("coordinates");
+  ASSERT_EQ(coords.size(), features.size());
+  EXPECT_EQ(coords[3].timestamp_ns, 30);
+  EXPECT_EQ(coords[0].get<FeatureVector>().descriptor, "som:5x6");
+  learning::SomTrainOptions to;
+  to.epochs = 10;
+  const learning::Som ref =
+      learning::train_som(x, learning::SomShape{5, 6, learning::Lattice::kHexagonal}, to).som;
+  const Eigen::MatrixX2d want = ref.bmu_positions(x);
+  EXPECT_TRUE(matrix_of(coords).cast<float>() == want.cast<float>());
+
+  // The saved prototypes, loaded, map the same way.
+  NodeHarness loaded(
+      "som_map", {{"rows", int64_t{5}}, {"cols", int64_t{6}}, {"load", (run / "som.npy").string()}},
+      env);
+  ASSERT_TRUE(loaded.open().ok());
+  ASSERT_TRUE(loaded.fire_collected({{"vectors", features}}).ok());
+  EXPECT_TRUE(matrix_of(loaded.outputs("coordinates")) == matrix_of(coords));
+  NodeHarness wrong(
+      "som_map", {{"rows", int64_t{4}}, {"cols", int64_t{6}}, {"load", (run / "som.npy").string()}},
+      env);
+  ASSERT_TRUE(wrong.open().ok());
+  s = wrong.fire_collected({{"vectors", features}});
+  EXPECT_NE(s.message().find("node 'stage': load:"), std::string::npos) << s.message();
+  EXPECT_NE(s.message().find("the map needs 24 x 24"), std::string::npos) << s.message();
+
+  // A GRNN from the coordinates to the effects, sigma by cross-validation.
+  const std::vector<Packet> effects = vectors_of(ds.effects, "effects");
+  NodeHarness grnn("grnn_regressor", {{"save", std::string("grnn")}}, env);
+  ASSERT_TRUE(grnn.open().ok());
+  s = grnn.fire_collected({{"inputs", coords}, {"targets", effects}, {"queries", coords}});
+  ASSERT_TRUE(s.ok()) << s.message();
+  const Eigen::MatrixXd got = matrix_of(grnn.outputs("predictions"));
+  learning::SigmaSearchOptions ss;
+  ss.seed = 1;
+  const learning::Grnn g = learning::fit_grnn(matrix_of(coords), matrix_of(effects), ss);
+  EXPECT_TRUE(got.cast<float>() == g.predict(matrix_of(coords)).cast<float>());
+  EXPECT_EQ(grnn.outputs("predictions").front().get<FeatureVector>().descriptor, "effects");
+
+  NodeHarness reloaded("grnn_regressor", {{"load", (run / "grnn").string()}}, env);
+  EXPECT_EQ(reloaded.decl().inputs().size(), 1u);  // queries only
+  ASSERT_TRUE(reloaded.open().ok());
+  ASSERT_TRUE(reloaded.fire_collected({{"queries", coords}}).ok());
+  EXPECT_TRUE(matrix_of(reloaded.outputs("predictions")) == got);
+
+  NodeHarness unpaired("grnn_regressor", {}, env);
+  ASSERT_TRUE(unpaired.open().ok());
+  std::vector<Packet> fewer(effects.begin(), effects.end() - 1);
+  s = unpaired.fire_collected({{"inputs", coords}, {"targets", fewer}, {"queries", coords}});
+  EXPECT_NE(s.message().find("240 inputs but 239 targets"), std::string::npos) << s.message();
   std::error_code ec;
   fs::remove_all(run, ec);
 }
