@@ -16,6 +16,8 @@
 #include <vector>
 
 #include "cli/commands.h"
+#include "cli/param_options.h"
+#include "features/feature_node_params.h"
 #include "features/normals.h"
 #include "features/omsegi.h"
 #include "features/shape2d.h"
@@ -64,47 +66,31 @@ nlohmann::ordered_json vector_json(const std::string& descriptor, const std::str
   return j;
 }
 
+/// Normal estimation options: the estimate_normals node's parameters (feature_node_params.h),
+/// with its defaults, ranges and messages (param_options.h).
 struct NormalArgs {
-  int k = 20;
-  double radius = 0.0;  // > 0: radius neighbourhood
-  std::vector<double> viewpoint = {0.0, 0.0, 0.0};
-  std::string search = "grid";
+  ParamOptions<feature_nodes::NormalParams> params;
 
-  void add(CLI::App* cmd) {
-    auto* k_opt = cmd->add_option("--k", k, "normals: k nearest neighbours, the point included")
-                      ->check(CLI::Range(1, 100000));
-    auto* r_opt = cmd->add_option("--radius", radius,
-                                  "normals: all neighbours within this radius (metres) instead")
-                      ->check(CLI::PositiveNumber);
-    k_opt->excludes(r_opt);
-    cmd->add_option("--viewpoint", viewpoint,
-                    "normals point towards X Y Z (metres, the cloud's frame; default the origin)")
-        ->expected(3);
-    cmd->add_option("--search", search, "neighbour search: grid or kdtree (same result)")
-        ->check(CLI::IsMember({"grid", "kdtree"}));
-  }
-  NormalOptions options() const {
-    NormalOptions o;
-    o.neighbours.k = k;
-    if (radius > 0.0) {
-      o.neighbours.kind = NeighbourQuery::Kind::kRadius;
-      o.neighbours.radius = static_cast<float>(radius);
+  void add(CLI::App* cmd) { params.add_to(cmd); }
+  /// After parsing: the options, or false with the problem on stderr.
+  bool resolve(NormalOptions* out, std::string* description) const {
+    std::string error;
+    const feature_nodes::NormalParams p = params.resolve(&error);
+    if (!error.empty()) {
+      std::cerr << "error: " << error << "\n";
+      return false;
     }
-    o.viewpoint =
-        Eigen::Vector3f(static_cast<float>(viewpoint[0]), static_cast<float>(viewpoint[1]),
-                        static_cast<float>(viewpoint[2]));
-    parse_neighbour_backend(search, &o.backend);
-    return o;
-  }
-  std::string describe() const {
+    *out = p.options();
     auto text = [](double v) {
       char buf[32];
       std::snprintf(buf, sizeof buf, "%g", v);
       return std::string(buf);
     };
-    std::string s = radius > 0.0 ? "radius " + text(radius) + " m" : std::to_string(k) + " nearest";
-    return s + ", viewpoint (" + text(viewpoint[0]) + ", " + text(viewpoint[1]) + ", " +
-           text(viewpoint[2]) + ")";
+    *description = (p.neighbourhood == "radius" ? "radius " + text(p.radius) + " m"
+                                                : std::to_string(p.k) + " nearest") +
+                   ", viewpoint (" + text(p.viewpoint[0]) + ", " + text(p.viewpoint[1]) + ", " +
+                   text(p.viewpoint[2]) + ")";
+    return true;
   }
 };
 
@@ -119,6 +105,9 @@ struct OmsEgiArgs {
 };
 
 int run_omsegi(const OmsEgiArgs& a) {
+  NormalOptions normals;
+  std::string normals_text;
+  if (!a.normals.resolve(&normals, &normals_text)) return 2;
   OmsEgiSpec spec;
   if (!a.preset.empty()) {
     if (!omsegi_preset(a.preset, &spec)) {
@@ -142,8 +131,7 @@ int run_omsegi(const OmsEgiArgs& a) {
   }
   const OmsEgiVariant variant = a.canonical ? OmsEgiVariant::kCanonical : OmsEgiVariant::kOriented;
   read.cloud.frame = omsegi_frame(variant);  // files carry no frame: the command states it
-  const OmsEgiResult r =
-      compute_omsegi(read.cloud, spec, omsegi_frame(variant), a.normals.options());
+  const OmsEgiResult r = compute_omsegi(read.cloud, spec, omsegi_frame(variant), normals);
   if (!r.error.empty()) {
     std::cerr << "error: " << a.cloud << ": " << r.error << "\n";
     return 1;
@@ -221,6 +209,9 @@ struct NormalsArgs {
 };
 
 int run_normals(const NormalsArgs& a) {
+  NormalOptions normals;
+  std::string normals_text;
+  if (!a.normals.resolve(&normals, &normals_text)) return 2;
   if (!has_cloud_extension(a.out)) {
     std::cerr << "error: " << a.out << ": unsupported extension (expected .pcd or .ply)\n";
     return 2;
@@ -245,11 +236,11 @@ int run_normals(const NormalsArgs& a) {
     }
     how = "normals as given in the file (--recompute to estimate them)";
   } else {
-    NormalEstimate e = estimate_cloud_normals(read.cloud, a.normals.options());
+    NormalEstimate e = estimate_cloud_normals(read.cloud, normals);
     cloud = std::move(e.cloud);
     dropped += e.dropped_non_finite;
     degenerate = e.degenerate;
-    how = "normals estimated (" + a.normals.describe() + ")";
+    how = "normals estimated (" + normals_text + ")";
   }
   if (cloud.empty()) {
     std::cerr << "error: " << a.cloud << ": no point with finite coordinates and normal\n";
