@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <condition_variable>
 #include <deque>
 #include <filesystem>
@@ -73,6 +74,9 @@ struct NodeRt {
   std::vector<Packet> firing;
   int64_t firing_ts = 0;
   std::atomic<uint64_t> fired{0}, packets_out{0}, errors{0}, busy_ns{0};
+  std::mutex progress_mu;  // report_progress() may come from a node's own threads
+  std::string stage;
+  double fraction = 0;
 };
 
 const Packet kEmptyPacket{};
@@ -98,6 +102,11 @@ class ContextImpl final : public ProcessContext {
   void emit(int output, Packet packet) override;
   void end_of_stream() override { eos_ = true; }
   bool stop_requested() const override;
+  void report_progress(const std::string& stage, double fraction) override {
+    std::lock_guard lock(n_.progress_mu);
+    n_.stage = stage;
+    n_.fraction = std::isfinite(fraction) ? std::clamp(fraction, 0.0, 1.0) : 0.0;
+  }
   const NodeEnvironment& env() const override { return n_.env; }
   bool eos() const { return eos_; }
 
@@ -464,6 +473,10 @@ void Run::fail(NodeRt& n, const std::string& message, bool on_packet) {
 }
 
 void Run::finish(NodeRt& n) {
+  {
+    std::lock_guard lock(n.progress_mu);  // a finished node's work is done: off the line
+    n.stage.clear();
+  }
   if (!aborting_.load()) {
     ContextImpl ctx(*this, n);
     for (auto& p : n.firing) p = Packet{};
@@ -560,6 +573,11 @@ RunSummary Run::snapshot() const {
     ns.packets_out = n->packets_out.load();
     ns.errors = n->errors.load();
     ns.busy_s = n->busy_ns.load() * 1e-9;
+    {
+      std::lock_guard lock(n->progress_mu);
+      ns.stage = n->stage;
+      ns.fraction = n->fraction;
+    }
     for (const auto& in : n->inputs) {
       InputStats is;
       is.port = in->decl->name;

@@ -26,6 +26,10 @@ class NodeHarness::Context final : public ProcessContext {
   }
   void end_of_stream() override { h_.ended_ = true; }
   bool stop_requested() const override { return false; }
+  void report_progress(const std::string& stage, double fraction) override {
+    std::lock_guard lock(h_.progress_mu_);
+    h_.progress_.emplace_back(stage, fraction);
+  }
   const NodeEnvironment& env() const override { return h_.env_; }
 
  private:
@@ -105,6 +109,11 @@ const std::vector<Packet>& NodeHarness::outputs(const std::string& port) const {
   int i = decl_.output_index(port);
   if (i < 0) throw std::invalid_argument("no output '" + port + "'");
   return outputs_[i];
+}
+
+std::vector<std::pair<std::string, double>> NodeHarness::progress() const {
+  std::lock_guard lock(progress_mu_);
+  return progress_;
 }
 
 }  // namespace affordflow

@@ -410,9 +410,9 @@ ExperimentResults run_experiment(const AffordanceDataset& ds, const ExperimentOp
     const size_t finished = done.fetch_add(1) + 1;
     if (o.progress) {
       std::lock_guard<std::mutex> lock(progress_mutex);
-      o.progress(std::string(split_name(jobs[j].kind)) + " " + jobs[j].preset + " " +
-                 jobs[j].split->label + " (" + std::to_string(finished) + "/" +
-                 std::to_string(jobs.size()) + ")");
+      o.progress(
+          std::string(split_name(jobs[j].kind)) + " " + jobs[j].preset + " " + jobs[j].split->label,
+          finished, jobs.size());
     }
   });
 
@@ -449,6 +449,7 @@ ExperimentResults run_experiment(const AffordanceDataset& ds, const ExperimentOp
   const bool has_1out =
       std::find(o.splits.begin(), o.splits.end(), SplitKind::kLeaveOneToolOut) != o.splits.end();
   if (o.action_selection && has_1out) {
+    if (o.progress) o.progress("splits done; action selection", jobs.size(), jobs.size());
     const auto as_start = Clock::now();
     ActionSelectionResults as;
     as.features = o.action_features.empty() ? o.features.front() : o.action_features;

@@ -43,7 +43,9 @@ struct ExperimentOptions {
   std::string executor_name = "replay";  ///< reported in the results
   int threads = 0;                       ///< splits evaluated in parallel (0 = all cores)
   bool keep_predictions = true;          ///< store every test prediction in the results
-  std::function<void(const std::string&)> progress;  ///< called from one thread at a time
+  /// After each finished split (`done` of `total`) and once as action selection starts (done ==
+  /// total); called from one thread at a time.
+  std::function<void(const std::string& what, size_t done, size_t total)> progress;
 };
 
 struct RunMetrics {

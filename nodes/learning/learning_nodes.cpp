@@ -274,6 +274,9 @@ class LearnAffordances : public Node {
     const AffordanceDataset& ds = ctx.get(ports_.dataset);
     ExperimentOptions o = p_.to_options();
     o.keep_predictions = !p_.report.empty();  // the report plots the test predictions
+    o.progress = [&ctx](const std::string& what, size_t done, size_t total) {
+      ctx.report_progress(what, total ? static_cast<double>(done) / total : 1.0);
+    };
     ExperimentResults r;
     try {
       p_.with_executor(ds, o);
@@ -293,7 +296,10 @@ class LearnAffordances : public Node {
       if (Status s = write_report_files(ds, o, r); !s.ok()) return s;
     }
     if (!models_dir_.empty()) {
-      for (const std::string& preset : o.features) {
+      for (size_t i = 0; i < o.features.size(); ++i) {
+        const std::string& preset = o.features[i];
+        ctx.report_progress("saving the " + preset + " model",
+                            static_cast<double>(i) / static_cast<double>(o.features.size()));
         try {
           const AffordanceModel model = train_affordance_model(ds, o, preset);
           const std::string dir = (fs::path(models_dir_) / preset).string();

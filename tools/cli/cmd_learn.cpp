@@ -91,7 +91,9 @@ int run_learn(const LearnArgs& a) {
   ExperimentOptions o = config.to_options();
   o.keep_predictions = false;
   if (a.progress)
-    o.progress = [](const std::string& line) { std::cerr << "done: " << line << "\n"; };
+    o.progress = [](const std::string& what, size_t done, size_t total) {
+      std::cerr << "done: " << what << " (" << done << "/" << total << ")\n";
+    };
 
   DatasetReadResult r = read_dataset(a.dataset);
   if (!r.error.empty()) {

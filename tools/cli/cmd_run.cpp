@@ -204,10 +204,17 @@ void add_run_command(CLI::App& app, int* exit_code) {
           fired += n.fired;
           drops += n.drops();
         }
-        char line[256];
-        std::snprintf(line, sizeof line, "%8.1f s | %llu firings | %llu drops", s.wall_s,
-                      static_cast<unsigned long long>(fired),
-                      static_cast<unsigned long long>(drops));
+        char line[512];
+        int used = std::snprintf(line, sizeof line, "%8.1f s | %llu firings | %llu drops", s.wall_s,
+                                 static_cast<unsigned long long>(fired),
+                                 static_cast<unsigned long long>(drops));
+        // Nodes that report where their long work is (report_progress): name, stage, percent.
+        for (const auto& n : s.nodes) {
+          if (n.stage.empty() || used < 0 || used >= static_cast<int>(sizeof line)) continue;
+          used += std::snprintf(line + used, sizeof line - static_cast<size_t>(used),
+                                " | %s: %s %.0f %%", n.name.c_str(), n.stage.c_str(),
+                                100.0 * n.fraction);
+        }
         if (tty) {
           static const char spin[] = "|/-\\";
           std::cerr << "\r" << spin[static_cast<int>(s.wall_s * 4) % 4] << " " << line << "   "

@@ -161,6 +161,32 @@ class TestCountOnFinish : public Node {
 };
 AFFORDFLOW_REGISTER_NODE(TestCountOnFinish);
 
+/// Reports progress value / 10 per packet; at value 5 waits (at most 10 s) until the test saw it.
+class TestProgress : public Node {
+ public:
+  static constexpr const char* kType = "test_progress";
+  using Params = NoParams;
+  struct Ports {
+    InputPort<TestInt> in;
+  };
+  static Ports declare(NodeDecl& d, const Params&) { return {d.input<TestInt>("in", "values")}; }
+  TestProgress(const Params&, Ports ports) : ports_(ports) {}
+  Status process(ProcessContext& ctx) override {
+    const int64_t v = ctx.get(ports_.in).value;
+    ctx.report_progress("step", static_cast<double>(v) / 10.0);
+    if (v == 5) {
+      const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+      while (!Recorder::instance().progress_seen && std::chrono::steady_clock::now() < until)
+        std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    }
+    return Status::Ok();
+  }
+
+ private:
+  Ports ports_;
+};
+AFFORDFLOW_REGISTER_NODE(TestProgress);
+
 class TestSink : public Node {
  public:
   static constexpr const char* kType = "test_sink";

@@ -32,6 +32,8 @@ class Recorder {
   std::vector<Received> get(const std::string& sink);
   /// Highest number of packets that were queued-but-unconsumed between two nodes (set by tests).
   std::atomic<int64_t> produced{0}, consumed{0}, max_in_flight{0};
+  /// Set by a test once its progress callback saw test_progress's report (the node waits for it).
+  std::atomic<bool> progress_seen{false};
 
  private:
   std::mutex mu_;

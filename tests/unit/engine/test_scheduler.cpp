@@ -322,6 +322,39 @@ edges:
   EXPECT_EQ(stats(s, "sink").drops() + stats(s, "a").drops(), 0u);
 }
 
+// A node's report_progress() reaches the run's progress callback (what `affordflow run` prints)
+// and is cleared once the node has finished.
+TEST(Scheduler, NodeProgressReachesTheProgressCallback) {
+  Recorder::instance().clear();
+  Recorder::instance().progress_seen = false;
+  RunOptions o;
+  o.threads = 2;
+  o.run_dir = ::testing::TempDir();
+  o.progress_period_s = 0.005;
+  std::string seen_stage;
+  double seen_fraction = -1;
+  o.progress = [&](const RunSummary& s) {
+    const NodeStats& p = stats(s, "p");
+    if (!Recorder::instance().progress_seen && p.stage == "step" && p.fraction == 0.5) {
+      seen_stage = p.stage;
+      seen_fraction = p.fraction;
+      Recorder::instance().progress_seen = true;
+    }
+  };
+  RunSummary s = run_graph(load(R"(
+nodes:
+  src: {type: test_source, params: {count: 8}}
+  p: {type: test_progress}
+edges:
+  - {from: src.out, to: p.in}
+)"),
+                           o);
+  ASSERT_TRUE(s.ok) << s.error;
+  EXPECT_EQ(seen_stage, "step");
+  EXPECT_EQ(seen_fraction, 0.5);
+  EXPECT_EQ(stats(s, "p").stage, "");  // finished: nothing left to report
+}
+
 TEST(Scheduler, StallIsReportedInsteadOfHanging) {
   // add.b only ever gets value 0; add.a fills up, which blocks src, which starves the filter:
   // no node can run. Without timestamp bounds this is a stall, and it must be reported.

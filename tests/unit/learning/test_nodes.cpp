@@ -143,6 +143,12 @@ TEST(LearningNodes, SavedModelsPredictInAGraphNode) {
   Status s = learn.fire({{"dataset", make_packet<AffordanceDataset>(ds, 0)}});
   ASSERT_TRUE(s.ok()) << s.message();
   const std::string model_dir = (run / "models" / "BALAN").string();
+  // The learner says where it is: per split, then the models it saves.
+  const auto progress = learn.progress();
+  ASSERT_GE(progress.size(), 3u);
+  EXPECT_EQ(progress.front().first.rfind("RAND BALAN", 0), 0u) << progress.front().first;
+  EXPECT_EQ(progress[1].second, 1.0);  // the second of two splits
+  EXPECT_EQ(progress.back().first, "saving the BALAN model");
   const learning::ModelLoadResult saved = learning::load_model(model_dir);
   ASSERT_EQ(saved.error, "");
 

@@ -326,6 +326,13 @@ class ProcessContext {
   virtual void end_of_stream() = 0;
   /// True once the run is asked to stop (SIGINT, an error elsewhere): sources should return.
   virtual bool stop_requested() const = 0;
+  /// Long work says where it is: a stage ("learning: RAND BALAN") and the fraction of it done,
+  /// in [0, 1]. `affordflow run` shows it on its progress line. Thread-safe and cheap: a node may
+  /// call it from its own worker threads, as often as it likes.
+  virtual void report_progress(const std::string& stage, double fraction) {
+    (void)stage;
+    (void)fraction;
+  }
 
   virtual const NodeEnvironment& env() const = 0;
 

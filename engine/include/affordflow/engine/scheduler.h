@@ -26,6 +26,8 @@ struct NodeStats {
   uint64_t packets_out = 0;  ///< packets emitted (all outputs)
   uint64_t errors = 0;       ///< failed process() calls (skipped under on_error: skip)
   double busy_s = 0;         ///< time inside open/process/finish
+  std::string stage;         ///< the node's last report_progress() stage ("" = none)
+  double fraction = 0;       ///< and its fraction done
   std::vector<InputStats> inputs;
   uint64_t packets_in() const;
   uint64_t drops() const;

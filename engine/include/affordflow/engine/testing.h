@@ -6,9 +6,11 @@
 
 #include <map>
 #include <memory>
+#include <mutex>
 #include <optional>
 #include <string>
 #include <typeindex>
+#include <utility>
 #include <vector>
 
 #include "affordflow/engine/registry.h"
@@ -32,6 +34,8 @@ class NodeHarness {
   Status finish();
 
   const std::vector<Packet>& outputs(const std::string& port) const;
+  /// Every report_progress() call so far: (stage, fraction), in order.
+  std::vector<std::pair<std::string, double>> progress() const;
   bool ended() const { return ended_; }
   const NodeTypeInfo& info() const { return *info_; }
   /// The declaration for this instance's parameters (ports may depend on them).
@@ -49,6 +53,8 @@ class NodeHarness {
   std::vector<std::vector<Packet>> outputs_;
   int64_t ts_ = 0;
   bool ended_ = false;
+  mutable std::mutex progress_mu_;
+  std::vector<std::pair<std::string, double>> progress_;
 };
 
 }  // namespace affordflow
