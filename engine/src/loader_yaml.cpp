@@ -40,8 +40,11 @@ bool valid_node_name(const std::string& s) {
   }
 }
 
-std::optional<double> parse_double(const std::string& s) {
-  double v = 0;
+namespace {
+/// A number of type T, all of the text, an optional leading '+' allowed.
+template <class T>
+std::optional<T> parse_number(const std::string& s) {
+  T v = 0;
   const char* b = s.data();
   const char* e = s.data() + s.size();
   if (b != e && *b == '+') ++b;
@@ -49,15 +52,14 @@ std::optional<double> parse_double(const std::string& s) {
   if (r.ec != std::errc() || r.ptr != e || b == e) return std::nullopt;
   return v;
 }
+}  // namespace
+
+std::optional<double> parse_double(const std::string& s) {
+  return parse_number<double>(s);
+}
 
 std::optional<int64_t> parse_int(const std::string& s) {
-  int64_t v = 0;
-  const char* b = s.data();
-  const char* e = s.data() + s.size();
-  if (b != e && *b == '+') ++b;
-  auto r = std::from_chars(b, e, v);
-  if (r.ec != std::errc() || r.ptr != e || b == e) return std::nullopt;
-  return v;
+  return parse_number<int64_t>(s);
 }
 
 SourceLocation at(const std::string& file, const YAML::Node& n) {

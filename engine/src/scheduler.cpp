@@ -77,6 +77,7 @@ struct NodeRt {
   std::mutex progress_mu;  // report_progress() may come from a node's own threads
   std::string stage;
   double fraction = 0;
+  bool progress_closed = false;  // finished: later reports are ignored
 };
 
 const Packet kEmptyPacket{};
@@ -104,6 +105,7 @@ class ContextImpl final : public ProcessContext {
   bool stop_requested() const override;
   void report_progress(const std::string& stage, double fraction) override {
     std::lock_guard lock(n_.progress_mu);
+    if (n_.progress_closed) return;
     n_.stage = stage;
     n_.fraction = std::isfinite(fraction) ? std::clamp(fraction, 0.0, 1.0) : 0.0;
   }
@@ -473,10 +475,6 @@ void Run::fail(NodeRt& n, const std::string& message, bool on_packet) {
 }
 
 void Run::finish(NodeRt& n) {
-  {
-    std::lock_guard lock(n.progress_mu);  // a finished node's work is done: off the line
-    n.stage.clear();
-  }
   if (!aborting_.load()) {
     ContextImpl ctx(*this, n);
     for (auto& p : n.firing) p = Packet{};
@@ -490,6 +488,11 @@ void Run::finish(NodeRt& n) {
     n.busy_ns.fetch_add(
         std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now() - t0).count());
     if (!status.ok()) fail(n, status.message(), false);
+  }
+  {
+    std::lock_guard lock(n.progress_mu);  // a finished node's work is done: off the line for good
+    n.stage.clear();
+    n.progress_closed = true;
   }
   std::vector<NodeRt*> wake;
   {

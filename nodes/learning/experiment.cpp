@@ -407,9 +407,9 @@ ExperimentResults run_experiment(const AffordanceDataset& ds, const ExperimentOp
   std::mutex progress_mutex;
   parallel_for(jobs.size(), workers, [&](size_t j) {
     outputs[j] = evaluate(ds, o, jobs[j], som_threads);
-    const size_t finished = done.fetch_add(1) + 1;
     if (o.progress) {
-      std::lock_guard<std::mutex> lock(progress_mutex);
+      std::lock_guard<std::mutex> lock(progress_mutex);  // in order: the count never goes back
+      const size_t finished = done.fetch_add(1) + 1;
       o.progress(
           std::string(split_name(jobs[j].kind)) + " " + jobs[j].preset + " " + jobs[j].split->label,
           finished, jobs.size());

@@ -77,11 +77,59 @@ struct SomMapParams {
     v("epochs", epochs, "batch training epochs", range(1, 100000));
     v("seed", seed, "seed of the initialisation", at_least(0));
     v("load", load,
-      "prototypes to use instead of training: a .npy of rows*cols x dim values (relative to the "
-      "graph file; written by `save`); empty = train on the input vectors");
-    v("save", save, "write the prototypes to this .npy (relative to the run directory)");
+      "a trained map to use instead of training (a directory written by `save`: som.json with "
+      "its lattice, prototypes.npy; relative to the graph file); its lattice replaces rows, "
+      "cols and lattice; empty = train on the input vectors");
+    v("save", save,
+      "write the trained map (som.json, prototypes.npy) to this directory (relative to the run "
+      "directory)");
+  }
+
+  std::string validate() const {
+    if (!load.empty() && !save.empty()) return "load, save: a loaded map is not saved again";
+    return "";
   }
 };
+
+/// A small JSON file of a saved stage, read with every field checked; "" or the error.
+std::string read_json_file(const std::string& path, nlohmann::json* out) {
+  std::error_code ec;
+  if (!fs::is_regular_file(path, ec)) return path + ": missing or not a regular file";
+  if (fs::file_size(path, ec) > (1u << 20)) return path + ": larger than 1 MiB";
+  std::ifstream f(path);
+  std::stringstream text;
+  text << f.rdbuf();
+  try {
+    *out = nlohmann::json::parse(text.str());
+  } catch (const std::exception& e) {
+    return path + ": not valid JSON (" + e.what() + ")";
+  }
+  if (!out->is_object()) return path + ": not a JSON object";
+  return "";
+}
+
+std::string check_header(const nlohmann::json& j, const std::string& path, const char* format) {
+  if (!j.contains("format") || j["format"] != format)
+    return path + ": field 'format': not \"" + format + "\"";
+  if (!j.contains("version") || !j["version"].is_number_integer() || j["version"] != 1)
+    return path + ": field 'version': not 1";
+  return "";
+}
+
+/// A saved array that must be finite and, when `cols` >= 0, have that many columns.
+std::string read_array(const std::string& path, Eigen::Index rows, Eigen::Index cols,
+                       Eigen::MatrixXd* out) {
+  NpyReadResult r = read_npy(path);
+  if (!r.error.empty()) return r.error;
+  if (r.matrix.size() == 0) return path + ": holds no values";
+  if ((rows >= 0 && r.matrix.rows() != rows) || (cols >= 0 && r.matrix.cols() != cols))
+    return path + ": " + std::to_string(r.matrix.rows()) + " x " + std::to_string(r.matrix.cols()) +
+           " values, expected " + (rows >= 0 ? std::to_string(rows) : std::string("any")) + " x " +
+           (cols >= 0 ? std::to_string(cols) : std::string("any"));
+  if (!r.matrix.allFinite()) return path + ": holds non-finite values";
+  *out = std::move(r.matrix);
+  return "";
+}
 
 class SomMap : public Node {
  public:
@@ -106,8 +154,35 @@ class SomMap : public Node {
 
   Status open(const NodeEnvironment& env) override {
     name_ = env.name;
-    if (!p_.load.empty()) load_path_ = env.read_path(p_.load);
-    if (!p_.save.empty()) save_path_ = env.write_path(p_.save);
+    if (!p_.save.empty()) save_dir_ = env.write_path(p_.save);
+    if (p_.load.empty()) return Status::Ok();
+    const std::string dir = env.read_path(p_.load);
+    const std::string json_path = (fs::path(dir) / "som.json").string();
+    nlohmann::json j;
+    std::string e = read_json_file(json_path, &j);
+    if (e.empty()) e = check_header(j, json_path, "affordflow-som");
+    SomShape shape;
+    if (e.empty()) {
+      for (const char* k : {"rows", "cols", "dim"})
+        if (e.empty() && (!j.contains(k) || !j[k].is_number_integer() || j[k] < 1 || j[k] > 100000))
+          e = json_path + ": field '" + k + "': not an integer in 1 .. 100000";
+      if (e.empty() && (!j.contains("lattice") || !j["lattice"].is_string() ||
+                        !parse_lattice(j["lattice"].get<std::string>(), shape.lattice)))
+        e = json_path + ": field 'lattice': not hexagonal or rectangular";
+    }
+    Eigen::MatrixXd prototypes;
+    if (e.empty()) {
+      shape.rows = j["rows"].get<int>();
+      shape.cols = j["cols"].get<int>();
+      if (shape.rows > 1000 || shape.cols > 1000)
+        e = json_path + ": a lattice of " + std::to_string(shape.rows) + " x " +
+            std::to_string(shape.cols) + " (at most 1000 x 1000)";
+    }
+    if (e.empty())
+      e = read_array((fs::path(dir) / "prototypes.npy").string(), shape.units(),
+                     j["dim"].get<int>(), &prototypes);
+    if (!e.empty()) return Status::Error("node '" + name_ + "': load: " + e);
+    loaded_ = std::make_shared<const Som>(shape, std::move(prototypes));
     return Status::Ok();
   }
 
@@ -116,34 +191,44 @@ class SomMap : public Node {
     Eigen::MatrixXd x;
     if (std::string e = matrix_of(in, "vectors", &x); !e.empty())
       return Status::Error("node '" + name_ + "': " + e);
-    SomShape shape{p_.rows, p_.cols, Lattice::kHexagonal};
-    parse_lattice(p_.lattice, shape.lattice);
     Som som;
-    try {
-      if (!load_path_.empty()) {
-        const NpyReadResult r = read_npy(load_path_);
-        if (!r.error.empty()) return Status::Error("node '" + name_ + "': load: " + r.error);
-        if (r.matrix.rows() != shape.units() || r.matrix.cols() != x.cols())
-          return Status::Error("node '" + name_ + "': load: " + load_path_ + " holds " +
-                               std::to_string(r.matrix.rows()) + " x " +
-                               std::to_string(r.matrix.cols()) + " prototypes, the map needs " +
-                               std::to_string(shape.units()) + " x " + std::to_string(x.cols()));
-        som = Som(shape, r.matrix);
-      } else {
-        SomTrainOptions o;
-        o.epochs = p_.epochs;
-        o.seed = static_cast<uint64_t>(p_.seed);
+    if (loaded_) {
+      if (loaded_->dim() != x.cols())
+        return Status::Error("node '" + name_ + "': the loaded map's prototypes have " +
+                             std::to_string(loaded_->dim()) + " values, the vectors " +
+                             std::to_string(x.cols()));
+      som = *loaded_;
+    } else {
+      SomShape shape{p_.rows, p_.cols, Lattice::kHexagonal};
+      parse_lattice(p_.lattice, shape.lattice);
+      SomTrainOptions o;
+      o.epochs = p_.epochs;
+      o.seed = static_cast<uint64_t>(p_.seed);
+      try {
         som = train_som(x, shape, o).som;
+      } catch (const std::exception& e) {
+        return Status::Error("node '" + name_ + "': " + e.what());
       }
-    } catch (const std::exception& e) {
-      return Status::Error("node '" + name_ + "': " + e.what());
+      if (!save_dir_.empty()) {
+        std::error_code ec;
+        fs::create_directories(save_dir_, ec);
+        if (std::string e =
+                write_npy((fs::path(save_dir_) / "prototypes.npy").string(), som.prototypes());
+            !e.empty())
+          return Status::Error("node '" + name_ + "': save: " + e);
+        std::ofstream j((fs::path(save_dir_) / "som.json").string(), std::ios::trunc);
+        j << nlohmann::json{{"format", "affordflow-som"},
+                            {"version", 1},
+                            {"rows", shape.rows},
+                            {"cols", shape.cols},
+                            {"lattice", lattice_name(shape.lattice)},
+                            {"dim", som.dim()}}
+                 .dump(2)
+          << "\n";
+        if (!j) return Status::Error("node '" + name_ + "': save: " + save_dir_ + "/som.json");
+      }
     }
-    if (!save_path_.empty()) {
-      std::error_code ec;
-      fs::create_directories(fs::path(save_path_).parent_path(), ec);
-      if (std::string e = write_npy(save_path_, som.prototypes()); !e.empty())
-        return Status::Error("node '" + name_ + "': save: " + e);
-    }
+    const SomShape& shape = som.shape();
     const std::string descriptor =
         "som:" + std::to_string(shape.rows) + "x" + std::to_string(shape.cols);
     const Eigen::MatrixX2d pos = som.bmu_positions(x);
@@ -156,7 +241,8 @@ class SomMap : public Node {
  private:
   Params p_;
   Ports ports_;
-  std::string name_, load_path_, save_path_;
+  std::string name_, save_dir_;
+  std::shared_ptr<const Som> loaded_;
 };
 
 // ---- grnn_regressor --------------------------------------------------------------------------
@@ -182,6 +268,11 @@ struct GrnnParams {
     v("save", save,
       "write the trained regressor (grnn.json, inputs.npy, targets.npy) to this directory "
       "(relative to the run directory)");
+  }
+
+  std::string validate() const {
+    if (!load.empty() && !save.empty()) return "load, save: a loaded regressor is not saved again";
+    return "";
   }
 };
 
@@ -209,7 +300,7 @@ class GrnnRegressor : public Node {
     }
     ports.queries = d.input<FeatureVector>("queries", "vectors to predict for").make_collect();
     ports.predictions = d.output<FeatureVector>(
-        "predictions", "one per query (descriptor: the targets', or grnn when loaded)");
+        "predictions", "one per query (descriptor: the targets' descriptor, also when loaded)");
     return ports;
   }
   GrnnRegressor(const Params& p, Ports ports) : p_(p), ports_(ports) {}
@@ -219,26 +310,21 @@ class GrnnRegressor : public Node {
     if (!p_.save.empty()) save_dir_ = env.write_path(p_.save);
     if (p_.load.empty()) return Status::Ok();
     const std::string dir = env.read_path(p_.load);
-    std::ifstream f((fs::path(dir) / "grnn.json").string());
-    if (!f) return Status::Error("node '" + name_ + "': load: " + dir + "/grnn.json: missing");
-    std::stringstream text;
-    text << f.rdbuf();
-    try {
-      const nlohmann::json j = nlohmann::json::parse(text.str());
-      if (j.value("format", "") != "affordflow-grnn" || j.value("version", 0) != 1)
-        return Status::Error("node '" + name_ + "': load: " + dir +
-                             "/grnn.json: not an affordflow-grnn version 1 file");
-      const double sigma = j.at("sigma").get<double>();
-      descriptor_ = j.value("descriptor", std::string("grnn"));
-      const NpyReadResult in = read_npy((fs::path(dir) / "inputs.npy").string());
-      const NpyReadResult out = read_npy((fs::path(dir) / "targets.npy").string());
-      if (!in.error.empty() || !out.error.empty())
-        return Status::Error("node '" + name_ +
-                             "': load: " + (in.error.empty() ? out.error : in.error));
-      grnn_ = std::make_shared<const Grnn>(in.matrix, out.matrix, sigma);
-    } catch (const std::exception& e) {
-      return Status::Error("node '" + name_ + "': load: " + dir + ": " + e.what());
-    }
+    const std::string json_path = (fs::path(dir) / "grnn.json").string();
+    nlohmann::json j;
+    std::string e = read_json_file(json_path, &j);
+    if (e.empty()) e = check_header(j, json_path, "affordflow-grnn");
+    if (e.empty() && (!j.contains("sigma") || !j["sigma"].is_number() ||
+                      !(j["sigma"].get<double>() > 0) || !std::isfinite(j["sigma"].get<double>())))
+      e = json_path + ": field 'sigma': not a positive number";
+    if (e.empty() && j.contains("descriptor") && !j["descriptor"].is_string())
+      e = json_path + ": field 'descriptor': not a string";
+    Eigen::MatrixXd in, out;
+    if (e.empty()) e = read_array((fs::path(dir) / "inputs.npy").string(), -1, -1, &in);
+    if (e.empty()) e = read_array((fs::path(dir) / "targets.npy").string(), in.rows(), -1, &out);
+    if (!e.empty()) return Status::Error("node '" + name_ + "': load: " + e);
+    descriptor_ = j.value("descriptor", std::string("grnn"));
+    grnn_ = std::make_shared<const Grnn>(in, out, j["sigma"].get<double>());
     return Status::Ok();
   }
 

@@ -20,28 +20,13 @@
 #include "affordflow/types/feature_vector.h"
 #include "affordflow/types/record.h"
 #include "learning/evaluation.h"
+#include "learning/model.h"
 #include "sim_port_types.h"
 
 namespace affordflow::sim {
 namespace {
 
-/// The dataset's preset name of a feature vector's descriptor: "omsegi:BALAN" -> "BALAN",
-/// "omsegi:BALAN:canonical" -> "BALAN_CANON", "omsegi:D2N3" -> "D2N3", "shape2d" -> "SHAPE2D".
-std::string preset_of(const std::string& descriptor) {
-  std::string d = descriptor;
-  if (d.rfind("omsegi:", 0) == 0) d = d.substr(7);
-  const std::string canonical = ":canonical";
-  if (d.size() > canonical.size() &&
-      d.compare(d.size() - canonical.size(), canonical.size(), canonical) == 0) {
-    d = d.substr(0, d.size() - canonical.size()) + "_CANON";
-  }
-  for (char& c : d) {
-    c = std::isalnum(static_cast<unsigned char>(c))
-            ? static_cast<char>(std::toupper(static_cast<unsigned char>(c)))
-            : '_';
-  }
-  return d;
-}
+using learning::preset_of_descriptor;
 
 struct AssembleParams {
   std::string effect_column = "effect_m";
@@ -168,7 +153,7 @@ class AssembleDataset : public Node {
     std::map<std::string, size_t> preset_size;
     for (const Packet& p : ctx.collected(ports_.features)) {
       const FeatureVector& f = p.get<FeatureVector>();
-      const std::string preset = preset_of(f.descriptor);
+      const std::string preset = preset_of_descriptor(f.descriptor);
       check_size(preset_size, preset, f, "features");
       features[p.timestamp_ns / p_.timestamp_stride][preset].push_back(&f);
     }
@@ -216,7 +201,7 @@ class AssembleDataset : public Node {
     std::map<int64_t, std::map<std::string, std::vector<const FeatureVector*>>> aug;
     for (const Packet& p : ctx.collected(ports_.augmented)) {
       const FeatureVector& f = p.get<FeatureVector>();
-      const std::string preset = preset_of(f.descriptor);
+      const std::string preset = preset_of_descriptor(f.descriptor);
       if (!preset_size.count(preset)) continue;  // a preset not in the trials: unused
       check_size(preset_size, preset, f, "augmented");
       const int64_t ts = p.timestamp_ns / p_.timestamp_stride;

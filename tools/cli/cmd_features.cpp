@@ -3,8 +3,10 @@
 //   affordflow features omsegi (--preset NAME | --depth D --bins N) [--canonical] CLOUD
 //                              [--format csv|json] [normal options]
 //   affordflow features shape2d MASK.png [--tip U V --hand U V [--crop F]] [--format csv|json]
-//   affordflow features normals CLOUD --out FILE [--k K | --radius R] [--viewpoint X Y Z]
+//   affordflow features normals CLOUD --out FILE [--k K | --radius R] [--viewpoint X,Y,Z]
 //                               [--search grid|kdtree] [--recompute] [--ascii]
+// The normal options are the estimate_normals node's parameters (--neighbourhood knn|radius,
+// --k, --radius, --viewpoint, --search); --radius alone implies --neighbourhood radius.
 // csv: a header row of names, then one row of values. Exit 0 ok, 1 bad input, 2 usage error.
 #include <nlohmann/json.hpp>
 
@@ -75,9 +77,20 @@ struct NormalArgs {
   /// After parsing: the options, or false with the problem on stderr.
   bool resolve(NormalOptions* out, std::string* description) const {
     std::string error;
-    const feature_nodes::NormalParams p = params.resolve(&error);
+    feature_nodes::NormalParams p = params.resolve(&error);
     if (!error.empty()) {
       std::cerr << "error: " << error << "\n";
+      return false;
+    }
+    // --radius alone asks for a radius neighbourhood; with --neighbourhood knn it would be
+    // ignored, which is an error rather than a surprise.
+    if (params.given("radius") && !params.given("neighbourhood")) p.neighbourhood = "radius";
+    if (params.given("radius") && p.neighbourhood != "radius") {
+      std::cerr << "error: --radius: only with --neighbourhood radius\n";
+      return false;
+    }
+    if (params.given("k") && p.neighbourhood == "radius") {
+      std::cerr << "error: --k: only with --neighbourhood knn\n";
       return false;
     }
     *out = p.options();

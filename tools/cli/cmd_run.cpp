@@ -2,6 +2,7 @@
 // several processes (`process:`) runs as one child per extra process (this executable with the
 // hidden --process NAME), supervised by this one, which runs the nodes of process "main".
 #include <spdlog/spdlog.h>
+#include <sys/ioctl.h>
 #include <unistd.h>
 #include <cstdlib>
 
@@ -217,7 +218,15 @@ void add_run_command(CLI::App& app, int* exit_code) {
         }
         if (tty) {
           static const char spin[] = "|/-\\";
-          std::cerr << "\r" << spin[static_cast<int>(s.wall_s * 4) % 4] << " " << line << "   "
+          // \033[K clears what a longer line before left; the line is cut to the terminal's width
+          // so that redrawing it never scrolls.
+          winsize ws{};
+          const size_t width = ioctl(STDERR_FILENO, TIOCGWINSZ, &ws) == 0 && ws.ws_col > 4
+                                   ? static_cast<size_t>(ws.ws_col) - 3
+                                   : 200;
+          std::string text(line);
+          if (text.size() > width) text.resize(width);
+          std::cerr << "\r" << spin[static_cast<int>(s.wall_s * 4) % 4] << " " << text << "\033[K"
                     << std::flush;
           progress_shown = true;
         } else {

@@ -30,16 +30,19 @@ class ParamOptions {
       std::string kebab = info.name;
       for (char& c : kebab)
         if (c == '_') c = '-';
-      std::string names = "--" + kebab;
+      const bool is_bool = info.kind == ParamKind::kBool;
+      const bool flips_to_false = is_bool && std::get<bool>(info.default_value);
+      std::string names = (flips_to_false ? "--no-" : "--") + kebab;
       if (auto it = extra_names.find(info.name); it != extra_names.end()) names += "," + it->second;
       const std::string help = info.doc + " (default " + param_value_text(info.default_value) + ")";
       switch (info.kind) {
         case ParamKind::kBool: {
-          const bool def = std::get<bool>(info.default_value);
-          if (def) names = "--no-" + kebab;
-          options_[info.name] = cmd->add_flag(
-              names, flags_[info.name],
-              info.doc + (def ? " (default true; this flag: false)" : " (this flag: true)"));
+          // A flag only: `--no-x=true` or `--x=false` would read the opposite of what it says.
+          options_[info.name] =
+              cmd->add_flag(names, flags_[info.name],
+                            info.doc + (flips_to_false ? " (default true; this flag: false)"
+                                                       : " (this flag: true)"))
+                  ->disable_flag_override();
           break;
         }
         case ParamKind::kStringList:
@@ -53,6 +56,12 @@ class ParamOptions {
                                                                                   : "TEXT");
       }
     }
+  }
+
+  /// After parsing: whether the option of parameter `name` was given.
+  bool given(const std::string& name) const {
+    auto it = options_.find(name);
+    return it != options_.end() && it->second->count() > 0;
   }
 
   /// After parsing: the struct with the given options over its defaults, or "" replaced by

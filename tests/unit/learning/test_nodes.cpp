@@ -235,7 +235,7 @@ TEST(LearningNodes, SomMapAndGrnnRegressorAreTheAlgorithms) {
                   {{"rows", int64_t{5}},
                    {"cols", int64_t{6}},
                    {"epochs", int64_t{10}},
-                   {"save", std::string("som.npy")}},
+                   {"save", std::string("som")}},
                   env);
   ASSERT_TRUE(som.open().ok());
   Status s = som.fire_collected({{"vectors", features}});
@@ -252,19 +252,24 @@ TEST(LearningNodes, SomMapAndGrnnRegressorAreTheAlgorithms) {
   EXPECT_TRUE(matrix_of(coords).cast<float>() == want.cast<float>());
 
   // The saved prototypes, loaded, map the same way.
-  NodeHarness loaded(
-      "som_map", {{"rows", int64_t{5}}, {"cols", int64_t{6}}, {"load", (run / "som.npy").string()}},
-      env);
+  NodeHarness loaded("som_map", {{"load", (run / "som").string()}}, env);
   ASSERT_TRUE(loaded.open().ok());
   ASSERT_TRUE(loaded.fire_collected({{"vectors", features}}).ok());
   EXPECT_TRUE(matrix_of(loaded.outputs("coordinates")) == matrix_of(coords));
-  NodeHarness wrong(
-      "som_map", {{"rows", int64_t{4}}, {"cols", int64_t{6}}, {"load", (run / "som.npy").string()}},
-      env);
+  NodeHarness wrong("som_map", {{"load", (run / "som").string()}}, env);
   ASSERT_TRUE(wrong.open().ok());
-  s = wrong.fire_collected({{"vectors", features}});
-  EXPECT_NE(s.message().find("node 'stage': load:"), std::string::npos) << s.message();
-  EXPECT_NE(s.message().find("the map needs 24 x 24"), std::string::npos) << s.message();
+  s = wrong.fire_collected(
+      {{"vectors", vectors_of(ds.features.at("BALAN").leftCols(20), "omsegi:BALAN")}});
+  EXPECT_NE(s.message().find("node 'stage': the loaded map's prototypes have 24 values, the "
+                             "vectors 20"),
+            std::string::npos)
+      << s.message();
+  NodeHarness missing("som_map", {{"load", (run / "nothing").string()}}, env);
+  s = missing.open();
+  EXPECT_NE(s.message().find("som.json: missing or not a regular file"), std::string::npos)
+      << s.message();
+  EXPECT_THROW(NodeHarness("som_map", {{"load", std::string("a")}, {"save", std::string("b")}}),
+               std::invalid_argument);
 
   // A GRNN from the coordinates to the effects, sigma by cross-validation.
   const std::vector<Packet> effects = vectors_of(ds.effects, "effects");

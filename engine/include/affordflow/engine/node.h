@@ -328,7 +328,8 @@ class ProcessContext {
   virtual bool stop_requested() const = 0;
   /// Long work says where it is: a stage ("learning: RAND BALAN") and the fraction of it done,
   /// in [0, 1]. `affordflow run` shows it on its progress line. Thread-safe and cheap: a node may
-  /// call it from its own worker threads, as often as it likes.
+  /// call it from its own worker threads, as often as it likes, while its process() or finish()
+  /// runs (the context does not outlive the call).
   virtual void report_progress(const std::string& stage, double fraction) {
     (void)stage;
     (void)fraction;
