@@ -296,12 +296,11 @@ std::unique_ptr<SimClient> SimClient::create(const sim::RemoteOptions& options, 
   if (!impl->participant) return nullptr;
   Participant& p = *impl->participant;
   impl->domain = p.domain();
-  fdds::Topic* req_topic = service_topic<msg::ActionRequestPubSubType>(p, kSimRequestTopic, status);
-  if (!req_topic) return nullptr;
-  fdds::Topic* res_topic = service_topic<msg::ActionResultPubSubType>(p, kSimResultTopic, status);
-  if (!res_topic) return nullptr;
-  fdds::Topic* st_topic = service_topic<msg::SimServerStatusPubSubType>(p, kSimStatusTopic, status);
-  if (!st_topic) return nullptr;
+  ServiceTopics topics;
+  if (!make_service_topics(p, &topics, status)) return nullptr;
+  fdds::Topic* req_topic = topics.requests;
+  fdds::Topic* res_topic = topics.results;
+  fdds::Topic* st_topic = topics.status;
   impl->result_type = type_name<msg::ActionResultPubSubType>();
   impl->status_type = type_name<msg::SimServerStatusPubSubType>();
 

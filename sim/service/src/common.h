@@ -35,6 +35,7 @@
 #include "affordflow/dds/participant.h"
 #include "affordflow/dds/type_support.h"
 #include "affordflow/engine/stop_signal.h"
+#include "affordflow/sim_service/topics.h"
 #include "affordflow_msgsPubSubTypes.h"
 
 namespace affordflow::sim_service::detail {
@@ -65,6 +66,22 @@ fdds::Topic* service_topic(Participant& p, const char* name, Status* status) {
       status);
   if (t) p.expect(name, type_name<PubSub>());
   return t;
+}
+
+/// The service's three topics (requests, results, server status) on one participant, with their
+/// guarded types; false (and `status` set) when one cannot be made.
+struct ServiceTopics {
+  fdds::Topic* requests = nullptr;
+  fdds::Topic* results = nullptr;
+  fdds::Topic* status = nullptr;
+};
+inline bool make_service_topics(Participant& p, ServiceTopics* t, Status* status) {
+  t->requests = service_topic<msg::ActionRequestPubSubType>(p, kSimRequestTopic, status);
+  if (t->requests)
+    t->results = service_topic<msg::ActionResultPubSubType>(p, kSimResultTopic, status);
+  if (t->results)
+    t->status = service_topic<msg::SimServerStatusPubSubType>(p, kSimStatusTopic, status);
+  return t->status != nullptr;
 }
 
 template <class Qos>
