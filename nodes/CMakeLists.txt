@@ -18,6 +18,7 @@ add_library(affordflow_perception_algorithms STATIC
   perception/icp.cpp
   perception/incorporation.cpp
   perception/kdtree.cpp
+  perception/recognition.cpp
   perception/segmentation.cpp
   perception/tool_frame.cpp
 )

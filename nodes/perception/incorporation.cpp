@@ -266,6 +266,11 @@ PoseEstimator::PoseEstimator(PointCloud canonical, PoseParams params)
 }
 
 PoseEstimate PoseEstimator::estimate_cloud(const PointCloud& view, const CameraView* frame) const {
+  return estimate_cloud(view, frame, p_.starts, p_.refine);
+}
+
+PoseEstimate PoseEstimator::estimate_cloud(const PointCloud& view, const CameraView* frame,
+                                           int starts_n, int refine) const {
   PoseEstimate est;
   const PointCloud vox = p_.view_voxel_m > 0 ? voxel_grid(view, p_.view_voxel_m) : view;
   if (vox.size() < 30) {
@@ -282,7 +287,7 @@ PoseEstimate PoseEstimator::estimate_cloud(const PointCloud& view, const CameraV
   };
   auto score_of = [](const IcpResult& r) { return r.rmse_m + 0.01 * (1.0 - r.inlier_fraction); };
   std::vector<Candidate> starts;
-  const int n = std::max(p_.starts, 1);
+  const int n = std::max(starts_n, 1);
   for (int k = 0; k < n; ++k) {
     const double phi0 = 360.0 * k / n;
     Eigen::Isometry3d P0 = Eigen::Isometry3d::Identity();
@@ -300,7 +305,7 @@ PoseEstimate PoseEstimator::estimate_cloud(const PointCloud& view, const CameraV
   };
   std::vector<Final> finals;
   for (double s : p_.scales) {
-    for (int c = 0; c < std::min<int>(p_.refine, static_cast<int>(starts.size())); ++c) {
+    for (int c = 0; c < std::min<int>(refine, static_cast<int>(starts.size())); ++c) {
       Eigen::Isometry3d init = starts[static_cast<size_t>(c)].T;
       const IcpResult r = icp(scaled(fine, 1.0 / s), *target_, init, p_.fine);
       ++est.alignments;
@@ -358,6 +363,7 @@ PoseEstimate PoseEstimator::estimate_cloud(const PointCloud& view, const CameraV
   }
   const int alignments = est.alignments;
   est = best->e;
+  est.score = best->score;
   est.alignments = alignments;
   est.ok = true;
   est.tooltip = est.P * (tooltip_ * est.scale);

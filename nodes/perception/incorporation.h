@@ -138,6 +138,9 @@ struct PoseEstimate {
   GraspAngles grasp;
   Eigen::Vector3d tooltip = Eigen::Vector3d::Zero();  ///< hand frame
   double rmse_m = 0, inlier_fraction = 0, free_space_fraction = 0, scale = 1.0;
+  /// The alignment's score: rmse + 1 cm x (1 - inliers) + free-space weight x fraction (metres;
+  /// lower is better); comparable between models aligned to the same view.
+  double score = 0;
   int views_tried = 0, alignments = 0;
   PointCloud oriented;  ///< the model as held (hand frame)
 };
@@ -157,6 +160,10 @@ class PoseEstimator {
   PoseEstimate estimate(const std::vector<CameraView>& views) const;
   /// One hand-frame view cloud; `frame` (optional) enables the free-space check.
   PoseEstimate estimate_cloud(const PointCloud& view, const CameraView* frame) const;
+  /// The same with another number of initial phi guesses and refined candidates (a retry
+  /// after a failure).
+  PoseEstimate estimate_cloud(const PointCloud& view, const CameraView* frame, int starts,
+                              int refine) const;
 
  private:
   PointCloud model_;

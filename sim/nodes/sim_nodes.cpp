@@ -1,9 +1,11 @@
 // Engine nodes of the simulator: tool-pose sweeps and action trials.
 #include <spdlog/spdlog.h>
+#include <algorithm>
 #include <charconv>
 #include <deque>
 #include <filesystem>
 #include <memory>
+#include <random>
 
 #include "affordflow/common/parallel.h"
 #include "affordflow/engine/registry.h"
@@ -34,6 +36,10 @@ struct ToolPosesParams {
   std::vector<std::string> tool_files;
   std::vector<double> phis{-90.0, 0.0, 90.0};
   std::vector<double> deltas{0.0};
+  int64_t random_grasps = 0;
+  std::vector<double> phi_range{-90.0, 90.0};
+  std::vector<double> delta_range{-2.0, 2.0};
+  int64_t seed = 1;
   template <class V>
   void visit(V& v) {
     v("tools", tools,
@@ -45,6 +51,24 @@ struct ToolPosesParams {
     v("phis", phis, "grasp orientations phi, degrees (-90 right, 0 front, +90 left)",
       non_empty_range(-180, 180));
     v("deltas", deltas, "grasp displacements along the handle, cm", non_empty_range(-10, 10));
+    v("random_grasps", random_grasps,
+      "grasps per tool drawn at random (phi and delta uniform in phi_range and delta_range, "
+      "from seed) instead of the phis x deltas sweep; 0 = the sweep",
+      range(0, 10000));
+    v("phi_range", phi_range, "[min, max] of the random phi, degrees", pair(-180, 180));
+    v("delta_range", delta_range, "[min, max] of the random delta, cm", pair(-10, 10));
+    v("seed", seed, "seed of the random grasps");
+  }
+  static Constraint pair(double lo, double hi) {
+    Constraint c = range(lo, hi);
+    c.min_size = 2;
+    c.max_size = 2;
+    return c;
+  }
+  std::string validate() const {
+    if (phi_range[0] > phi_range[1]) return "phi_range: min above max";
+    if (delta_range[0] > delta_range[1]) return "delta_range: min above max";
+    return "";
   }
   static Constraint non_empty_range(double lo, double hi) {
     Constraint c = range(lo, hi);
@@ -90,7 +114,8 @@ class ToolPoses : public Node {
     return Status::Ok();
   }
   Status process(ProcessContext& ctx) override {
-    const size_t per_tool = p_.phis.size() * p_.deltas.size();
+    const size_t per_tool = p_.random_grasps > 0 ? static_cast<size_t>(p_.random_grasps)
+                                                 : p_.phis.size() * p_.deltas.size();
     if (ctx.stop_requested() || next_ >= tools_.size() * per_tool) {
       ctx.end_of_stream();
       return Status::Ok();
@@ -98,8 +123,19 @@ class ToolPoses : public Node {
     const size_t i = next_++;
     auto pose = std::make_shared<ToolPose>();
     pose->tool = tools_[i / per_tool];
-    pose->grasp =
-        Grasp{p_.phis[(i % per_tool) / p_.deltas.size()], p_.deltas[i % p_.deltas.size()]};
+    if (p_.random_grasps > 0) {
+      std::mt19937_64 gen(
+          derive_seed(static_cast<uint64_t>(p_.seed), "grasp/" + pose->tool->name + "/" +
+                                                          std::to_string(i / per_tool) + "/" +
+                                                          std::to_string(i % per_tool)));
+      std::uniform_real_distribution<double> phi(p_.phi_range[0], p_.phi_range[1]);
+      std::uniform_real_distribution<double> delta(p_.delta_range[0], p_.delta_range[1]);
+      const double a = phi(gen);
+      pose->grasp = Grasp{a, delta(gen)};
+    } else {
+      pose->grasp =
+          Grasp{p_.phis[(i % per_tool) / p_.deltas.size()], p_.deltas[i % p_.deltas.size()]};
+    }
     pose->index = static_cast<int>(i);
     auto cloud = std::make_shared<PointCloud>(oriented_cloud(*pose->tool, pose->grasp));
     const auto ts = static_cast<int64_t>(i);
@@ -325,6 +361,7 @@ AFFORDFLOW_REGISTER_NODE(ActionTrials);
 
 struct ViewsParams {
   std::vector<double> views{0, 1, 2, 3, 4};
+  int64_t choose = 0;
   int64_t seed = 1;
   bool noise = true;
   template <class V>
@@ -337,6 +374,10 @@ struct ViewsParams {
         c.min_size = 1;
         return c;
       }());
+    v("choose", choose,
+      "render only this many of `views` per tool-pose, drawn at random (from seed and the "
+      "tool-pose); 0 = all",
+      range(0, 5));
     v("seed", seed, "base seed of the depth noise");
     v("noise", noise, "stereo noise and holes (false: exact depth)");
   }
@@ -367,7 +408,16 @@ class CameraViews : public Node {
   CameraViews(const Params& p, Ports ports) : p_(p), ports_(ports) { cfg_.noise = p.noise; }
   Status process(ProcessContext& ctx) override {
     const ToolPose& tp = ctx.get(ports_.pose);
-    for (double vk : p_.views) {
+    std::vector<double> chosen = p_.views;
+    if (p_.choose > 0 && static_cast<size_t>(p_.choose) < chosen.size()) {
+      std::mt19937_64 gen(derive_seed(
+          static_cast<uint64_t>(p_.seed),
+          "choose/" + tp.tool->name + "/" + fmt(tp.grasp.phi_deg) + "/" + fmt(tp.grasp.delta_cm)));
+      std::shuffle(chosen.begin(), chosen.end(), gen);
+      chosen.resize(static_cast<size_t>(p_.choose));
+      std::sort(chosen.begin(), chosen.end());
+    }
+    for (double vk : chosen) {
       const int k = static_cast<int>(vk);
       const uint64_t seed = derive_seed(static_cast<uint64_t>(p_.seed),
                                         "view/" + tp.tool->name + "/" + fmt(tp.grasp.phi_deg) +

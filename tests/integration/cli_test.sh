@@ -142,5 +142,47 @@ ok = ok and all(k in j for k in ('reconstruction_nn_mm', 'tooltip_error_mm', 'ph
 ok = ok and j['tooltip_error_mm']['p90'] < 10 and j['phi_error_deg']['within_10deg_pct'] == 100.0
 sys.exit(0 if ok else 1)"
 
+# Tool recognition on a small known set: the graph's report and confusion matrices, and the
+# CLI on a view cloud of a known tool and of one outside the set.
+"$AF" run graphs/incorporation/recognize_tool.yaml --set 'known=[rake2, hoe3, stick4]' \
+    --set 'tools=[rake2, hoe3, stick4, flat_top1]' --set grasps=2 --set training_views=12 \
+    --out "$TMP/recog" --quiet
+check "recognition: report and confusion matrices" test -s "$TMP/recog/recognition.md" -a \
+    -s "$TMP/recog/confusion/families.csv" -a -s "$TMP/recog/confusion/rake.csv"
+check "recognition.json: 6 known views, 2 unknown, flat_top unknown" python3 -c "
+import json, sys
+j = json.load(open('$TMP/recog/recognition.json'))
+ok = j['known_tools'] == 3 and j['known']['cases'] == 6 and j['unknown']['cases'] == 2
+ok = ok and j['known']['top1_pct'] >= 80 and j['unknown']['unknown_pct'] == 100.0
+sys.exit(0 if ok else 1)"
+cat >"$TMP/one_view.yaml" <<'EOF'
+name: one_view
+nodes:
+  poses: {type: sim_tool_poses, params: {tools: [hoe3, flat_top1], phis: [30]}}
+  camera: {type: sim_camera_views, params: {views: [0]}}
+  cloud: {type: depth_to_hand_cloud}
+  sink: {type: cloud_file_sink, params: {directory: views, prefix: view_}}
+edges:
+  - {from: poses.pose, to: camera.pose}
+  - {from: camera.view, to: cloud.view}
+  - {from: cloud.cloud, to: sink.cloud}
+EOF
+"$AF" run "$TMP/one_view.yaml" --out "$TMP/one_view" --quiet
+views=("$TMP"/one_view/views/*)
+check "one view per tool written" test "${#views[@]}" = 2
+"$AF" incorporate recognize --known rake2 hoe3 stick4 --training-views 12 --view "${views[0]}" \
+    --json >"$TMP/recog_hoe.json"
+check "incorporate recognize: hoe3 recognised with its grasp" python3 -c "
+import json, sys
+j = json.load(open('$TMP/recog_hoe.json'))
+sys.exit(0 if j['known'] and j['tool'] == 'hoe3' and abs(j['phi_deg'] - 30) < 15 else 1)"
+"$AF" incorporate recognize --known rake2 hoe3 stick4 --training-views 12 --view "${views[1]}" \
+    --json >"$TMP/recog_flat.json"
+check "incorporate recognize: flat_top1 unknown, with the reason" python3 -c "
+import json, sys
+j = json.load(open('$TMP/recog_flat.json'))
+sys.exit(0 if not j['known'] and j['reason'] else 1)"
+check "incorporate recognize: a missing view file is an error" \
+    test "$(exit_code "$AF" incorporate recognize --known rake2 --view "$TMP/none.pcd")" = 1
 echo "$pass passed, $fail failed"
 test "$fail" = 0

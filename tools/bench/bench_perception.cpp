@@ -1,7 +1,8 @@
 // Tool incorporation benchmarks: pose estimation from one 640x480 view against a 5000-point
 // model, reconstruction from 5 views, and this project's ICP against PCL's
 // IterativeClosestPoint on the same clouds with the same limits (point-to-point, 30 iterations,
-// 2 cm correspondence distance, target k-d tree built inside each run for both).
+// 2 cm correspondence distance, target k-d tree built inside each run for both); and tool
+// recognition of one view against the 50 tools of the default library.
 #include <benchmark/benchmark.h>
 #include <pcl/point_cloud.h>
 #include <pcl/point_types.h>
@@ -13,6 +14,7 @@
 #include "perception/cloud_filters.h"
 #include "perception/icp.h"
 #include "perception/incorporation.h"
+#include "perception/recognition.h"
 
 namespace {
 
@@ -155,5 +157,42 @@ void BM_Icp_Pcl(benchmark::State& state) {
 BENCHMARK(BM_Icp_Pcl)->Unit(benchmark::kMillisecond)->MinTime(2.0);
 
 }  // namespace
+
+// Recognition of one view (segmentation and filtering included) against the 50 built-in tools,
+// with a classifier of 24 training views per tool (the recognize_tool default; synthesised here
+// rather than rendered, which costs the same at recognition time). The views cycle over 25
+// tool-poses of random tools and grasps in exploration view 0.
+void BM_Recognize50(benchmark::State& state) {
+  static const auto setup = [] {
+    std::vector<KnownTool> known;
+    for (const auto& t : sim::default_library()) known.push_back({t.name, t.family, t.cloud});
+    RecognitionParams p;
+    p.training_views = 24;
+    auto rec = std::make_shared<ToolRecognizer>(std::move(known), p);
+    std::vector<CameraView> views;
+    const auto lib = sim::default_library();
+    for (int i = 0; i < 25; ++i) {
+      const auto& tool = lib[static_cast<size_t>(i * 37 % 50)];
+      const sim::Grasp g{-90.0 + 7.3 * i, -2.0 + 0.16 * i};
+      views.push_back(sim::render_view(tool, g, 0, 500 + static_cast<uint64_t>(i)));
+    }
+    return std::make_pair(rec, views);
+  }();
+  const auto& [rec, views] = setup;
+  size_t i = 0, known = 0;
+  for (auto _ : state) {
+    const Recognition r = rec->recognize({&views[i % views.size()]});
+    known += r.known;
+    ++i;
+    benchmark::DoNotOptimize(r.tool);
+  }
+  state.counters["known_fraction"] =
+      static_cast<double>(known) / static_cast<double>(state.iterations());
+}
+BENCHMARK(BM_Recognize50)
+    ->Unit(benchmark::kMillisecond)
+    ->MinTime(3.0)
+    ->Repetitions(3)
+    ->ReportAggregatesOnly(true);
 
 BENCHMARK_MAIN();

@@ -1,4 +1,5 @@
-// `affordflow incorporate frame|pose|accuracy`: tool incorporation from the command line.
+// `affordflow incorporate frame|pose|recognize|accuracy`: tool incorporation from the command
+// line.
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
@@ -19,7 +20,9 @@
 #include "io/cloud_io.h"
 #include "perception/incorporation.h"
 #include "perception/kdtree.h"
+#include "perception/recognition.h"
 #include "perception/tool_frame.h"
+#include "recognition_training.h"
 
 namespace affordflow::cli {
 
@@ -123,6 +126,102 @@ int run_pose(const std::string& model_path, const std::string& view_path, bool j
   return 0;
 }
 
+struct RecognizeArgs {
+  std::vector<std::string> known;
+  std::string view;
+  int training_views = 24;
+  int64_t seed = 1;
+  int candidates = 3;
+  bool json = false;
+};
+
+/// Known tools from names, files and directories (an existing path is a file or directory).
+std::vector<sim::ToolModel> known_tools(const std::vector<std::string>& entries) {
+  if (entries.empty()) return sim::default_library();
+  std::vector<sim::ToolModel> tools;
+  for (const auto& e : entries) {
+    std::error_code ec;
+    if (fs::exists(e, ec)) {
+      for (auto& t : sim::load_tool_files(e)) tools.push_back(std::move(t));
+    } else {
+      tools.push_back(sim::tool_by_name(e));
+    }
+  }
+  return tools;
+}
+
+int run_recognize(const RecognizeArgs& a) {
+  PointCloud view;
+  if (!read_or_report(a.view, view)) return 1;
+  std::unique_ptr<ToolRecognizer> rec;
+  try {
+    sim::RecognizerTraining training;
+    training.views = a.training_views;
+    training.seed = static_cast<uint64_t>(a.seed);
+    RecognitionParams params;
+    params.candidates = a.candidates;
+    rec = sim::make_recognizer(known_tools(a.known), training, params);
+  } catch (const std::exception& e) {
+    std::cerr << "error: --known: " << e.what() << "\n";
+    return 1;
+  }
+  // A bare cloud carries no camera: pose estimation's free-space check is off.
+  const Recognition r = rec->recognize_cloud(view, nullptr);
+  if (!r.error.empty()) {
+    std::cerr << "error: " << a.view << ": " << r.error << "\n";
+    return 1;
+  }
+  nlohmann::json cands = nlohmann::json::array();
+  for (const RecognitionCandidate& c : r.candidates) {
+    nlohmann::json j{{"tool", rec->tool(c.tool).name},
+                     {"family", rec->tool(c.tool).family},
+                     {"distance", c.distance},
+                     {"verified", c.verified}};
+    if (c.verified) {
+      j["fits"] = c.fits;
+      if (c.fits) j["explained_pct"] = 100 * c.explained;
+      if (!c.fits) j["why"] = c.why;
+    }
+    cands.push_back(j);
+  }
+  if (a.json) {
+    nlohmann::json j{{"known", r.known}, {"candidates", cands}};
+    if (r.known) {
+      j["tool"] = r.name;
+      j["family"] = r.family;
+      j["confidence"] = r.confidence;
+      j["phi_deg"] = r.pose.grasp.phi_deg;
+      j["delta_cm"] = r.pose.grasp.delta_cm;
+      j["tilt_deg"] = r.pose.grasp.tilt_deg;
+      j["tooltip"] = vec(r.pose.tooltip);
+      j["fitness_rmse_mm"] = r.pose.rmse_m * 1000;
+    } else {
+      j["reason"] = r.reason;
+    }
+    std::cout << j.dump(2) << "\n";
+    return 0;
+  }
+  if (r.known) {
+    std::printf(
+        "tool %s (%s), confidence %.2f\nphi %.1f deg, delta %.2f cm, tilt %.1f deg\n"
+        "tooltip %.4f %.4f %.4f\nfitness: rmse %.2f mm\n",
+        r.name.c_str(), r.family.c_str(), r.confidence, r.pose.grasp.phi_deg, r.pose.grasp.delta_cm,
+        r.pose.grasp.tilt_deg, r.pose.tooltip.x(), r.pose.tooltip.y(), r.pose.tooltip.z(),
+        r.pose.rmse_m * 1000);
+  } else {
+    std::printf("unknown: %s\n", r.reason.c_str());
+  }
+  std::printf("candidates:");
+  for (const auto& c : cands) {
+    std::printf(" %s (%.3f%s)", c["tool"].get<std::string>().c_str(), c["distance"].get<double>(),
+                !c["verified"].get<bool>() ? ""
+                : c["fits"].get<bool>()    ? ", fits"
+                                           : ", rejected");
+  }
+  std::printf("\n");
+  return 0;
+}
+
 int run_accuracy(const std::string& out_path, const std::string& tools_dir, int threads,
                  int limit) {
   std::vector<sim::ToolModel> tools;
@@ -217,8 +316,9 @@ int run_accuracy(const std::string& out_path, const std::string& tools_dir, int 
 }  // namespace
 
 void add_incorporate_command(CLI::App& app, int* exit_code) {
-  auto* inc = app.add_subcommand("incorporate", "tool incorporation: frame, tooltip, pose")
-                  ->require_subcommand(1);
+  auto* inc =
+      app.add_subcommand("incorporate", "tool incorporation: frame, tooltip, pose, recognition")
+          ->require_subcommand(1);
   auto* frame = inc->add_subcommand("frame", "tool frame, base frame and tooltip of a cloud");
   auto cloud = std::make_shared<std::string>();
   auto json = std::make_shared<bool>(false);
@@ -234,6 +334,28 @@ void add_incorporate_command(CLI::App& app, int* exit_code) {
   pose->add_option("--view", *view, "view cloud in the hand frame (.pcd/.ply)")->required();
   pose->add_flag("--json", *pjson, "JSON output");
   pose->callback([=] { *exit_code = run_pose(*model, *view, *pjson); });
+
+  auto* recog = inc->add_subcommand(
+      "recognize",
+      "which known tool a view shows, its grasp and a confidence, or unknown (the classifier is "
+      "trained on views of the known tools the simulated camera renders: about 12 s for 50)");
+  auto ra = std::make_shared<RecognizeArgs>();
+  recog->add_option("--known", ra->known,
+                    "known tools: built-in names, tool files or directories (meshes, .pcd "
+                    "clouds) in the canonical hand frame; default: the 50 built-in tools");
+  recog
+      ->add_option("--view", ra->view,
+                   "view cloud in the hand frame (.pcd/.ply), e.g. from depth_to_hand_cloud")
+      ->required();
+  recog->add_option("--training-views", ra->training_views, "rendered training views per tool")
+      ->check(CLI::Range(1, 1000));
+  recog->add_option("--seed", ra->seed, "seed of the training views");
+  recog
+      ->add_option("--candidates", ra->candidates,
+                   "classifier candidates verified by pose estimation")
+      ->check(CLI::Range(1, 50));
+  recog->add_flag("--json", ra->json, "JSON output");
+  recog->callback([=] { *exit_code = run_recognize(*ra); });
 
   auto* acc = inc->add_subcommand("accuracy",
                                   "reconstruction and pose estimation over tools x 3 grasps "
