@@ -223,19 +223,29 @@ void ToolRecognizer::build(const std::vector<std::vector<PointCloud>>* views) {
       throw std::invalid_argument("known tool '" + known_[i].name + "': " + errors[i]);
 }
 
-Recognition ToolRecognizer::recognize_cloud(const PointCloud& view, const CameraView* frame) const {
-  Recognition out;
-  const std::vector<float> d = view_descriptor(view);
-  if (d.empty()) {
-    out.error = "the view has " + std::to_string(view.size()) + " points: no tool to recognise";
-    return out;
-  }
+std::vector<float> ToolRecognizer::tool_distances(const std::vector<float>& d) const {
   std::vector<float> best(known_.size(), std::numeric_limits<float>::max());
   for (size_t j = 0; j < train_.size(); ++j) {
     if (train_[j].size() != d.size()) continue;  // a training view that saw nothing
     const size_t t = train_tool_[j];
     best[t] = std::min(best[t], distance2(train_[j], d));
   }
+  return best;
+}
+
+Recognition ToolRecognizer::recognize_cloud(const PointCloud& view, const CameraView* frame) const {
+  const std::vector<float> d = view_descriptor(view);
+  if (d.empty()) {
+    Recognition out;
+    out.error = "the view has " + std::to_string(view.size()) + " points: no tool to recognise";
+    return out;
+  }
+  return recognize_ranked(view, frame, tool_distances(d));
+}
+
+Recognition ToolRecognizer::recognize_ranked(const PointCloud& view, const CameraView* frame,
+                                             const std::vector<float>& best) const {
+  Recognition out;
   std::vector<size_t> order(known_.size());
   for (size_t i = 0; i < order.size(); ++i) order[i] = i;
   std::sort(order.begin(), order.end(),
@@ -331,40 +341,43 @@ bool touches_lower_border(const Image& mask) {
 Recognition ToolRecognizer::recognize(const std::vector<const CameraView*>& views) const {
   std::string last = "no views";
   const size_t budget = std::min(views.size(), static_cast<size_t>(std::max(p_.pose.max_views, 1)));
-  // Views whose tool reaches the image's lower border (its head may be cut off) are used only
-  // when no other view is usable.
-  std::vector<std::pair<size_t, ViewCloud>> cut;
-  auto attempt = [&](size_t i, const ViewCloud& vc, Recognition* out) {
-    Recognition r = recognize_cloud(vc.cloud, views[i]);
-    r.views_tried = static_cast<int>(i + 1);
-    if (!r.error.empty()) {
-      last = r.error;
-      return false;
-    }
-    *out = std::move(r);
-    return true;
-  };
-  Recognition r;
+  // Every usable view ranks the known tools (the mean of their squared descriptor distances: a
+  // hook whose arm one view hides behind the handle looks like a stick only in that view); the
+  // first view whose tool does not reach the image's lower border (its head may be cut off),
+  // else the first usable one, verifies the ranking.
+  std::vector<ViewCloud> clouds;
+  std::vector<size_t> index;
+  std::vector<float> sum(known_.size(), 0.f);
+  size_t primary = budget;
   for (size_t i = 0; i < budget; ++i) {
     ViewCloud vc = view_to_cloud(*views[i], p_.pose.view);
     if (!vc.error.empty()) {
       last = vc.error;
       continue;
     }
-    if (touches_lower_border(vc.segment.mask)) {
-      cut.emplace_back(i, std::move(vc));
+    const std::vector<float> d = view_descriptor(vc.cloud);
+    if (d.empty()) {
+      last = "the view has " + std::to_string(vc.cloud.size()) + " points";
       continue;
     }
-    if (attempt(i, vc, &r)) return r;
+    const std::vector<float> best = tool_distances(d);
+    for (size_t t = 0; t < sum.size(); ++t) sum[t] += best[t];
+    if (primary == budget && !touches_lower_border(vc.segment.mask)) primary = clouds.size();
+    clouds.push_back(std::move(vc));
+    index.push_back(i);
   }
-  for (const auto& [i, vc] : cut)
-    if (attempt(i, vc, &r)) {
-      r.cut_view = true;
-      return r;
-    }
-  r = Recognition{};
+  Recognition r;
+  if (clouds.empty()) {
+    r.views_tried = static_cast<int>(budget);
+    r.error = "no usable view of a tool in " + std::to_string(budget) + " view(s): " + last;
+    return r;
+  }
+  if (primary == budget) primary = 0;
+  for (float& s : sum) s /= static_cast<float>(clouds.size());
+  r = recognize_ranked(clouds[primary].cloud, views[index[primary]], sum);
   r.views_tried = static_cast<int>(budget);
-  r.error = "no usable view of a tool in " + std::to_string(budget) + " view(s): " + last;
+  r.views_used = static_cast<int>(clouds.size());
+  r.cut_view = touches_lower_border(clouds[primary].segment.mask);
   return r;
 }
 

@@ -93,6 +93,7 @@ struct Recognition {
   std::string reason;                            ///< why unknown, or "" when known
   std::string error;  ///< the view itself is unusable (no tool in it); "" otherwise
   int views_tried = 0;
+  int views_used = 0;     ///< usable views that ranked the tools
   bool cut_view = false;  ///< the view used reaches the image's lower border (head maybe cut)
 };
 
@@ -139,13 +140,18 @@ class ToolRecognizer {
   /// One hand-frame view cloud (as view_to_cloud() makes it); `frame`, when given, enables
   /// pose estimation's free-space check, which tells apart tools of one family best.
   Recognition recognize_cloud(const PointCloud& view, const CameraView* frame) const;
-  /// Views of one held tool, tried in order (up to the pose parameters' max_views) until one
-  /// is usable; views whose tool reaches the image's lower border come last. A tool is unknown
-  /// only when the first usable view says so.
+  /// Views of one held tool (up to the pose parameters' max_views): every usable view ranks
+  /// the known tools (mean squared descriptor distance), and the first view whose tool does not
+  /// reach the image's lower border (else the first usable one) verifies the ranking.
   Recognition recognize(const std::vector<const CameraView*>& views) const;
 
  private:
   void build(const std::vector<std::vector<PointCloud>>* views);
+  /// Squared descriptor distance from `d` to each known tool's nearest training view.
+  std::vector<float> tool_distances(const std::vector<float>& d) const;
+  /// Verification of a ranking (squared distances per tool) on one view.
+  Recognition recognize_ranked(const PointCloud& view, const CameraView* frame,
+                               const std::vector<float>& best) const;
   std::vector<KnownTool> known_;
   RecognitionParams p_;
   std::vector<std::unique_ptr<PoseEstimator>> estimators_;

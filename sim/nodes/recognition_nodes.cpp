@@ -44,6 +44,7 @@ struct RecognizeParams {
   int64_t seed = 1;
   int64_t candidates = 3;
   int64_t views_per_pose = 1;
+  std::string unknown = "report";
   template <class V>
   void visit(V& v) {
     v("known", known,
@@ -61,13 +62,19 @@ struct RecognizeParams {
     v("views_per_pose", views_per_pose,
       "views of one tool-pose (timestamps pose * 16 + k): recognition uses the first usable one",
       range(1, kViewsPerToolPose));
+    v("unknown", unknown,
+      "what an unknown tool gets: report (the result says unknown, no model is emitted) or "
+      "reconstruct (its views are merged into an oriented model as reconstruct_tool does, "
+      "emitted on `oriented`; give views_per_pose: 5)",
+      one_of({"report", "reconstruct"}));
   }
 };
 
 std::vector<std::string> result_columns() {
-  return {"pose",          "known",       "tool",      "family",     "confidence", "phi_deg",
-          "delta_cm",      "tilt_deg",    "tooltip_x", "tooltip_y",  "tooltip_z",  "rmse_mm",
-          "explained_pct", "views_tried", "cut_view",  "candidates", "reason",     "error"};
+  return {"pose",       "known",      "source",   "tool",          "family",
+          "confidence", "phi_deg",    "delta_cm", "tilt_deg",      "tooltip_x",
+          "tooltip_y",  "tooltip_z",  "rmse_mm",  "explained_pct", "views_used",
+          "cut_view",   "candidates", "reason",   "error"};
 }
 
 class RecognizeTool : public Node {
@@ -95,9 +102,11 @@ class RecognizeTool : public Node {
     return {
         d.input<CameraView>("view", "views of the held tool, grouped by timestamp / 16"),
         d.output<Record>("result",
-                         "pose, known (0/1), tool, family, confidence (0.5 = a tie between "
-                         "two tools), grasp, tooltip (hand frame), fit, views_tried, cut_view "
-                         "(the view used reaches the image's lower border), the classifier's "
+                         "pose, known (0/1), source (recognised, reconstructed or none), tool, "
+                         "family, confidence (0.5 = a tie between "
+                         "two tools), grasp, tooltip (hand frame), fit, views_used (views that "
+                         "ranked the tools), cut_view "
+                         "(the verifying view reaches the image's lower border), the classifier's "
                          "candidates, reason (unknown), error (no usable view)"),
         d.output<PointCloud>("model", "the recognised tool's canonical model").frame("tool"),
         d.output<PointCloud>("oriented", "the recognised model as held, hand frame").frame("hand"),
@@ -161,6 +170,17 @@ class RecognizeTool : public Node {
     std::vector<const CameraView*> views;
     for (const auto& v : views_) views.push_back(v.get());
     const Recognition r = recognizer_->recognize(views);
+    std::string source = r.known ? "recognised" : "none";
+    std::shared_ptr<const PointCloud> reconstructed;
+    if (!r.known && p_.unknown == "reconstruct") {
+      const Reconstruction rec = reconstruct(views, ReconstructParams{});
+      if (rec.error.empty()) {
+        source = "reconstructed";
+        reconstructed = std::make_shared<const PointCloud>(rec.model);
+      } else {
+        source = "none: " + rec.error;
+      }
+    }
     views_.clear();
     std::string candidates;
     for (const RecognitionCandidate& c : r.candidates) {
@@ -176,6 +196,7 @@ class RecognizeTool : public Node {
     rec->columns = columns_;
     rec->values = {pose_,
                    static_cast<int64_t>(r.known ? 1 : 0),
+                   source,
                    r.known ? r.name : std::string(),
                    r.known ? r.family : std::string(),
                    r.confidence,
@@ -187,7 +208,7 @@ class RecognizeTool : public Node {
                    e.tooltip.z(),
                    e.rmse_m * 1000,
                    100 * explained,
-                   static_cast<int64_t>(r.views_tried),
+                   static_cast<int64_t>(r.views_used),
                    static_cast<int64_t>(r.cut_view ? 1 : 0),
                    candidates,
                    r.reason,
@@ -198,6 +219,8 @@ class RecognizeTool : public Node {
       model->frame = "tool";
       ctx.emit(ports_.model, std::move(model), pose_);
       ctx.emit(ports_.oriented, std::make_shared<const PointCloud>(e.oriented), pose_);
+    } else if (reconstructed) {
+      ctx.emit(ports_.oriented, std::move(reconstructed), pose_);
     }
   }
 

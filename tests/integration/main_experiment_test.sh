@@ -128,4 +128,38 @@ for m in estimated reconstructed; do
     ok "models=$m: the same drag trials"; else bad "models=$m: drag trials differ"; fi
 done
 
+# From views to the action the robot would choose, with the run's saved BALAN model: 5 tools x
+# 3 grasps recognised among the 50 (or reconstructed), their predicted best drags executed. The
+# model was trained on the simulator's exact models, so only the true-model chain must reach
+# the truly best effect; the perceived chain's figure is reported (docs/incorporation.md).
+PP="$TMP/perceive"
+if "$AF" run graphs/incorporation/perceive_and_predict.yaml --set model="$RUN/models/BALAN" \
+    --set 'tools=[rake2, hoe3, hook5, shovel1, stick4]' --out "$PP" --quiet >"$TMP/log" 2>&1; then
+  ok "perceive_and_predict runs"
+else
+  bad "perceive_and_predict runs"; cat "$TMP/log"
+fi
+if [ "$(ls "$PP/pictures" 2>/dev/null | wc -l)" = 15 ]; then ok "perceive_and_predict: 15 pictures"; else
+  bad "perceive_and_predict: 15 pictures"; fi
+python3 - "$PP" <<'PY' || fail=1
+import csv, json, sys
+d = sys.argv[1]
+j = json.load(open(d + "/prediction.json"))
+rows = list(csv.DictReader(open(d + "/predictions.csv")))
+bad = 0
+def check(name, cond):
+    global bad
+    print(("ok   " if cond else "FAIL ") + name)
+    bad += not cond
+check("predictions.csv: 15 tool-poses", len(rows) == 15)
+check("every tool-pose recognised or reconstructed",
+      all(r["source"] in ("recognised", "reconstructed") for r in rows))
+t, p = j["true_model"], j["perceived"]
+print(f"  effect of the truly best: true model {t['effect_of_best_pct']:.1f} %, perceived "
+      f"{p['effect_of_best_pct']:.1f} %")
+check("true model chain reaches >= 90 % of the best effect", t["effect_of_best_pct"] >= 90)
+check("perceived chain reported", p["tool_poses"] == 15 and p["predicted"] == 15)
+sys.exit(1 if bad else 0)
+PY
+
 exit $fail

@@ -93,6 +93,22 @@ TEST_F(RecognitionSet, RecognisesKnownToolsInGraspsNotTrainedOn) {
   EXPECT_GE(right, cases - 2);
 }
 
+TEST_F(RecognitionSet, SeveralViewsRankTogether) {
+  // A hook held with its arm pointing away from the camera (phi -90) hides most of the arm
+  // behind the handle in the frontal view; the five exploration views rank the tools together
+  // and the frontal one verifies.
+  const sim::ToolModel hook = sim::tool_by_name("hook5");
+  std::vector<CameraView> views;
+  for (int k = 0; k < 5; ++k) views.push_back(sim::render_view(hook, {-90, 0.5}, k, 70 + k));
+  std::vector<const CameraView*> all;
+  for (const auto& v : views) all.push_back(&v);
+  const Recognition r = recognizer_->recognize(all);
+  ASSERT_TRUE(r.error.empty()) << r.error;
+  EXPECT_EQ(r.views_used, 5);
+  EXPECT_TRUE(r.known) << r.reason;
+  EXPECT_EQ(r.name, "hook5");
+}
+
 TEST_F(RecognitionSet, ReportsToolsOutsideTheSetUnknown) {
   std::mt19937_64 gen(99);
   std::uniform_real_distribution<double> phi(-90, 90);
