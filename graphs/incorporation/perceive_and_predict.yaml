@@ -11,7 +11,7 @@ description: >
   the predicted best action reaches with the truly best action's. Writes predictions.csv,
   recognition.csv, prediction.json, prediction.md and pictures/ (one per tool-pose).
 params:
-  model: {default: "", doc: "saved model directory (model.json), e.g. RUN/models/BALAN of drag_affordances.yaml"}
+  model: {default: ../../runs/drag_affordances/models/BALAN, doc: "saved model directory (model.json) relative to this file: by default the BALAN model of `affordflow run graphs/experiments/drag_affordances.yaml --out runs/drag_affordances`"}
   preset: {default: BALAN, doc: "the model's OMS-EGI preset (BALAN, EGI or OCCUP)"}
   tools: {default: [], doc: "built-in tools shown to the robot; empty = the 50 of the default library"}
   known: {default: [], doc: "the tools the robot knows; empty = the 50 of the default library"}

@@ -184,8 +184,8 @@ j = json.load(open('$TMP/recog_flat.json'))
 sys.exit(0 if not j['known'] and j['reason'] else 1)"
 check "incorporate recognize: a missing view file is an error" \
     test "$(exit_code "$AF" incorporate recognize --known rake2 --view "$TMP/none.pcd")" = 1
-check "perceive_and_predict without a model: the parameter named" \
-    test "$(exit_code "$AF" validate graphs/incorporation/perceive_and_predict.yaml)" = 1
+check "perceive_and_predict with an empty model: the parameter named" \
+    test "$(exit_code "$AF" validate graphs/incorporation/perceive_and_predict.yaml --set model=)" = 1
 check "... in the message" grep -q "node 'predict': parameter 'model' must not be empty" "$TMP/err" "$TMP/out"
 mkdir -p "$TMP/empty_model"
 check "perceive_and_predict with an empty model directory: an error naming model.json" \
