@@ -112,6 +112,33 @@ Eigen::MatrixXd EffectCategoriesModel::predict(const Eigen::MatrixXd& features) 
   return out;
 }
 
+EffectCategoriesModel::Parts EffectCategoriesModel::parts() const {
+  return {centroids_, mean_, scale_, svm_.save()};
+}
+
+EffectCategoriesModel EffectCategoriesModel::from_parts(const Parts& p) {
+  if (p.centroids.rows() < 1 || p.centroids.cols() < 1)
+    throw std::invalid_argument("effect categories: no centroids");
+  if (p.mean.size() < 1 || p.mean.size() != p.scale.size())
+    throw std::invalid_argument("effect categories: the scaler's mean has " +
+                                std::to_string(p.mean.size()) + " values, its scale " +
+                                std::to_string(p.scale.size()));
+  if ((p.scale.array() <= 0.0).any())
+    throw std::invalid_argument("effect categories: feature scales must be > 0");
+  if (p.svm.classes != p.centroids.rows())
+    throw std::invalid_argument("effect categories: " + std::to_string(p.centroids.rows()) +
+                                " categories, but SVMs for " + std::to_string(p.svm.classes));
+  EffectCategoriesModel m;
+  m.sweep_ = std::make_shared<const KSweepResult>();
+  m.centroids_ = p.centroids;
+  m.mean_ = p.mean;
+  m.scale_ = p.scale;
+  m.svm_ = OneVsAllSvm::load(p.svm);
+  m.svm_report_.c = p.svm.c;
+  m.svm_report_.gamma = p.svm.gamma;
+  return m;
+}
+
 std::vector<int> EffectCategoriesModel::categories_of(const Eigen::MatrixXd& effects) const {
   std::vector<int> out(effects.rows());
   for (Eigen::Index i = 0; i < effects.rows(); ++i) {

@@ -54,7 +54,20 @@ class EffectCategoriesModel {
 
   int categories() const { return static_cast<int>(centroids_.rows()); }
   const Eigen::MatrixXd& centroids() const { return centroids_; }
+  /// The K sweep of training (empty for a model made from parts).
   const KSweepResult& sweep() const { return *sweep_; }
+
+  /// What prediction needs (model files): the categories' centroids, the feature scaler and the
+  /// SVMs.
+  struct Parts {
+    Eigen::MatrixXd centroids;  ///< categories x actions
+    Eigen::RowVectorXd mean, scale;
+    OneVsAllSvm::Saved svm;
+  };
+  Parts parts() const;
+  /// Predicts exactly as the model whose parts() these are; throws std::invalid_argument for
+  /// inconsistent parts.
+  static EffectCategoriesModel from_parts(const Parts& parts);
   const SvmGridReport& svm_report() const { return svm_report_; }
 
  private:

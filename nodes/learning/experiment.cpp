@@ -365,11 +365,18 @@ AffordanceModel train_affordance_model(const AffordanceDataset& ds, const Experi
           std::move(info),
           MultiModel::train(data, mo, derive_seed(o.seed, {0xA11, hash_text(preset)})));
     }
-    case Method::kEffectCategories:
-      break;
+    case Method::kEffectCategories: {
+      info.parameters["k_min"] = std::to_string(o.effect_categories.k_min);
+      info.parameters["k_max"] = std::to_string(o.effect_categories.k_max);
+      std::vector<size_t> all(ds.size());
+      for (size_t i = 0; i < all.size(); ++i) all[i] = i;
+      const TrainingData data = training_data(ds, column, all, false);
+      return AffordanceModel(std::move(info), EffectCategoriesModel::train(
+                                                  data, o.effect_categories,
+                                                  derive_seed(o.seed, {0xA12, hash_text(preset)})));
+    }
   }
-  throw std::invalid_argument(std::string("models of ") + method_name(o.method) +
-                              " cannot be saved (its SVMs have no file format yet)");
+  throw std::invalid_argument(std::string("unknown method ") + method_name(o.method));
 }
 
 ExperimentResults run_experiment(const AffordanceDataset& ds, const ExperimentOptions& o) {

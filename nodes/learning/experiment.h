@@ -126,8 +126,8 @@ SomGrnnModel train_on_all(const AffordanceDataset& dataset, const ExperimentOpti
 
 /// The model of `preset` an experiment's options describe, trained on every trial of the dataset
 /// (for som-grnn the same model as train_on_all), with its manifest information: what a robot
-/// uses after the evaluation. som-grnn and multi-model; throws std::invalid_argument for
-/// effect-categories (its SVMs have no file format yet) or a preset the dataset lacks.
+/// uses after the evaluation, for every method; throws std::invalid_argument for a preset the
+/// dataset lacks.
 AffordanceModel train_affordance_model(const AffordanceDataset& dataset,
                                        const ExperimentOptions& options, const std::string& preset);
 

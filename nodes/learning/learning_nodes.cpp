@@ -221,13 +221,11 @@ struct LearnParams : LearnConfig {
     v("title", title, "title of report.md; empty = \"Affordance learning report\"");
     v("models", models,
       "directory for the models trained on every trial, one model directory per preset "
-      "(relative to the run directory; som-grnn and multi-model); empty = none");
+      "(relative to the run directory); empty = none");
   }
 
   std::string validate() const {
     if (std::string e = LearnConfig::validate(); !e.empty()) return e;
-    if (!models.empty() && method == "effect-categories")
-      return "models: effect-categories models cannot be saved yet (som-grnn and multi-model can)";
     return "";
   }
 };

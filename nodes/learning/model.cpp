@@ -232,6 +232,11 @@ AffordanceModel::AffordanceModel(ModelInfo info, MultiModel model)
   info_.architecture = "multi-model";
 }
 
+AffordanceModel::AffordanceModel(ModelInfo info, EffectCategoriesModel model)
+    : info_(std::move(info)), model_(std::move(model)) {
+  info_.architecture = "effect-categories";
+}
+
 std::string AffordanceModel::descriptor() const {
   const std::string& p = info_.preset;
   if (p == "SHAPE2D") return "shape2d";
@@ -258,6 +263,7 @@ Eigen::MatrixXd AffordanceModel::predict(const Eigen::MatrixXd& features,
                                 " feature values, got " + std::to_string(features.cols()));
   if (!features.allFinite()) throw std::invalid_argument("non-finite feature values");
   if (const auto* m = std::get_if<SomGrnnModel>(&model_)) return m->predict(features);
+  if (const auto* m = std::get_if<EffectCategoriesModel>(&model_)) return m->predict(features);
   const auto& mm = std::get<MultiModel>(model_);
   if (mm.variant() == MultiModelVariant::kCanonical) {
     if (static_cast<Eigen::Index>(grasps.size()) != features.rows())
@@ -306,6 +312,34 @@ std::string save_model(const AffordanceModel& model, const std::string& dir) {
           {"grnn_targets", m->y_som()}}) {
       if (e = put_array(dir, arrays, name, a); !e.empty()) return e;
     }
+  } else if (const EffectCategoriesModel* cats = model.effect_categories()) {
+    const EffectCategoriesModel::Parts p = cats->parts();
+    if (e = put_array(dir, arrays, "centroids", p.centroids); !e.empty()) return e;
+    if (e = put_array(dir, arrays, "feature_mean", p.mean); !e.empty()) return e;
+    if (e = put_array(dir, arrays, "feature_scale", p.scale); !e.empty()) return e;
+    json svms = json::array();
+    for (size_t k = 0; k < p.svm.models.size(); ++k) {
+      if (p.svm.models[k].empty()) {
+        svms.push_back(nullptr);
+        continue;
+      }
+      // OpenCV's own YAML of the binary SVM (support vectors, coefficients, kernel): read back
+      // by OpenCV it predicts bit for bit as the model that wrote it.
+      const std::string file = "svm_" + std::to_string(k) + ".yml";
+      const std::string fp = (fs::path(dir) / file).string();
+      std::ofstream out(fp, std::ios::binary | std::ios::trunc);
+      out << p.svm.models[k];
+      out.close();
+      if (!out) return fp + ": cannot write";
+      const std::string& t = p.svm.models[k];
+      const uLong crc = crc32(crc32(0L, Z_NULL, 0), reinterpret_cast<const Bytef*>(t.data()),
+                              static_cast<uInt>(t.size()));
+      svms.push_back({{"file", file}, {"crc32", static_cast<uint32_t>(crc)}});
+    }
+    j["effect_categories"] = {
+        {"categories", p.svm.classes}, {"svm_c", p.svm.c},
+        {"svm_gamma", p.svm.gamma},    {"constant_category", p.svm.constant_class},
+        {"svm_sign", p.svm.sign},      {"svms", svms}};
   } else {
     const MultiModel::Parts p = model.multi_model()->parts();
     json grnns = json::array();
@@ -540,9 +574,80 @@ ModelLoadResult load_model(const std::string& dir) {
         p.grnns.push_back(std::make_shared<const Grnn>(x, y, sigma));
       }
       out.model = std::make_shared<const AffordanceModel>(info, MultiModel::from_parts(p));
+    } else if (info.architecture == "effect-categories") {
+      const json* s = m.at(j, "effect_categories", "effect_categories");
+      EffectCategoriesModel::Parts p;
+      int64_t classes = 0, constant = 0;
+      if (!s || !m.integer(*s, "categories", "effect_categories.categories", 1, 1000, &classes) ||
+          !m.number(*s, "svm_c", "effect_categories.svm_c", &p.svm.c) ||
+          !m.number(*s, "svm_gamma", "effect_categories.svm_gamma", &p.svm.gamma) ||
+          !m.integer(*s, "constant_category", "effect_categories.constant_category", -1,
+                     classes - 1, &constant))
+        return {nullptr, m.error};
+      p.svm.classes = static_cast<int>(classes);
+      p.svm.constant_class = static_cast<int>(constant);
+      Eigen::MatrixXd centroids, mean, scale;
+      if (!a.read("centroids", classes, k, &centroids) || !a.read("feature_mean", 1, dim, &mean) ||
+          !a.read("feature_scale", 1, dim, &scale))
+        return {nullptr, m.error};
+      p.centroids = centroids;
+      p.mean = mean.row(0);
+      p.scale = scale.row(0);
+      const json* sign = m.at(*s, "svm_sign", "effect_categories.svm_sign");
+      const json* svms = m.at(*s, "svms", "effect_categories.svms");
+      if (!sign || !svms) return {nullptr, m.error};
+      if (!sign->is_array() || static_cast<int64_t>(sign->size()) != classes) {
+        m.fail("effect_categories.svm_sign", "not a list of " + std::to_string(classes) + " signs");
+        return {nullptr, m.error};
+      }
+      for (const auto& v : *sign) {
+        if (!v.is_number() || (v.get<double>() != 1.0 && v.get<double>() != -1.0)) {
+          m.fail("effect_categories.svm_sign", "not a list of +1 / -1");
+          return {nullptr, m.error};
+        }
+        p.svm.sign.push_back(v.get<double>());
+      }
+      if (!svms->is_array() || static_cast<int64_t>(svms->size()) != classes) {
+        m.fail("effect_categories.svms", "not a list of " + std::to_string(classes) + " entries");
+        return {nullptr, m.error};
+      }
+      for (size_t c = 0; c < svms->size(); ++c) {
+        const std::string field = "effect_categories.svms[" + std::to_string(c) + "]";
+        if ((*svms)[c].is_null()) {
+          p.svm.models.emplace_back();
+          continue;
+        }
+        std::string file;
+        int64_t crc = 0;
+        if (!m.text((*svms)[c], "file", field + ".file", &file) ||
+            !m.integer((*svms)[c], "crc32", field + ".crc32", 0, 0xFFFFFFFFll, &crc))
+          return {nullptr, m.error};
+        if (file.empty() || file.find('/') != std::string::npos || file == "." || file == "..") {
+          m.fail(field + ".file", "'" + file + "' is not a file name in the model directory");
+          return {nullptr, m.error};
+        }
+        const std::string fp = (fs::path(dir) / file).string();
+        std::ifstream in(fp, std::ios::binary);
+        if (!in) return {nullptr, fp + ": missing"};
+        std::stringstream t;
+        t << in.rdbuf();
+        const std::string yaml = t.str();
+        const uLong got = crc32(crc32(0L, Z_NULL, 0), reinterpret_cast<const Bytef*>(yaml.data()),
+                                static_cast<uInt>(yaml.size()));
+        if (static_cast<uint32_t>(got) != static_cast<uint32_t>(crc))
+          return {nullptr, fp + ": checksum " + hex32(static_cast<uint32_t>(got)) +
+                               " differs from model.json's " + hex32(static_cast<uint32_t>(crc)) +
+                               " (" + field +
+                               ".crc32): the file is corrupt or belongs to another "
+                               "model"};
+        p.svm.models.push_back(yaml);
+      }
+      out.model =
+          std::make_shared<const AffordanceModel>(info, EffectCategoriesModel::from_parts(p));
     } else {
-      m.fail("architecture",
-             "'" + info.architecture + "' has no model files (known: som-grnn, multi-model)");
+      m.fail("architecture", "'" + info.architecture +
+                                 "' has no model files (known: som-grnn, multi-model, "
+                                 "effect-categories)");
       return {nullptr, m.error};
     }
   } catch (const std::exception& e) {

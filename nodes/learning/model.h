@@ -24,7 +24,7 @@ inline constexpr int kModelFormatVersion = 1;
 
 /// What a model knows about its inputs, outputs and origin.
 struct ModelInfo {
-  std::string architecture;  ///< "som-grnn", "multi-model"
+  std::string architecture;  ///< "som-grnn", "multi-model", "effect-categories"
   std::string preset;        ///< the dataset preset it reads, e.g. "BALAN", "BALAN_CANON"
   int feature_dim = 0;
   std::string action = "drag";
@@ -44,6 +44,7 @@ class AffordanceModel {
  public:
   AffordanceModel(ModelInfo info, SomGrnnModel model);
   AffordanceModel(ModelInfo info, MultiModel model);
+  AffordanceModel(ModelInfo info, EffectCategoriesModel model);
 
   const ModelInfo& info() const { return info_; }
   /// The FeatureVector descriptor the model reads ("omsegi:BALAN", "omsegi:BALAN:canonical").
@@ -59,10 +60,13 @@ class AffordanceModel {
 
   const SomGrnnModel* som_grnn() const { return std::get_if<SomGrnnModel>(&model_); }
   const MultiModel* multi_model() const { return std::get_if<MultiModel>(&model_); }
+  const EffectCategoriesModel* effect_categories() const {
+    return std::get_if<EffectCategoriesModel>(&model_);
+  }
 
  private:
   ModelInfo info_;
-  std::variant<SomGrnnModel, MultiModel> model_;
+  std::variant<SomGrnnModel, MultiModel, EffectCategoriesModel> model_;
 };
 
 /// Writes model.json and the arrays into `dir` (created; existing model files replaced). "" or

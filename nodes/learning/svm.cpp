@@ -260,6 +260,69 @@ double OneVsAllSvm::gamma() const {
   return impl_ ? impl_->gamma : 0.0;
 }
 
+OneVsAllSvm::Saved OneVsAllSvm::save() const {
+  if (!impl_) throw std::logic_error("SVM: not trained");
+  Saved s;
+  s.classes = impl_->classes;
+  s.c = impl_->c;
+  s.gamma = impl_->gamma;
+  s.constant_class = impl_->constant_class;
+  s.sign = impl_->sign;
+  for (const auto& m : impl_->models) {
+    if (!m) {
+      s.models.emplace_back();
+      continue;
+    }
+    cv::FileStorage fs(".yml", cv::FileStorage::WRITE | cv::FileStorage::MEMORY);
+    fs << m->getDefaultName() << "{";
+    m->write(fs);
+    fs << "}";
+    s.models.push_back(fs.releaseAndGetString());
+  }
+  return s;
+}
+
+OneVsAllSvm OneVsAllSvm::load(const Saved& saved) {
+  if (saved.classes < 1) throw std::invalid_argument("SVM: fewer than one class");
+  if (static_cast<int>(saved.sign.size()) != saved.classes ||
+      static_cast<int>(saved.models.size()) != saved.classes)
+    throw std::invalid_argument("SVM: " + std::to_string(saved.classes) + " classes, but " +
+                                std::to_string(saved.sign.size()) + " signs and " +
+                                std::to_string(saved.models.size()) + " models");
+  if (saved.constant_class >= saved.classes)
+    throw std::invalid_argument("SVM: constant class " + std::to_string(saved.constant_class) +
+                                " of " + std::to_string(saved.classes));
+  auto impl = std::make_shared<Impl>();
+  impl->classes = saved.classes;
+  impl->c = saved.c;
+  impl->gamma = saved.gamma;
+  impl->constant_class = saved.constant_class;
+  impl->sign = saved.sign;
+  impl->models.resize(static_cast<size_t>(saved.classes));
+  int trained = 0;
+  for (int k = 0; k < saved.classes; ++k) {
+    if (saved.sign[static_cast<size_t>(k)] != 1.0 && saved.sign[static_cast<size_t>(k)] != -1.0)
+      throw std::invalid_argument("SVM: sign of class " + std::to_string(k) + " is not +-1");
+    const std::string& text = saved.models[static_cast<size_t>(k)];
+    if (text.empty()) continue;
+    cv::Ptr<cv::ml::SVM> m;
+    try {
+      m = cv::Algorithm::loadFromString<cv::ml::SVM>(text);
+    } catch (const cv::Exception& e) {
+      throw std::invalid_argument("SVM of class " + std::to_string(k) + ": " + e.what());
+    }
+    if (!m || m->empty() || !m->isTrained())
+      throw std::invalid_argument("SVM of class " + std::to_string(k) + ": not a trained SVM");
+    impl->models[static_cast<size_t>(k)] = m;
+    ++trained;
+  }
+  if (impl->constant_class < 0 && trained == 0)
+    throw std::invalid_argument("SVM: no class has a model");
+  OneVsAllSvm out;
+  out.impl_ = impl;
+  return out;
+}
+
 double svm_cv_accuracy(const Eigen::MatrixXd& samples, const std::vector<int>& labels, int classes,
                        double c, double gamma, int folds, uint64_t seed) {
   check_labels(samples, labels, classes);

@@ -7,6 +7,7 @@
 #include <Eigen/Core>
 #include <cstdint>
 #include <memory>
+#include <string>
 #include <vector>
 
 namespace affordflow::learning {
@@ -54,6 +55,19 @@ class OneVsAllSvm {
   int classes() const;
   double c() const;
   double gamma() const;
+
+  /// A trained model as text: OpenCV's YAML of each class's binary SVM ("" for a class without
+  /// samples) and what prediction needs besides. load() of it predicts exactly as this model.
+  struct Saved {
+    int classes = 0;
+    double c = 1.0, gamma = 1.0;
+    int constant_class = -1;   ///< >= 0: a single class was present, every prediction is it
+    std::vector<double> sign;  ///< per class: turns OpenCV's raw output into "larger = class"
+    std::vector<std::string> models;
+  };
+  Saved save() const;
+  /// Throws std::invalid_argument for inconsistent fields or a text OpenCV cannot read.
+  static OneVsAllSvm load(const Saved& saved);
 
   struct Impl;  ///< opaque (OpenCV models); shared by copies, never modified after training
 

@@ -64,11 +64,6 @@ int run_learn(const LearnArgs& a) {
       return 2;
     }
   }
-  if (!a.save_model.empty() && config.method == "effect-categories") {
-    std::cerr << "error: --save-model: effect-categories models cannot be saved yet (som-grnn and "
-                 "multi-model can)\n";
-    return 2;
-  }
   if (!a.write_synthetic.empty()) {
     SyntheticDatasetOptions so;
     so.seed = static_cast<uint64_t>(config.seed);

@@ -78,6 +78,9 @@ expect predict-grasp 2 "takes no grasp" -- \
   "$AF" predict --model "$TMP/models/BALAN" --features "$TMP/syn/trials.csv" --phi 0 --delta 0
 expect predict-no-model 1 "not a model directory" -- \
   "$AF" predict --model "$TMP/nothing" --features "$TMP/syn/trials.csv"
-expect save-effect-categories 2 "effect-categories models cannot be saved yet" -- \
-  "$AF" learn --dataset "$TMP/syn" --method effect-categories --save-model "$TMP/m2"
+expect save-effect-categories 0 "" -- \
+  "$AF" learn --dataset "$TMP/syn" --method effect-categories --features BALAN --split RAND \
+  --runs 2 --save-model "$TMP/m2"
+expect predict-effect-categories 0 "<- best" -- \
+  "$AF" predict --model "$TMP/m2/BALAN" --features "$TMP/syn/trials.csv"
 exit $fail

@@ -1,5 +1,5 @@
 // Model files: save -> load -> predict equals the in-memory model bit for bit, for each
-// architecture that can be saved; damaged, truncated, mismatched and foreign model files are
+// architecture; damaged, truncated, mismatched and foreign model files are
 // errors naming the file and the field.
 #include <gtest/gtest.h>
 
@@ -107,9 +107,29 @@ TEST(ModelFiles, TheTrainedModelIsTheExperimentsAllTrialsModel) {
   EXPECT_TRUE(m.predict(ds.features.at("BALAN")) == ref.predict(ds.features.at("BALAN")));
 }
 
-TEST(ModelFiles, EffectCategoriesCannotBeSavedYet) {
-  EXPECT_THROW(train_affordance_model(dataset(), small(Method::kEffectCategories), "BALAN"),
-               std::invalid_argument);
+TEST(ModelFiles, EffectCategoriesRoundTripIsBitExact) {
+  const AffordanceDataset ds = dataset();
+  const ExperimentOptions o = small(Method::kEffectCategories);
+  expect_round_trip(ds, o, "BALAN", "effect_categories");
+  // The model tells tool-poses apart (a round trip of a constant would prove little), and its
+  // SVMs are OpenCV's YAML files beside the arrays.
+  const AffordanceModel m = train_affordance_model(ds, o, "BALAN");
+  const Eigen::MatrixXd y = m.predict(ds.features.at("BALAN"));
+  EXPECT_GT((y.rowwise() - y.row(0)).cwiseAbs().maxCoeff(), 0.0);
+  ASSERT_NE(m.effect_categories(), nullptr);
+  const std::string dir = scratch("effect_categories");
+  ASSERT_EQ(save_model(m, dir), "");
+  EXPECT_TRUE(fs::exists(fs::path(dir) / "svm_0.yml"));
+  EXPECT_TRUE(fs::exists(fs::path(dir) / "centroids.npy"));
+  // A changed SVM file fails its checksum, naming the file.
+  std::vector<char> b = bytes_of((fs::path(dir) / "svm_0.yml").string());
+  b[b.size() / 2] ^= 0x20;
+  write_bytes((fs::path(dir) / "svm_0.yml").string(), b);
+  const ModelLoadResult r = load_model(dir);
+  EXPECT_EQ(r.model, nullptr);
+  EXPECT_NE(r.error.find("svm_0.yml: checksum"), std::string::npos) << r.error;
+  fs::remove(fs::path(dir) / "svm_0.yml");
+  EXPECT_NE(load_model(dir).error.find("svm_0.yml: missing"), std::string::npos);
 }
 
 TEST(ModelFiles, TheModelRefusesAnotherFeatureLayout) {
@@ -187,9 +207,14 @@ TEST_F(DamagedModel, WrongVersionFormatAndArchitecture) {
   std::string e = load_error();
   EXPECT_NE(e.find("model.json: field 'version': format version 7"), std::string::npos) << e;
   SetUp();
-  edit_manifest("\"architecture\": \"som-grnn\"", "\"architecture\": \"effect-categories\"");
+  edit_manifest("\"architecture\": \"som-grnn\"", "\"architecture\": \"svm-forest\"");
   e = load_error();
   EXPECT_NE(e.find("field 'architecture'"), std::string::npos) << e;
+  SetUp();
+  // Another architecture's name over a som-grnn model's files: its own section is missing.
+  edit_manifest("\"architecture\": \"som-grnn\"", "\"architecture\": \"effect-categories\"");
+  e = load_error();
+  EXPECT_NE(e.find("field 'effect_categories': missing"), std::string::npos) << e;
   SetUp();
   edit_manifest("\"format\": \"affordflow-affordance-model\"", "\"format\": \"something\"");
   EXPECT_NE(load_error().find("field 'format'"), std::string::npos);
