@@ -72,7 +72,7 @@ check "info: CameraView schema" grep -q '"name": "affordflow_msgs/msg/CameraView
 check "info: Image channel" grep -q '"schema": "sensor_msgs/msg/Image"' "$TMP/info.json"
 check "info: graph attachment" grep -q '"name": "graph.resolved.yaml"' "$TMP/info.json"
 check "info: command line" grep -q '"command_line": ".*affordflow run graphs/examples/record_views.yaml' "$TMP/info.json"
-check "info: seeds" grep -q '"seeds": "camera.seed=1"' "$TMP/info.json"
+check "info: seeds" grep -q '"seeds": "poses.seed=1; camera.seed=1"' "$TMP/info.json"
 check "info: parameters" grep -q '"parameters": "tools=\[rake2, hook5\]; seed=1; recording=views.mcap"' "$TMP/info.json"
 check "info: version" grep -q '"software": "affordflow ' "$TMP/info.json"
 check "info: offered QoS" grep -q 'offered_qos_profiles' "$TMP/info.json"
