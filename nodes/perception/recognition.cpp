@@ -60,17 +60,22 @@ std::string fmt(double v, int decimals = 1) {
 }  // namespace
 
 std::vector<float> view_descriptor(const PointCloud& view) {
-  if (view.size() < 10) return {};
+  // Points that are not finite (a file's NaN holes) are left out.
+  size_t n_finite = 0;
   float ymin = std::numeric_limits<float>::max(), ymax = std::numeric_limits<float>::lowest();
   for (const auto& p : view.points) {
+    if (!p.allFinite()) continue;
+    ++n_finite;
     ymin = std::min(ymin, p.y());
     ymax = std::max(ymax, p.y());
   }
+  if (n_finite < 10) return {};
   std::vector<float> d(kHeightBins * kRadiusBins + kProfileSlices + 2, 0.f);
   std::vector<float> handle_r;
   float* hist = d.data();
   float* profile = d.data() + kHeightBins * kRadiusBins;
   for (const auto& p : view.points) {
+    if (!p.allFinite()) continue;
     const float h = p.y() - ymin;
     const float r = std::hypot(p.x(), p.z());
     const int hb = std::min(kHeightBins - 1, static_cast<int>(h / kHeightCell));
@@ -82,7 +87,7 @@ std::vector<float> view_descriptor(const PointCloud& view) {
       profile[s] = std::max(profile[s], r);
     }
   }
-  const float n = static_cast<float>(view.size());
+  const float n = static_cast<float>(n_finite);
   for (int i = 0; i < kHeightBins * kRadiusBins; ++i) hist[i] = std::sqrt(hist[i] / n);
   for (int s = 0; s < kProfileSlices; ++s) profile[s] *= kProfileWeight;
   d[d.size() - 2] = (ymax - ymin) * kExtentWeight;
@@ -233,7 +238,18 @@ std::vector<float> ToolRecognizer::tool_distances(const std::vector<float>& d) c
   return best;
 }
 
-Recognition ToolRecognizer::recognize_cloud(const PointCloud& view, const CameraView* frame) const {
+Recognition ToolRecognizer::recognize_cloud(const PointCloud& input,
+                                            const CameraView* frame) const {
+  // A file's cloud may hold NaN holes; the alignment takes finite points only.
+  PointCloud finite;
+  const bool all_finite = std::all_of(input.points.begin(), input.points.end(),
+                                      [](const Eigen::Vector3f& p) { return p.allFinite(); });
+  if (!all_finite) {
+    finite.frame = input.frame;
+    for (const auto& p : input.points)
+      if (p.allFinite()) finite.points.push_back(p);
+  }
+  const PointCloud& view = all_finite ? input : finite;
   const std::vector<float> d = view_descriptor(view);
   if (d.empty()) {
     Recognition out;

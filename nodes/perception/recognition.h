@@ -102,8 +102,8 @@ struct Recognition {
 /// square root of each bin, plus the largest distance from the axis in 2 cm slices over the
 /// lowest 30 cm, the height extent and the handle's thickness (the median distance from the
 /// axis of the points more than 15 cm above the lowest one and within 2 cm of the axis, which
-/// tells apart tools of one family whose heads are alike). Empty when the cloud has fewer than 10
-/// points.
+/// tells apart tools of one family whose heads are alike). Non-finite points are left out; empty
+/// when fewer than 10 finite points remain.
 std::vector<float> view_descriptor(const PointCloud& hand_view);
 
 /// A partial view synthesised from a canonical model: the model held with grasp (phi, delta),
@@ -137,7 +137,8 @@ class ToolRecognizer {
   /// Training views of known tool i.
   size_t training_views(size_t i) const { return counts_[i]; }
 
-  /// One hand-frame view cloud (as view_to_cloud() makes it); `frame`, when given, enables
+  /// One hand-frame view cloud (as view_to_cloud() makes it; non-finite points are left out);
+  /// `frame`, when given, enables
   /// pose estimation's free-space check, which tells apart tools of one family best.
   Recognition recognize_cloud(const PointCloud& view, const CameraView* frame) const;
   /// Views of one held tool (up to the pose parameters' max_views): every usable view ranks

@@ -17,6 +17,7 @@
 #include "affordflow/sim/tool_pose.h"
 #include "affordflow/types/record.h"
 #include "perception/kdtree.h"
+#include "report_node.h"
 #include "sim_port_types.h"
 
 namespace affordflow::sim {
@@ -217,20 +218,6 @@ Eigen::Vector3d vec(const Record& r, const std::string& prefix) {
   return {r.number(prefix + "_x"), r.number(prefix + "_y"), r.number(prefix + "_z")};
 }
 
-/// The packets a collect input gathered, by timestamp (the port's type says what they hold).
-template <class T>
-std::map<int64_t, const T*> by_timestamp(const std::vector<Packet>& packets, InputPort<T>) {
-  std::map<int64_t, const T*> m;
-  for (const Packet& p : packets) m[p.timestamp_ns] = &p.get<T>();
-  return m;
-}
-
-template <class T>
-const T* find(const std::map<int64_t, const T*>& m, int64_t ts) {
-  auto it = m.find(ts);
-  return it == m.end() ? nullptr : it->second;
-}
-
 /// Two views of one tool-pose (hand X-Y and Z-Y planes): the true model, the reconstruction,
 /// the pose-estimated model, the reconstruction's tool frame, and the three tooltips.
 void picture(const std::string& path, const std::string& title, const PointCloud& truth,
@@ -301,7 +288,7 @@ std::string fmt_phi(double phi) {
   return buf;
 }
 
-class IncorporationAccuracy : public Node {
+class IncorporationAccuracy : public ReportNode {
  public:
   static constexpr const char* kType = "incorporation_accuracy";
   using Params = AccuracyParams;
@@ -349,22 +336,12 @@ class IncorporationAccuracy : public Node {
   IncorporationAccuracy(const Params& p, Ports ports) : p_(p), ports_(ports) {}
 
   Status open(const NodeEnvironment& env) override {
-    json_ = env.write_path(p_.json);
-    table_ = p_.table.empty() ? "" : env.write_path(p_.table);
-    pictures_ = p_.pictures.empty() ? "" : env.write_path(p_.pictures);
+    resolve_paths(env, p_.json, p_.table, p_.pictures);
     return Status::Ok();
   }
 
-  Status process(ProcessContext& ctx) override {
-    try {
-      return evaluate(ctx);
-    } catch (const std::exception& e) {
-      return Status::Error(e.what());
-    }
-  }
-
  private:
-  Status evaluate(ProcessContext& ctx) {
+  Status evaluate(ProcessContext& ctx) override {
     const auto poses = by_timestamp(ctx.collected(ports_.pose), ports_.pose);
     if (poses.empty()) return Status::Error("pose: no tool-poses arrived");
     const auto recs = by_timestamp(ctx.collected(ports_.reconstructed), ports_.reconstructed);
@@ -372,7 +349,7 @@ class IncorporationAccuracy : public Node {
     const auto frames = by_timestamp(ctx.collected(ports_.frames), ports_.frames);
     const auto estimates = by_timestamp(ctx.collected(ports_.estimates), ports_.estimates);
     const auto posed = by_timestamp(ctx.collected(ports_.posed), ports_.posed);
-    if (!pictures_.empty()) fs::create_directories(pictures_);
+    if (!directory_.empty()) fs::create_directories(directory_);
     std::map<std::string, int> periods;  // per tool
     std::vector<AccuracyRow> rows;
     for (const auto& [ts, tp] : poses) {
@@ -385,13 +362,13 @@ class IncorporationAccuracy : public Node {
       if (pit == periods.end()) pit = periods.emplace(tool.name, symmetry_period(tool)).first;
       r.symmetry_period = pit->second;
       const Eigen::Vector3d tip = tooltip_in_hand(tool, tp->grasp);
-      const PointCloud* rec = find(recs, ts);
+      const PointCloud* rec = find_at(recs, ts);
       if (rec) r.nn_mm = 1000 * mean_surface_distance(tool, tp->grasp, rec->points);
-      if (const Record* rep = find(reports, ts)) {
+      if (const Record* rep = find_at(reports, ts)) {
         r.rec_rejected = static_cast<int>(rep->number("rejected"));
       }
       Eigen::Vector3d tip_rec, tip_pose;
-      const Record* frame = find(frames, ts);
+      const Record* frame = find_at(frames, ts);
       if (frame) {
         tip_rec = vec(*frame, "tooltip");
         r.rec_tip_mm = 1000 * (tip_rec - tip).norm();
@@ -399,7 +376,7 @@ class IncorporationAccuracy : public Node {
       } else if (!ctx.collected(ports_.frames).empty()) {
         r.error = "no tool frame (reconstruction failed)";
       }
-      const Record* est = find(estimates, ts);
+      const Record* est = find_at(estimates, ts);
       if (est) {
         r.pose_ok = est->number("ok") != 0.0;
         if (r.pose_ok) {
@@ -411,16 +388,17 @@ class IncorporationAccuracy : public Node {
                      (est->column_index("error") >= 0 ? est->text("error") : std::string());
         }
       }
-      if (!pictures_.empty()) {
+      if (!directory_.empty()) {
         char title[256];
         std::snprintf(title, sizeof title,
                       "%s, phi %s deg: reconstruction %.1f mm from the surface; tooltip error "
                       "%.1f mm (reconstruction), %.1f mm (pose estimation)",
                       tool.name.c_str(), fmt_phi(r.phi).c_str(), r.nn_mm, r.rec_tip_mm,
                       r.pose_tip_mm);
-        picture((fs::path(pictures_) / (tool.name + "_phi" + fmt_phi(r.phi) + ".png")).string(),
-                title, oriented_cloud(tool, tp->grasp), rec, r.pose_ok ? find(posed, ts) : nullptr,
-                frame, tip, frame ? &tip_rec : nullptr, r.pose_ok ? &tip_pose : nullptr);
+        picture((fs::path(directory_) / (tool.name + "_phi" + fmt_phi(r.phi) + ".png")).string(),
+                title, oriented_cloud(tool, tp->grasp), rec,
+                r.pose_ok ? find_at(posed, ts) : nullptr, frame, tip, frame ? &tip_rec : nullptr,
+                r.pose_ok ? &tip_pose : nullptr);
       }
       rows.push_back(std::move(r));
     }
@@ -463,7 +441,6 @@ class IncorporationAccuracy : public Node {
 
   Params p_;
   Ports ports_;
-  std::string json_, table_, pictures_;
 };
 AFFORDFLOW_REGISTER_NODE(IncorporationAccuracy);
 

@@ -21,6 +21,7 @@
 #include "affordflow/engine/registry.h"
 #include "affordflow/sim/tool_pose.h"
 #include "affordflow/types/record.h"
+#include "report_node.h"
 #include "sim_port_types.h"
 
 namespace affordflow::sim {
@@ -83,7 +84,7 @@ struct Tally {
   }
 };
 
-class AffordancePredictionReport : public Node {
+class AffordancePredictionReport : public ReportNode {
  public:
   static constexpr const char* kType = "affordance_prediction_report";
   using Params = ReportParams;
@@ -126,26 +127,11 @@ class AffordancePredictionReport : public Node {
   }
   AffordancePredictionReport(const Params& p, Ports ports) : p_(p), ports_(ports) {}
   Status open(const NodeEnvironment& env) override {
-    json_ = env.write_path(p_.json);
-    table_ = p_.table.empty() ? "" : env.write_path(p_.table);
-    pictures_ = p_.pictures.empty() ? "" : env.write_path(p_.pictures);
+    resolve_paths(env, p_.json, p_.table, p_.pictures);
     return Status::Ok();
-  }
-  Status process(ProcessContext& ctx) override {
-    try {
-      return evaluate(ctx);
-    } catch (const std::exception& e) {
-      return Status::Error(e.what());
-    }
   }
 
  private:
-  static std::map<int64_t, const Record*> by_ts(const std::vector<Packet>& packets) {
-    std::map<int64_t, const Record*> m;
-    for (const Packet& p : packets) m[p.timestamp_ns] = &p.get<Record>();
-    return m;
-  }
-
   /// The chain's choice: its best action's measured effect, checked against the trials' actions.
   static Choice choose(const Record* pred, const std::vector<double>& values,
                        const std::map<double, double>& effect, const std::string& where) {
@@ -170,7 +156,7 @@ class AffordancePredictionReport : public Node {
     return c;
   }
 
-  Status evaluate(ProcessContext& ctx) {
+  Status evaluate(ProcessContext& ctx) override {
     std::map<std::string, std::map<double, std::pair<double, int>>> trials;  // key -> value -> sum
     for (const Packet& p : ctx.collected(ports_.trials)) {
       const Record& r = p.get<Record>();
@@ -179,14 +165,14 @@ class AffordancePredictionReport : public Node {
       cell.first += r.number("effect_m", "trials");
       ++cell.second;
     }
-    const auto perceived = by_ts(ctx.collected(ports_.perceived));
-    const auto truth = by_ts(ctx.collected(ports_.truth));
-    const auto recognition = by_ts(ctx.collected(ports_.recognition));
+    const auto perceived = by_timestamp(ctx.collected(ports_.perceived), ports_.perceived);
+    const auto truth = by_timestamp(ctx.collected(ports_.truth), ports_.truth);
+    const auto recognition = by_timestamp(ctx.collected(ports_.recognition), ports_.recognition);
     const bool with_truth = !ctx.collected(ports_.truth).empty();
     std::map<int64_t, const ToolPose*> poses;
     for (const Packet& p : ctx.collected(ports_.pose)) poses[p.timestamp_ns] = &p.get<ToolPose>();
     if (poses.empty()) return Status::Error("pose: no tool-poses arrived");
-    if (!pictures_.empty()) fs::create_directories(pictures_);
+    if (!directory_.empty()) fs::create_directories(directory_);
 
     constexpr double kRatioFloor = 0.01;  // best effects below 1 cm give no meaningful ratio
     Tally all_p, all_t;
@@ -213,14 +199,10 @@ class AffordancePredictionReport : public Node {
       double best_action = values.front(), best_effect = effect[values.front()];
       for (double v : values)
         if (effect[v] > best_effect) best_effect = effect[v], best_action = v;
-      auto find = [](const std::map<int64_t, const Record*>& m, int64_t t) -> const Record* {
-        auto it = m.find(t);
-        return it == m.end() ? nullptr : it->second;
-      };
-      Choice cp = choose(find(perceived, ts), values, effect, "perceived");
-      Choice ct = with_truth ? choose(find(truth, ts), values, effect, "truth") : Choice{};
+      Choice cp = choose(find_at(perceived, ts), values, effect, "perceived");
+      Choice ct = with_truth ? choose(find_at(truth, ts), values, effect, "truth") : Choice{};
       std::string source = "-", rec_tool = "-";
-      if (const Record* r = find(recognition, ts)) {
+      if (const Record* r = find_at(recognition, ts)) {
         source = r->text("source", "recognition");
         rec_tool = r->text("tool", "recognition");
         if (r->number("known", "recognition") != 0.0) {
@@ -258,7 +240,7 @@ class AffordancePredictionReport : public Node {
                      ct.made ? RecordValue(ct.action) : RecordValue(std::string("none")),
                      ct.achieved};
       ctx.emit(ports_.table, std::move(rec), ts);
-      if (!pictures_.empty())
+      if (!directory_.empty())
         picture(tool.name, tp->grasp.phi_deg, values, effect, best_action, cp, ct);
     }
     nlohmann::json j;
@@ -269,11 +251,7 @@ class AffordancePredictionReport : public Node {
     for (const auto& [s, t] : source_p) j["perceived_by_source"][s] = t.json();
     j["recognised"] = recognised;
     j["recognised_right"] = recognised_right;
-    {
-      std::ofstream out(json_);
-      out << j.dump(2) << "\n";
-      if (!out) return Status::Error(json_ + ": write failed");
-    }
+    if (Status w = write_text(json_, j.dump(2) + "\n"); !w.ok()) return w;
     if (!table_.empty()) {
       std::ostringstream t;
       t << "# Predicted affordances against the measured effects (" << all_p.poses
@@ -299,9 +277,7 @@ class AffordancePredictionReport : public Node {
       for (const auto& [s, x] : j["perceived_by_source"].items())
         t << " " << s << " " << x["tool_poses"].get<int>();
       t << "; recognised as the right tool: " << recognised_right << " of " << recognised << ".\n";
-      std::ofstream out(table_);
-      out << t.str();
-      if (!out) return Status::Error(table_ + ": write failed");
+      if (Status w = write_text(table_, t.str()); !w.ok()) return w;
     }
     return Status::Ok();
   }
@@ -357,13 +333,12 @@ class AffordancePredictionReport : public Node {
                 {0, 0, 0}, 1, cv::LINE_AA);
     char name[128];
     std::snprintf(name, sizeof name, "%s_phi%+.0f.png", tool.c_str(), phi);
-    const std::string path = (fs::path(pictures_) / name).string();
+    const std::string path = (fs::path(directory_) / name).string();
     if (!cv::imwrite(path, img)) throw std::runtime_error(path + ": could not write the picture");
   }
 
   Params p_;
   Ports ports_;
-  std::string json_, table_, pictures_;
 };
 AFFORDFLOW_REGISTER_NODE(AffordancePredictionReport);
 

@@ -20,6 +20,7 @@
 #include "affordflow/types/point_cloud.h"
 #include "affordflow/types/record.h"
 #include "recognition_training.h"
+#include "report_node.h"
 #include "sim_port_types.h"
 
 namespace affordflow::sim {
@@ -259,7 +260,7 @@ double pct(int n, int of) {
   return of > 0 ? 100.0 * n / of : 0.0;
 }
 
-class RecognitionReport : public Node {
+class RecognitionReport : public ReportNode {
  public:
   static constexpr const char* kType = "recognition_report";
   using Params = ReportParams;
@@ -287,21 +288,12 @@ class RecognitionReport : public Node {
   }
   RecognitionReport(const Params& p, Ports ports) : p_(p), ports_(ports) {}
   Status open(const NodeEnvironment& env) override {
-    json_ = env.write_path(p_.json);
-    table_ = p_.table.empty() ? "" : env.write_path(p_.table);
-    confusion_ = p_.confusion.empty() ? "" : env.write_path(p_.confusion);
+    resolve_paths(env, p_.json, p_.table, p_.confusion);
     return Status::Ok();
-  }
-  Status process(ProcessContext& ctx) override {
-    try {
-      return evaluate(ctx);
-    } catch (const std::exception& e) {
-      return Status::Error(e.what());
-    }
   }
 
  private:
-  Status evaluate(ProcessContext& ctx) {
+  Status evaluate(ProcessContext& ctx) override {
     std::set<std::string> known;
     for (const Packet& p : ctx.collected(ports_.known)) known.insert(p.get<Record>().text("tool"));
     if (known.empty()) return Status::Error("known: no known tools arrived");
@@ -376,17 +368,13 @@ class RecognitionReport : public Node {
     for (const auto& [f, t] : by_family) j["per_family"][f] = tally_json(t);
     for (const auto& [f, t] : unknown_by_family) j["unknown_per_family"][f] = tally_json(t);
     j["family_confusion"] = family_matrix;
-    {
-      std::ofstream out(json_);
-      out << j.dump(2) << "\n";
-      if (!out) return Status::Error(json_ + ": write failed");
-    }
+    if (Status w = write_text(json_, j.dump(2) + "\n"); !w.ok()) return w;
     std::vector<std::string> columns_order = families;
     columns_order.push_back("unknown");
     if (all_known.errors + all_unknown.errors > 0) columns_order.push_back("no view");
-    if (!confusion_.empty()) {
-      fs::create_directories(confusion_);
-      std::ofstream fam(fs::path(confusion_) / "families.csv");
+    if (!directory_.empty()) {
+      fs::create_directories(directory_);
+      std::ofstream fam(fs::path(directory_) / "families.csv");
       fam << "true\\recognised";
       for (const auto& c : columns_order) fam << "," << c;
       fam << "\n";
@@ -395,11 +383,11 @@ class RecognitionReport : public Node {
         for (const auto& c : columns_order) fam << "," << family_matrix[f][c];
         fam << "\n";
       }
-      if (!fam) return Status::Error(confusion_ + "/families.csv: write failed");
+      if (!fam) return Status::Error(directory_ + "/families.csv: write failed");
       for (const auto& f : families) {
         std::vector<std::string> cols = family_tools[f];
         for (const char* extra : {"other family", "unknown", "no view"}) cols.push_back(extra);
-        std::ofstream m(fs::path(confusion_) / (f + ".csv"));
+        std::ofstream m(fs::path(directory_) / (f + ".csv"));
         m << "true\\recognised";
         for (const auto& c : cols) m << "," << c;
         m << "\n";
@@ -408,7 +396,7 @@ class RecognitionReport : public Node {
           for (const auto& c : cols) m << "," << tool_matrix[f][tname][c];
           m << "\n";
         }
-        if (!m) return Status::Error(confusion_ + "/" + f + ".csv: write failed");
+        if (!m) return Status::Error(directory_ + "/" + f + ".csv: write failed");
       }
     }
     if (!table_.empty()) {
@@ -440,9 +428,7 @@ class RecognitionReport : public Node {
         for (const auto& c : columns_order) t << " " << family_matrix[f][c] << " |";
         t << "\n";
       }
-      std::ofstream out(table_);
-      out << t.str();
-      if (!out) return Status::Error(table_ + ": write failed");
+      if (Status w = write_text(table_, t.str()); !w.ok()) return w;
     }
     auto cols = columns({"family", "cases", "top1_pct", "family_pct", "unknown_pct"});
     int64_t ts = 0;
@@ -461,7 +447,6 @@ class RecognitionReport : public Node {
 
   Params p_;
   Ports ports_;
-  std::string json_, table_, confusion_;
 };
 AFFORDFLOW_REGISTER_NODE(RecognitionReport);
 

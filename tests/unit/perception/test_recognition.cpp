@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <memory>
 #include <random>
 
@@ -133,6 +134,17 @@ TEST_F(RecognitionSet, AViewWithoutAToolIsAnErrorNotAGuess) {
   const Recognition c = recognizer_->recognize_cloud(PointCloud{}, nullptr);
   EXPECT_FALSE(c.known);
   EXPECT_NE(c.error.find("no tool"), std::string::npos) << c.error;
+  // NaN points (a file's holes) are left out: the rest of the view is still recognised.
+  CameraView good = sim::render_view(tools_[1], {20, 0}, 0, 5);
+  PointCloud cloud = view_to_cloud(good, RecognitionParams{}.pose.view).cloud;
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  for (size_t i = 0; i < cloud.size(); i += 7) cloud.points[i] = Eigen::Vector3f(nan, nan, nan);
+  const Recognition h = recognizer_->recognize_cloud(cloud, &good);
+  EXPECT_TRUE(h.error.empty()) << h.error;
+  EXPECT_EQ(h.name, tools_[1].name);
+  PointCloud all_nan;
+  all_nan.points.assign(50, Eigen::Vector3f(nan, nan, nan));
+  EXPECT_FALSE(recognizer_->recognize_cloud(all_nan, nullptr).error.empty());
 }
 
 TEST(Recognition, RefusesABadKnownSet) {
