@@ -202,22 +202,36 @@ class ProcessEdgeSend : public Node {
     matched_ = true;
     return Status::Ok();
   }
+  /// Whether the run is being stopped, waiting up to a second for it: a stop of the whole run
+  /// (Ctrl-C, or the supervisor after a child failed) reaches every process, but not at the same
+  /// instant, and a reader whose process already drained and ended is then not a failure.
+  static bool stop_follows(ProcessContext& ctx) {
+    const auto start = Clock::now();
+    while (!ctx.stop_requested()) {
+      if (since(start) > 1.0) return false;
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+    return true;
+  }
   /// A full history holds write() back for up to 100 ms at a time: retried while the readers
   /// are there.
   Status write(fdds::DataWriter* w, void* sample, ProcessContext& ctx) {
     // A reader that went away (its process ended or was killed: discovery drops it after the
     // participant's lease) would silently lose every later sample.
-    if (matched(w) < p_.readers && !ctx.stop_requested())
+    if (matched(w) < p_.readers && !stop_follows(ctx))
       return Status::Error("edge topic " + p_.topic + ": a reader in process(es) " + p_.to +
                            " is gone (the process ended or failed)");
+    if (matched(w) < p_.readers) return Status::Ok();  // the run is stopping: dropped
     for (;;) {
       const auto t0 = Clock::now();
       const ReturnCode_t rc = w->write(sample, fdds::HANDLE_NIL);
       if (rc == ReturnCode_t::RETCODE_OK) break;
       if (ctx.stop_requested()) return Status::Ok();  // the run is stopping: the packet is dropped
-      if (matched(w) < p_.readers)
+      if (matched(w) < p_.readers) {
+        if (stop_follows(ctx)) return Status::Ok();
         return Status::Error("edge topic " + p_.topic + ": a reader in process(es) " + p_.to +
                              " is gone (the process ended or failed)");
+      }
       if (rc != ReturnCode_t::RETCODE_TIMEOUT && since(t0) < 0.05)
         return Status::Error("edge topic " + p_.topic + ": DDS write failed (return code " +
                              std::to_string(rc()) + ")");
