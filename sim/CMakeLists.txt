@@ -23,7 +23,8 @@ add_library(affordflow::sim ALIAS affordflow_sim)
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs)
 affordflow_node_library(affordflow_sim_nodes nodes/sim_nodes.cpp nodes/incorporation_accuracy.cpp
                         nodes/tool_canonical_cloud.cpp nodes/recognition_nodes.cpp
-                        nodes/recognition_training.cpp nodes/prediction_report.cpp)
+                        nodes/recognition_training.cpp nodes/prediction_report.cpp
+                        nodes/tool_loading.cpp)
 target_include_directories(affordflow_sim_nodes PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/nodes>)
 target_include_directories(affordflow_sim_nodes SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 target_link_libraries(affordflow_sim_nodes

@@ -9,6 +9,9 @@ description: >
   results.json and pictures in the run directory.
 params:
   seed: {default: 1, doc: seed of every random draw (simulation and learning)}
+  tools: {default: procedural, doc: "the tool set: procedural (the built-in library) or thesis (the thesis's own meshes from thesis_tools, held as its simulator held them, with its names and families)"}
+  thesis_tools: {default: ../../../shared/data/thesis-tools, doc: "the thesis's tool set (a folder with meshes/*.x), relative to this file; read only with tools=thesis"}
+  tilt: {default: 0.0, doc: "grasp tilt about the hand's Z, degrees (the thesis's simulator: 45); the wrist turns it back for actions, so it changes what the robot perceives, not the effects"}
   trials: {default: 4, doc: drag trials per tool-pose and direction}
   executor: {default: local, doc: "where the drags run: local (in this process) or dds (simulator servers started with affordflow sim serve; domain from --dds-domain); the same records either way"}
   runs: {default: 50, doc: RAND splits}
@@ -23,7 +26,7 @@ include:
 nodes:
   poses:
     type: sim_tool_poses
-    params: {phis: [-90, 0, 90]}
+    params: {phis: [-90, 0, 90], library: "${tools}", thesis_dir: "${thesis_tools}", tilt: "${tilt}"}
   drag:
     type: sim_action_trials
     params: {action: drag, trials: "${trials}", seed: "${seed}", executor: "${executor}"}

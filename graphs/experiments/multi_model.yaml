@@ -8,12 +8,20 @@ description: >
   results_oriented.json, results_canonical.json and a report for each.
 params:
   seed: {default: 1, doc: seed of every random draw}
+  tools: {default: procedural, doc: "the tool set: procedural (the built-in library) or thesis (the thesis's own meshes from thesis_tools, held as its simulator held them, with its names and families)"}
+  thesis_tools: {default: ../../../shared/data/thesis-tools, doc: "the thesis's tool set (a folder with meshes/*.x), relative to this file; read only with tools=thesis"}
+  tilt: {default: 0.0, doc: "grasp tilt about the hand's Z, degrees (the thesis's simulator: 45); the wrist turns it back for actions, so it changes what the robot perceives, not the effects"}
   trials: {default: 1, doc: drag trials per tool-pose and direction}
   runs: {default: 20, doc: RAND splits}
 nodes:
   poses:
     type: sim_tool_poses
-    params: {phis: [-90, 0, 90], deltas: [-2, 0, 2]}
+    params:
+      phis: [-90, 0, 90]
+      deltas: [-2, 0, 2]
+      library: "${tools}"
+      thesis_dir: "${thesis_tools}"
+      tilt: "${tilt}"
   drag:
     type: sim_action_trials
     params: {action: drag, trials: "${trials}", seed: "${seed}"}

@@ -8,13 +8,20 @@ description: >
   models executed in the simulator; report.md and results.json.
 params:
   seed: {default: 1, doc: seed of every random draw}
+  tools: {default: procedural, doc: "the tool set: procedural (the built-in library) or thesis (the thesis's own meshes from thesis_tools, held as its simulator held them, with its names and families)"}
+  thesis_tools: {default: ../../../shared/data/thesis-tools, doc: "the thesis's tool set (a folder with meshes/*.x), relative to this file; read only with tools=thesis"}
+  tilt: {default: 0.0, doc: "grasp tilt about the hand's Z, degrees (the thesis's simulator: 45); the wrist turns it back for actions, so it changes what the robot perceives, not the effects"}
   trials: {default: 8, doc: pull trials per tool-pose and offset}
   runs: {default: 20, doc: RAND splits}
 nodes:
   poses:
     type: sim_tool_poses
     params:
-      tools: [rake0, hoe0, hook0, shovel0, stick0, flat_top0, star0]
+      families: [rake, hoe, hook, shovel, stick, flat_top, star]
+      per_family: 1
+      library: "${tools}"
+      thesis_dir: "${thesis_tools}"
+      tilt: "${tilt}"
       phis: [-90, 0, 90]
   pull:
     type: sim_action_trials

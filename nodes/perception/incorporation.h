@@ -118,8 +118,10 @@ struct PoseParams {
   IcpParams fine{25, 0.008, 1e-6, 1e-5, true, 0.05};
   double max_translation_m = 0.10;  ///< feasibility, per axis
   /// Feasible tilt (about f_sym) and roll (about f_eff). The thesis's (0, 90) tilt window was
-  /// centred on its 45-degree grasp; this simulator grasps with tilt 0, hence -45..45.
-  double tilt_min_deg = -45, tilt_max_deg = 45;
+  /// centred on its 45-degree grasp; this simulator grasps with tilt 0 by default and 45 like
+  /// the thesis's on request, hence -45..90 (a tool pointing out of the fingers or behind the
+  /// thumb is still refused).
+  double tilt_min_deg = -45, tilt_max_deg = 90;
   double roll_min_deg = -45, roll_max_deg = 45;
   double max_rmse_m = 0.004;
   double min_inlier_fraction = 0.8;

@@ -15,6 +15,7 @@
 #include "affordflow/types/point_cloud.h"
 #include "affordflow/types/record.h"
 #include "io/cloud_io.h"
+#include "perception/cloud_filters.h"
 #include "perception/incorporation.h"
 #include "perception/tool_frame.h"
 
@@ -252,6 +253,78 @@ class ToolFrameNode : public Node {
   std::shared_ptr<const std::vector<std::string>> columns_;
 };
 
+struct CanonizeToolParams {
+  double min_end_ratio = 1.3;
+  template <class V>
+  void visit(V& v) {
+    v("min_end_ratio", min_end_ratio,
+      "the handle's end is the end of the long axis whose cross-section spreads this many "
+      "times less than the other's; below it (a stick) the end nearer the model's origin");
+  }
+};
+
+/// A tool model in any frame (a mesh file's, a scan's, a reconstruction's) put in the canonical
+/// hand frame, held at the far end of its handle.
+class CanonizeTool : public Node {
+ public:
+  static constexpr const char* kType = "canonize_tool";
+  using Params = CanonizeToolParams;
+  struct Ports {
+    InputPort<PointCloud> in;
+    OutputPort<Record> frame;
+    OutputPort<PointCloud> canonical;
+  };
+  static Ports declare(NodeDecl& d, const Params&) {
+    d.category("perception")
+        .doc(
+            "Canonization of a tool model given in any frame (methods.md 1.4): the tool frame "
+            "of tool_frame, with the handle's end found from the shape (the end whose "
+            "cross-section spreads least) rather than from the hand origin; the model is "
+            "assumed held at that end, on the handle's axis, as every thesis tool is. The "
+            "record gives the tooltip in the canonical frame and the model-to-canonical "
+            "transform.");
+    return {
+        d.input<PointCloud>("in", "tool model, any frame (at least 50 finite points)"),
+        d.output<Record>("frame",
+                         "columns points, stick, handle_side (shape or origin), "
+                         "end_spread_ratio, tooltip_x/y/z (canonical, metres), r00..r22 and "
+                         "t0..t2 (model -> canonical)"),
+        d.output<PointCloud>("canonical", "the model in the canonical hand frame").frame("tool")};
+  }
+  CanonizeTool(const Params& p, Ports ports) : p_(p), ports_(ports) {
+    std::vector<std::string> c{"points",    "stick",     "handle_side", "end_spread_ratio",
+                               "tooltip_x", "tooltip_y", "tooltip_z"};
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j) c.push_back("r" + std::to_string(i) + std::to_string(j));
+    for (int i = 0; i < 3; ++i) c.push_back("t" + std::to_string(i));
+    columns_ = columns(std::move(c));
+  }
+  Status process(ProcessContext& ctx) override {
+    if (!ctx.has(ports_.in)) return Status::Ok();
+    const PointCloud& cloud = ctx.get(ports_.in);
+    const Canonization c = canonize_model(cloud, {}, p_.min_end_ratio);
+    if (!c.ok) return Status::Error(c.error);
+    auto r = std::make_shared<Record>();
+    r->columns = columns_;
+    r->values = {static_cast<int64_t>(cloud.size()), static_cast<int64_t>(c.frame.stick ? 1 : 0),
+                 std::string(c.handle_side == HandleSide::Shape ? "shape" : "origin"),
+                 c.end_spread_ratio};
+    for (int k = 0; k < 3; ++k) r->values.emplace_back(c.tooltip[k]);
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j) r->values.emplace_back(c.to_canonical.linear()(i, j));
+    for (int i = 0; i < 3; ++i) r->values.emplace_back(c.to_canonical.translation()[i]);
+    ctx.emit(ports_.frame, std::move(r));
+    ctx.emit(ports_.canonical,
+             std::make_shared<const PointCloud>(transform_cloud(cloud, c.to_canonical, "tool")));
+    return Status::Ok();
+  }
+
+ private:
+  Params p_;
+  Ports ports_;
+  std::shared_ptr<const std::vector<std::string>> columns_;
+};
+
 struct EstimatePoseParams : ViewFilterParams {
   std::string model;
   int64_t views_per_pose = 1;
@@ -417,6 +490,7 @@ class EstimatePose : public Node {
 AFFORDFLOW_REGISTER_NODE(DepthToHandCloud);
 AFFORDFLOW_REGISTER_NODE(ReconstructTool);
 AFFORDFLOW_REGISTER_NODE(ToolFrameNode);
+AFFORDFLOW_REGISTER_NODE(CanonizeTool);
 AFFORDFLOW_REGISTER_NODE(EstimatePose);
 
 }  // namespace affordflow

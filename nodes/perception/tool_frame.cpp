@@ -13,6 +13,7 @@ namespace affordflow {
 namespace {
 
 constexpr double kRadToDeg = 57.29577951308232;
+constexpr double kGripLength = 0.05;  // metres of handle a hand surely holds
 
 double quantile(std::vector<double> v, double q) {
   if (v.empty()) return 0;
@@ -87,47 +88,108 @@ ToolFrame estimate_tool_frame(const PointCloud& cloud, const ToolFrameParams& pa
   Eigen::Vector3d han = es.eigenvectors().col(2);
   if ((-o).dot(han) < 0) han = -han;
   // Refinement (not in the thesis): a large effector tilts the first principal axis away from
-  // the handle, so the axis is re-estimated from the handle half alone (a straight bar), twice.
-  for (int iter = 0; iter < 2; ++iter) {
+  // the handle, uneven sampling (a view-based cloud) tilts it too, and a bent or wavy shaft
+  // (several of the thesis's hooks and sticks) has no one axis. The axis is re-fitted on the
+  // grip, the 5 cm of the handle half nearest its end (the thesis's grips are 6-8 cm long, some
+  // thicker than the shaft), where the thesis's canonical frame puts -Y, from the middles of its
+  // cross-sections: each slab's extent across, not its point density, places its centre.
+  for (int iter = 0; iter < 3; ++iter) {
     double lo = 1e9, hi = -1e9;
     for (const auto& p : pts) {
       const double y = (p.cast<double>() - o).dot(han);
       lo = std::min(lo, y);
       hi = std::max(hi, y);
     }
-    const double mid = 0.5 * (lo + hi);
-    Eigen::Vector3d m = Eigen::Vector3d::Zero();
-    size_t count = 0;
-    for (const auto& p : pts)
-      if ((p.cast<double>() - o).dot(han) >= mid) {
-        m += p.cast<double>();
-        ++count;
-      }
-    if (count < 20) break;
-    m /= static_cast<double>(count);
-    Eigen::Matrix3d hc = Eigen::Matrix3d::Zero();
-    for (const auto& p : pts)
-      if ((p.cast<double>() - o).dot(han) >= mid) {
-        const Eigen::Vector3d d = p.cast<double>() - m;
-        hc += d * d.transpose();
-      }
-    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> hs(hc);
-    Eigen::Vector3d a = hs.eigenvectors().col(2);
-    if (a.dot(han) < 0) a = -a;
-    han = a.normalized();
+    const double mid = std::max(0.5 * (lo + hi), hi - kGripLength);
+    Eigen::Vector3d u = han.unitOrthogonal(), w = han.cross(u);
+    constexpr int kSlabs = 6;
+    std::vector<std::vector<double>> su(kSlabs), sw(kSlabs);
+    for (const auto& p : pts) {
+      const Eigen::Vector3d d = p.cast<double>() - o;
+      const double y = d.dot(han);
+      if (y < mid) continue;
+      const int k = std::min(kSlabs - 1, static_cast<int>((y - mid) / (hi - mid + 1e-12) * kSlabs));
+      su[k].push_back(d.dot(u));
+      sw[k].push_back(d.dot(w));
+    }
+    // Least-squares line through the slab centres (y_k, centre_k).
+    std::vector<Eigen::Vector3d> centres;
+    for (int k = 0; k < kSlabs; ++k) {
+      if (su[k].size() < 5) continue;
+      const double cu = 0.5 * (quantile(su[k], 0.02) + quantile(su[k], 0.98));
+      const double cw = 0.5 * (quantile(sw[k], 0.02) + quantile(sw[k], 0.98));
+      const double cy = mid + (k + 0.5) * (hi - mid) / kSlabs;
+      centres.emplace_back(cy, cu, cw);
+    }
+    if (centres.size() < 4) break;
+    // Least-squares line through the slab centres.
+    double my = 0, mu = 0, mw = 0;
+    for (const auto& c : centres) {
+      my += c[0];
+      mu += c[1];
+      mw += c[2];
+    }
+    const double n = static_cast<double>(centres.size());
+    my /= n;
+    mu /= n;
+    mw /= n;
+    double syy = 0, syu = 0, syw = 0;
+    for (const auto& c : centres) {
+      syy += (c[0] - my) * (c[0] - my);
+      syu += (c[0] - my) * (c[1] - mu);
+      syw += (c[0] - my) * (c[2] - mw);
+    }
+    if (syy <= 0) break;
+    const Eigen::Vector3d a = (han + (syu / syy) * u + (syw / syy) * w).normalized();
+    han = a;
   }
-  // Candidate effector/symmetry axes: principal axes of the cloud across the handle.
+  // Candidate effector/symmetry axes, from the principal axes of the cloud across the handle.
   const Eigen::Matrix3d across = Eigen::Matrix3d::Identity() - han * han.transpose();
   Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> ps(across * cov * across);
   // 3. Symmetry plane: the candidate with the smaller mirrored distance.
   const KdTree tree(pts);
   const std::vector<Eigen::Vector3f> sample =
       subsample(pts, static_cast<size_t>(std::max(params.mirror_samples, 10)));
-  const Eigen::Vector3d c0 = ps.eigenvectors().col(1), c1 = ps.eigenvectors().col(2);
+  // The principal axes across are ill-defined when the two spreads are alike (a rake as wide
+  // as it is deep), so the plane through the handle axis that mirrors the tool best is searched
+  // over every direction from the first principal axis (3-degree steps on a third of the
+  // sample, then 0.5-degree steps on all of it).
+  const Eigen::Vector3d p0 = ps.eigenvectors().col(1), p1 = ps.eigenvectors().col(2);
+  const auto normal_at = [&](double deg) {
+    const double t = deg / kRadToDeg;
+    return Eigen::Vector3d(std::cos(t) * p0 + std::sin(t) * p1);
+  };
+  const std::vector<Eigen::Vector3f> coarse = subsample(sample, sample.size() / 3 + 1);
+  double best_deg = 0, best_m = mirror_distance(tree, coarse, o, p0);
+  for (double deg = 3; deg < 180; deg += 3) {
+    const double m = mirror_distance(tree, coarse, o, normal_at(deg));
+    if (m < best_m) {
+      best_m = m;
+      best_deg = deg;
+    }
+  }
+  best_m = mirror_distance(tree, sample, o, normal_at(best_deg));
+  for (double deg = best_deg - 2.5; deg <= best_deg + 2.5; deg += 0.5) {
+    const double m = mirror_distance(tree, sample, o, normal_at(deg));
+    if (m < best_m) {
+      best_m = m;
+      best_deg = deg;
+    }
+  }
+  // Candidates: the best plane's normal and the direction across both; c0 the thinner one.
+  Eigen::Vector3d c0 = normal_at(best_deg), c1 = han.cross(c0).normalized();
+  if (c0.dot(cov * c0) > c1.dot(cov * c1)) std::swap(c0, c1);
   const double m0 = mirror_distance(tree, sample, o, c0);
   const double m1 = mirror_distance(tree, sample, o, c1);
   Eigen::Vector3d sym = m0 <= m1 ? c0 : c1;
   Eigen::Vector3d eff = m0 <= m1 ? c1 : c0;
+  // Both planes mirror the tool about as well (a flat shovel blade, a bar): the effector faces
+  // along the thinner axis across the handle (a blade pushes with its face), as the thesis's
+  // canonical shovels do; otherwise the choice would follow noise in the mirrored distances.
+  if (std::max(m0, m1) <= params.both_symmetric_ratio * std::min(m0, m1)) {
+    eff = c0;
+    sym = c1;
+  }
   // ... unless the effector clearly reaches out to one side along one candidate only: that
   // candidate is f_eff (a partly seen model can look mirror-symmetric about the wrong plane,
   // e.g. a wide rake seen from the front, or a thin blade about its own mid-plane).
@@ -167,7 +229,11 @@ ToolFrame estimate_tool_frame(const PointCloud& cloud, const ToolFrameParams& pa
   const double half_width = std::max(quantile(han_half_width, 0.95), 0.002);
   const double reach_pos = quantile(eff_half, 0.995) - axis_x;
   const double reach_neg = axis_x - quantile(eff_half, 0.005);
-  if (reach_neg > reach_pos) eff = -eff;
+  if (reach_neg > reach_pos) {
+    // The handle's axis was measured along the unflipped axis: it flips with it.
+    eff = -eff;
+    axis_x = -axis_x;
+  }
   // 7. f_sym = f_eff x f_han... the frame must be right-handed with Z = X x Y.
   sym = eff.cross(han);
   f.centroid = o;
@@ -273,6 +339,85 @@ ToolFrame estimate_tool_frame(const PointCloud& cloud, const ToolFrameParams& pa
 
 PointCloud canonize(const PointCloud& cloud, const ToolFrame& frame) {
   return transform_cloud(cloud, frame.base.inverse(), "tool");
+}
+
+Canonization canonize_model(const PointCloud& model, const ToolFrameParams& params,
+                            double min_end_ratio, double min_end_difference_m) {
+  Canonization out;
+  std::vector<Eigen::Vector3d> pts;
+  pts.reserve(model.size());
+  for (const auto& p : model.points)
+    if (p.allFinite()) pts.push_back(p.cast<double>());
+  if (pts.size() < 50) {
+    out.error = "canonize: the model has " + std::to_string(pts.size()) +
+                " finite points (at least 50 needed)";
+    return out;
+  }
+  // The long axis and the spread of the cross-section at each end (the outer 15 % of the
+  // length): an effector spreads, a handle's end does not.
+  Eigen::Vector3d o = Eigen::Vector3d::Zero();
+  for (const auto& p : pts) o += p;
+  o /= static_cast<double>(pts.size());
+  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+  for (const auto& p : pts) cov += (p - o) * (p - o).transpose();
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(cov);
+  const Eigen::Vector3d axis = es.eigenvectors().col(2);
+  double lo = 1e18, hi = -1e18;
+  for (const auto& p : pts) {
+    const double t = (p - o).dot(axis);
+    lo = std::min(lo, t);
+    hi = std::max(hi, t);
+  }
+  const double slab = 0.15 * (hi - lo);
+  std::vector<Eigen::Vector3d> lo_end, hi_end;
+  for (const auto& p : pts) {
+    const double t = (p - o).dot(axis);
+    if (t <= lo + slab) lo_end.push_back(p);
+    if (t >= hi - slab) hi_end.push_back(p);
+  }
+  // Spread = 95th percentile of the distance from the end's own centre line, so the effector's
+  // offset from the handle axis counts as much as its width.
+  const auto spread = [&](const std::vector<Eigen::Vector3d>& end) {
+    Eigen::Vector3d c = Eigen::Vector3d::Zero();
+    for (const auto& p : end) c += p;
+    c /= static_cast<double>(std::max<size_t>(end.size(), 1));
+    std::vector<double> r;
+    for (const auto& p : end) {
+      const Eigen::Vector3d d = p - c;
+      r.push_back((d - d.dot(axis) * axis).norm());
+    }
+    return std::max(quantile(r, 0.95), 1e-4);
+  };
+  const double s_lo = spread(lo_end), s_hi = spread(hi_end);
+  out.end_spread_ratio = std::max(s_lo, s_hi) / std::min(s_lo, s_hi);
+  out.handle_end_spread_m = std::min(s_lo, s_hi);
+  out.effector_end_spread_m = std::max(s_lo, s_hi);
+  // estimate_tool_frame takes the handle side from the origin: put a virtual origin 2 cm
+  // beyond the handle's end, or use the model's own origin when the ends are alike.
+  Eigen::Vector3d shift = Eigen::Vector3d::Zero();
+  if (out.end_spread_ratio >= min_end_ratio &&
+      out.effector_end_spread_m - out.handle_end_spread_m >= min_end_difference_m) {
+    out.handle_side = HandleSide::Shape;
+    const bool handle_at_lo = s_lo < s_hi;
+    const double t_end = handle_at_lo ? lo - 0.02 : hi + 0.02;
+    shift = o + t_end * axis;
+  } else {
+    out.handle_side = HandleSide::Origin;
+  }
+  PointCloud shifted = model;
+  for (auto& p : shifted.points) p = (p.cast<double>() - shift).cast<float>();
+  out.frame = estimate_tool_frame(shifted, params);
+  if (!out.frame.ok) {
+    out.error = out.frame.error;
+    return out;
+  }
+  out.frame.centroid += shift;
+  out.frame.base.translation() += shift;
+  out.frame.tooltip += shift;
+  out.to_canonical = out.frame.base.inverse();
+  out.tooltip = out.to_canonical * out.frame.tooltip;
+  out.ok = true;
+  return out;
 }
 
 GraspAngles grasp_angles(const Eigen::Isometry3d& P) {

@@ -25,6 +25,9 @@ struct ToolFrameParams {
   /// other candidate; otherwise the mirrored distances decide.
   double min_asymmetry_m = 0.01;
   double asymmetry_ratio = 2.0;
+  /// Both candidate planes count as symmetry planes when their mirrored distances differ by
+  /// less than this factor; f_eff is then the thinner axis across the handle.
+  double both_symmetric_ratio = 1.5;
 };
 
 struct ToolFrame {
@@ -47,6 +50,37 @@ ToolFrame estimate_tool_frame(const PointCloud& cloud, const ToolFrameParams& pa
 /// Canonization: the cloud expressed in the base frame b (frame "tool"): handle along -Y from
 /// the origin, effector towards +X.
 PointCloud canonize(const PointCloud& cloud, const ToolFrame& frame);
+
+/// Where canonize_model took the handle's end (the grasp point) from.
+enum class HandleSide {
+  Shape,   ///< the end of the long axis whose cross-section is smaller (away from the effector)
+  Origin,  ///< both ends alike (a stick): the end nearer the model's origin
+};
+
+/// A tool model given in any frame, put in the canonical hand frame.
+struct Canonization {
+  bool ok = false;
+  std::string error;
+  ToolFrame frame;  ///< in the model's own frame
+  /// Model frame -> canonical hand frame (handle base at the origin, handle along -Y,
+  /// effector towards +X, Z = X x Y): apply to the model's points.
+  Eigen::Isometry3d to_canonical = Eigen::Isometry3d::Identity();
+  Eigen::Vector3d tooltip = Eigen::Vector3d::Zero();  ///< canonical frame
+  HandleSide handle_side = HandleSide::Shape;
+  double end_spread_ratio = 1;  ///< cross-section spread, effector end / handle end
+  double handle_end_spread_m = 0, effector_end_spread_m = 0;  ///< the two spreads
+};
+
+/// Finds the tool frame of a model in any frame (a mesh file's, a scan's, a reconstruction's)
+/// and the transform to the canonical hand frame. The grasp point it assumes is the far end of
+/// the handle, on its axis: the thesis's tools are all held there (handle base at the hand
+/// origin), and it is the one point of a tool that its shape alone determines. The handle's
+/// end is the end of the long axis whose cross-section spreads least (`min_end_ratio` times
+/// and `min_end_difference_m` less than the other end: an effector); when both ends are alike
+/// (a stick, even one with a thicker grip) it is the end nearer the model's origin, as for an
+/// oriented model in the hand frame.
+Canonization canonize_model(const PointCloud& model, const ToolFrameParams& params = {},
+                            double min_end_ratio = 1.3, double min_end_difference_m = 0.01);
 
 /// Grasp parameters of a pose P = T_hand_tool (canonical -> hand): phi (deg, rotation about
 /// hand Y: 0 front, +90 left), delta (cm along the handle), tilt (deg about Z), roll (deg

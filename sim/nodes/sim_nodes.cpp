@@ -15,6 +15,7 @@
 #include "affordflow/sim/world.h"
 #include "affordflow/types/record.h"
 #include "sim_port_types.h"
+#include "tool_loading.h"
 
 namespace affordflow::sim {
 
@@ -32,8 +33,14 @@ std::string fmt(double v) {
 }
 
 struct ToolPosesParams {
+  std::string library = "procedural";
+  std::string thesis_dir = "../../../shared/data/thesis-tools";
   std::vector<std::string> tools;
   std::vector<std::string> tool_files;
+  std::string tool_frame = "auto";
+  std::vector<std::string> families;
+  int64_t per_family = 0;
+  double tilt = 0.0;
   std::vector<double> phis{-90.0, 0.0, 90.0};
   std::vector<double> deltas{0.0};
   int64_t random_grasps = 0;
@@ -42,12 +49,36 @@ struct ToolPosesParams {
   int64_t seed = 1;
   template <class V>
   void visit(V& v) {
-    v("tools", tools,
-      "built-in tool names (rake0, hoe3 ...); empty with no tool_files = the "
-      "default library of 50 tools");
+    v("library", library,
+      "the tool set when neither tools nor tool_files is given: procedural (the built-in 50) "
+      "or thesis (the thesis's own 50 meshes from thesis_dir, held as its simulator held "
+      "them, with its names and families)",
+      one_of({"procedural", "thesis"}));
+    v("thesis_dir", thesis_dir,
+      "the thesis's tool set (meshes/*.x), relative to the graph file; read only when "
+      "library is thesis");
+    v("families", families,
+      "with neither tools nor tool_files: only the library's tools of these families, in this "
+      "order (rake, hoe, hook, shovel, stick, flat_top, star; the thesis's set also l_stick); "
+      "empty = the library's 50 experiment tools");
+    v("per_family", per_family,
+      "with families: the first this many tools of each (0 = all; the procedural library "
+      "makes 10 of each family unless told more)",
+      range(0, 1000));
+    v("tools", tools, "built-in tool names (rake0, hoe3 ...)");
     v("tool_files", tool_files,
-      "tool files or directories (meshes .x .obj .ply .stl, clouds .pcd) in the canonical hand "
-      "frame, relative to the graph file");
+      "tool files or directories (meshes .x .obj .ply .stl .off .dae, clouds .pcd), relative "
+      "to the graph file");
+    v("tool_frame", tool_frame,
+      "the frame of the tool files: canonical (the canonical hand frame), thesis (the thesis "
+      "simulator's meshes), shape (any frame: canonized from the shape) or auto (canonical "
+      "when the model looks canonical, else shape)",
+      one_of({"canonical", "thesis", "shape", "auto"}));
+    v("tilt", tilt,
+      "grasp tilt about the hand's Z, degrees (0 = handle along the hand's -Y; the thesis's "
+      "simulator held tools at 45); actions turn the wrist back, so it changes what the robot "
+      "sees, not the effects",
+      range(-90, 90));
     v("phis", phis, "grasp orientations phi, degrees (-90 right, 0 front, +90 left)",
       non_empty_range(-180, 180));
     v("deltas", deltas, "grasp displacements along the handle, cm", non_empty_range(-10, 10));
@@ -100,12 +131,13 @@ class ToolPoses : public Node {
     try {
       for (const auto& name : p_.tools)
         tools_.push_back(std::make_shared<const ToolModel>(tool_by_name(name)));
+      const ToolFileFrame frame = parse_tool_file_frame(p_.tool_frame);
       for (const auto& f : p_.tool_files) {
-        for (auto& t : load_tool_files(env.read_path(f)))
+        for (auto& t : load_tools_in_frame(env.read_path(f), frame))
           tools_.push_back(std::make_shared<const ToolModel>(std::move(t)));
       }
       if (p_.tools.empty() && p_.tool_files.empty())
-        for (auto& t : default_library())
+        for (auto& t : library_tools(env))
           tools_.push_back(std::make_shared<const ToolModel>(std::move(t)));
       for (const auto& t : tools_) remember_tool(t);
     } catch (const std::exception& e) {
@@ -113,6 +145,39 @@ class ToolPoses : public Node {
     }
     return Status::Ok();
   }
+  /// The library's tools, narrowed to `families` (in their order) and `per_family`.
+  std::vector<ToolModel> library_tools(const NodeEnvironment& env) const {
+    const bool thesis = p_.library == "thesis";
+    if (p_.families.empty()) {
+      if (!thesis) return default_library();
+      return thesis_tool_set(env.read_path(p_.thesis_dir));
+    }
+    std::vector<ToolModel> all;
+    if (thesis) all = thesis_tool_set(env.read_path(p_.thesis_dir), true);
+    std::vector<ToolModel> out;
+    for (const std::string& family : p_.families) {
+      size_t taken = 0;
+      const size_t want = p_.per_family > 0 ? static_cast<size_t>(p_.per_family) : 0;
+      if (thesis) {
+        for (const ToolModel& t : all)
+          if (t.family == family && (want == 0 || taken < want)) {
+            out.push_back(t);
+            ++taken;
+          }
+      } else {
+        const size_t n = want > 0 ? want : 10;
+        for (size_t i = 0; i < n; ++i, ++taken)
+          out.push_back(make_tool(family, static_cast<int>(i)));
+      }
+      if (taken == 0)
+        throw std::runtime_error("families: the " + p_.library +
+                                 " library has no tool of "
+                                 "family '" +
+                                 family + "'");
+    }
+    return out;
+  }
+
   Status process(ProcessContext& ctx) override {
     const size_t per_tool = p_.random_grasps > 0 ? static_cast<size_t>(p_.random_grasps)
                                                  : p_.phis.size() * p_.deltas.size();
@@ -131,10 +196,10 @@ class ToolPoses : public Node {
       std::uniform_real_distribution<double> phi(p_.phi_range[0], p_.phi_range[1]);
       std::uniform_real_distribution<double> delta(p_.delta_range[0], p_.delta_range[1]);
       const double a = phi(gen);
-      pose->grasp = Grasp{a, delta(gen)};
+      pose->grasp = Grasp{a, delta(gen), p_.tilt};
     } else {
-      pose->grasp =
-          Grasp{p_.phis[(i % per_tool) / p_.deltas.size()], p_.deltas[i % p_.deltas.size()]};
+      pose->grasp = Grasp{p_.phis[(i % per_tool) / p_.deltas.size()],
+                          p_.deltas[i % p_.deltas.size()], p_.tilt};
     }
     pose->index = static_cast<int>(i);
     auto cloud = std::make_shared<PointCloud>(oriented_cloud(*pose->tool, pose->grasp));

@@ -11,7 +11,11 @@ Eigen::Isometry3d grasp_transform(const Grasp& g) {
   Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
   t.linear() =
       Eigen::AngleAxisd(-g.phi_deg * kPi / 180.0, Eigen::Vector3d::UnitY()).toRotationMatrix();
-  t.translation() = Eigen::Vector3d(0, -g.delta_cm / 100.0, 0);
+  if (g.tilt_deg != 0.0)
+    t.linear() =
+        Eigen::AngleAxisd(g.tilt_deg * kPi / 180.0, Eigen::Vector3d::UnitZ()).toRotationMatrix() *
+        t.linear();
+  t.translation() = Eigen::Vector3d(0, -g.delta_cm / 100.0, 0);  // along the hand's -Y
   return t;
 }
 

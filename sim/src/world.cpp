@@ -245,11 +245,22 @@ struct ToolPlacement {
   Eigen::Matrix3d rotation;  // tool geometry (canonical frame) in R
   Eigen::Vector3d tip;       // tooltip offset from the hand, in R
   double lowest;             // lowest geometry point relative to the hand, z in R
+  double lowest_near_tip;    // lowest surface point within kAimRadius (planar) of the tooltip
 };
+
+// The part of the tool that meets the object is what lies under the aimed tooltip: within this
+// planar distance of it (a hook whose tip turns up, a blade whose tooltip is on its top edge).
+constexpr double kAimRadius = 0.03;
 
 ToolPlacement place(const ToolModel& tool, const Grasp& g) {
   const Eigen::Matrix3d r_hand = hand_orientation_for_actions();
-  const Eigen::Isometry3d t_hand_tool = grasp_transform(g);
+  // The hand has no arm to limit it: for an action the wrist turns back by the grasp's tilt, so
+  // the handle points down at the table as at tilt 0 and the tool meets the object the same
+  // way. The tilt changes where the tool is in the hand frame (what the robot sees and learns
+  // from), not the effect: an action with a tilted grasp gives the untilted one's result.
+  Grasp untilted = g;
+  untilted.tilt_deg = 0.0;
+  const Eigen::Isometry3d t_hand_tool = grasp_transform(untilted);
   ToolPlacement p;
   p.rotation = r_hand * t_hand_tool.linear();
   p.tip = r_hand * (t_hand_tool * tool.tooltip);
@@ -262,6 +273,12 @@ ToolPlacement place(const ToolModel& tool, const Grasp& g) {
       for (const auto& c : b.corners()) consider(c);
   } else {
     for (const auto& v : tool.mesh.vertices) consider(v);
+  }
+  p.lowest_near_tip = p.tip.z();
+  for (const auto& q : tool.cloud.points) {
+    const Eigen::Vector3d w = r_hand * (t_hand_tool * q.cast<double>());
+    if ((w - p.tip).head<2>().norm() <= kAimRadius)
+      p.lowest_near_tip = std::min(p.lowest_near_tip, w.z());
   }
   return p;
 }
@@ -276,15 +293,19 @@ ActionResult act(const ToolModel& tool, const Grasp& g, const Eigen::Vector2d& t
   const double hand_z_low = cfg.table_z + cfg.clearance - pl.lowest;
   const Eigen::Vector3d hand_low(tip_start.x() - pl.tip.x(), tip_start.y() - pl.tip.y(),
                                  hand_z_low);
-  const double tip_height = hand_z_low + pl.tip.z() - cfg.table_z;
+  // Lowered until its lowest point rests just above the table, the tool meets the object with
+  // what lies under the tooltip; when all of that stays above most of the object's height, the
+  // action would pass over it.
+  const double reach_height = hand_z_low + pl.lowest_near_tip - cfg.table_z;
   r.object_start = {cube_xy.x(), cube_xy.y(), cfg.table_z + cfg.cube_size / 2};
   r.object_end = r.object_start;
   r.min_object_z = r.object_start.z();
-  if (tip_height > 0.8 * cfg.cube_size) {
+  if (reach_height > 0.8 * cfg.cube_size) {
     r.feasible = false;
-    r.reason =
-        "with this grasp the tooltip stays " + std::to_string(tip_height * 100).substr(0, 4) +
-        " cm above the table (another part of the tool is lowest): it cannot reach the object";
+    r.reason = "with this grasp the tool under the tooltip stays " +
+               std::to_string(reach_height * 100).substr(0, 4) +
+               " cm above the table (another part of the tool is lowest): it cannot reach the "
+               "object";
     return r;
   }
   for (const Eigen::Vector3d& h : {hand_low, Eigen::Vector3d(hand_low + motion)}) {

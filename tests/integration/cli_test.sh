@@ -115,6 +115,55 @@ fi
 check "sim drag is repeatable" cmp -s "$TMP/d1" "$TMP/d2"
 check "sim drag moves the cube" grep -q '"feasible": true' "$TMP/d1"
 check "sim drag of an unknown tool exits 1" test "$(exit_code "$AF" sim drag --tool spoon1 --phi 0 --theta 0)" = 1
+
+# Canonization: a library tool moved to another frame comes back canonical; a tool file in
+# another frame is canonized before the simulator holds it.
+"$AF" sim export --tool hook4 --out "$TMP/hook4.pcd" >/dev/null
+python3 - "$TMP/hook4.pcd" "$TMP/hook4_moved.pcd" <<'PY'
+import math, sys
+lines = open(sys.argv[1]).read().split("\n")
+data = lines.index(next(l for l in lines if l.startswith("DATA"))) + 1
+c, s = math.cos(0.7), math.sin(0.7)
+out = []
+for l in lines[data:]:
+    if not l.strip():
+        continue
+    v = [float(x) for x in l.split()]
+    x, y, z = v[0], v[1], v[2]
+    # rotate 40 degrees about X, then shift by (0.1, 0.2, -0.15): the handle no longer along -Y
+    y, z = c * y - s * z, s * y + c * z
+    out.append(" ".join(str(t) for t in [x + 0.1, y + 0.2, z - 0.15] + v[3:]))
+open(sys.argv[2], "w").write("\n".join(lines[:data]) + "\n" + "\n".join(out) + "\n")
+PY
+check "incorporate canonize of a moved cloud exits 0" \
+    test "$(exit_code "$AF" incorporate canonize "$TMP/hook4_moved.pcd" --out "$TMP/hook4_c.pcd" --json)" = 0
+cp "$TMP/out" "$TMP/canon.json"
+"$AF" incorporate frame "$TMP/hook4.pcd" --json >"$TMP/frame.json"
+check "incorporate canonize: the tooltip comes back within 5 mm" python3 -c "
+import json, math
+a = json.load(open('$TMP/canon.json'))['tooltip']; b = json.load(open('$TMP/frame.json'))['tooltip']
+assert math.dist(a, b) < 0.005, (a, b)"
+check "incorporate canonize: the handle's end from the shape" grep -q '"handle_side": "shape"' "$TMP/canon.json"
+check "incorporate canonize of a missing file exits 1" \
+    test "$(exit_code "$AF" incorporate canonize "$TMP/none.pcd" --out "$TMP/x.pcd")" = 1
+check "incorporate canonize: a missing file is named" grep -q "none.pcd" "$TMP/err"
+THESIS=../shared/data/thesis-tools
+if [ -d "$THESIS/meshes" ]; then
+  # The thesis's own mesh in its simulator's file frame: as loaded it lies flat in the hand;
+  # canonized (auto) or held as the thesis held it (thesis), it drags the object.
+  for frame in auto thesis; do
+    check "sim drag of a thesis mesh ($frame) reaches the object" \
+        test "$(exit_code "$AF" sim drag --tool "$THESIS/meshes/hok3.x" --phi 0 --theta 270 --frame $frame --json)" = 0
+    check "sim drag of a thesis mesh ($frame) moves it" python3 -c "
+import json; r = json.load(open('$TMP/out')); assert r['feasible'] and r['effect_m'] > 0.05, r"
+  done
+  check "incorporate canonize of a thesis mesh" \
+      test "$(exit_code "$AF" incorporate canonize "$THESIS/meshes/rak2.x" --out "$TMP/rak2.obj")" = 0
+  check "the canonized thesis mesh loads as canonical" \
+      test "$(exit_code "$AF" sim drag --tool "$TMP/rak2.obj" --frame canonical --phi 0 --theta 270)" = 0
+else
+  echo "SKIP: the thesis's tool set is not at $THESIS (a fresh clone without ../shared)"
+fi
 check "sim pull" test "$(exit_code "$AF" sim pull --tool hook3 --phi 90 --alpha 2)" = 0
 check "sim tools lists 50" test "$("$AF" sim tools | wc -l)" = 50
 check "sim export" test "$(exit_code "$AF" sim export --tool hoe1 --out "$TMP/hoe1.obj")" = 0

@@ -1,5 +1,5 @@
-// `affordflow incorporate frame|pose|recognize|accuracy`: tool incorporation from the command
-// line.
+// `affordflow incorporate frame|pose|canonize|recognize|accuracy`: tool incorporation from the
+// command line.
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
@@ -18,11 +18,13 @@
 #include "cli/commands.h"
 #include "incorporation_accuracy.h"
 #include "io/cloud_io.h"
+#include "perception/cloud_filters.h"
 #include "perception/incorporation.h"
 #include "perception/kdtree.h"
 #include "perception/recognition.h"
 #include "perception/tool_frame.h"
 #include "recognition_training.h"
+#include "tool_loading.h"
 
 namespace affordflow::cli {
 
@@ -126,6 +128,69 @@ int run_pose(const std::string& model_path, const std::string& view_path, bool j
   return 0;
 }
 
+/// A tool model file in any frame written in the canonical hand frame.
+int run_canonize(const std::string& in_path, const std::string& out_path, double min_end_ratio,
+                 bool json) {
+  sim::ToolModel tool;
+  try {
+    tool = sim::load_tool_file(in_path);
+  } catch (const std::exception& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    return 1;
+  }
+  const Canonization c = canonize_model(tool.cloud, {}, min_end_ratio);
+  if (!c.ok) {
+    std::cerr << "error: " << in_path << ": " << c.error << "\n";
+    return 1;
+  }
+  const Eigen::Isometry3d& T = c.to_canonical;
+  for (auto& v : tool.mesh.vertices) v = T * v;
+  tool.cloud = transform_cloud(tool.cloud, T, "tool");
+  tool.tooltip = c.tooltip;
+  try {
+    sim::export_tool(tool, out_path);
+  } catch (const std::exception& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    return 1;
+  }
+  // The model's own frame seen from the canonical one: where the handle's end and axes were.
+  const GraspAngles g = grasp_angles(c.frame.base);
+  nlohmann::json P = nlohmann::json::array();
+  for (int i = 0; i < 3; ++i)
+    P.push_back({T.matrix()(i, 0), T.matrix()(i, 1), T.matrix()(i, 2), T.matrix()(i, 3)});
+  const char* side = c.handle_side == HandleSide::Shape ? "shape" : "origin";
+  if (json) {
+    std::cout << nlohmann::json{{"model", in_path},
+                                {"out", out_path},
+                                {"points", tool.cloud.size()},
+                                {"stick", c.frame.stick},
+                                {"handle_side", side},
+                                {"end_spread_ratio", c.end_spread_ratio},
+                                {"end_spreads_m", {c.handle_end_spread_m, c.effector_end_spread_m}},
+                                {"tooltip", vec(c.tooltip)},
+                                {"to_canonical", P},
+                                {"handle_end_in_model", vec(c.frame.base.translation())},
+                                {"phi_deg", g.phi_deg},
+                                {"tilt_deg", g.tilt_deg},
+                                {"roll_deg", g.roll_deg}}
+                     .dump(2)
+              << "\n";
+  } else {
+    const Eigen::Vector3d b = c.frame.base.translation();
+    std::printf(
+        "handle end (grasp point) in the model's frame %.4f %.4f %.4f m, from the %s%s\n"
+        "tooltip (canonical) %.4f %.4f %.4f m\n"
+        "model -> canonical: phi %.1f deg, tilt %.1f deg, roll %.1f deg of the model's frame\n"
+        "wrote %s\n",
+        b.x(), b.y(), b.z(),
+        c.handle_side == HandleSide::Shape ? "shape (the end whose cross-section spreads least)"
+                                           : "model's origin (both ends alike)",
+        c.frame.stick ? "; a stick: the tooltip is the handle's other end" : "", c.tooltip.x(),
+        c.tooltip.y(), c.tooltip.z(), g.phi_deg, g.tilt_deg, g.roll_deg, out_path.c_str());
+  }
+  return 0;
+}
+
 struct RecognizeArgs {
   std::vector<std::string> known;
   std::string view;
@@ -142,7 +207,8 @@ std::vector<sim::ToolModel> known_tools(const std::vector<std::string>& entries)
   for (const auto& e : entries) {
     std::error_code ec;
     if (fs::exists(e, ec)) {
-      for (auto& t : sim::load_tool_files(e)) tools.push_back(std::move(t));
+      for (auto& t : sim::load_tools_in_frame(e, sim::ToolFileFrame::Auto))
+        tools.push_back(std::move(t));
     } else {
       tools.push_back(sim::tool_by_name(e));
     }
@@ -232,7 +298,8 @@ int run_accuracy(const std::string& out_path, const std::string& tools_dir, int 
     for (const auto& e : fs::directory_iterator(tools_dir))
       if (e.is_regular_file()) files.push_back(e.path().string());
     std::sort(files.begin(), files.end());
-    for (const auto& f : files) tools.push_back(sim::load_tool_file(f));
+    for (const auto& f : files)
+      tools.push_back(sim::load_tool_in_frame(f, sim::ToolFileFrame::Auto));
   }
   if (limit > 0 && static_cast<size_t>(limit) < tools.size())
     tools.resize(static_cast<size_t>(limit));
@@ -335,6 +402,26 @@ void add_incorporate_command(CLI::App& app, int* exit_code) {
   pose->add_flag("--json", *pjson, "JSON output");
   pose->callback([=] { *exit_code = run_pose(*model, *view, *pjson); });
 
+  auto* canon = inc->add_subcommand(
+      "canonize",
+      "a tool model (mesh or cloud) in any frame written in the canonical hand frame: handle "
+      "along -Y from its far end (the assumed grasp point) at the origin, effector towards +X");
+  auto cin = std::make_shared<std::string>();
+  auto cout_path = std::make_shared<std::string>();
+  auto ratio = std::make_shared<double>(1.3);
+  auto cjson = std::make_shared<bool>(false);
+  canon->add_option("model", *cin, "tool mesh (.x .obj .ply .stl .off .dae) or cloud (.pcd .ply)")
+      ->required();
+  canon->add_option("--out", *cout_path, "output: a mesh (.obj .ply .stl) or a cloud (.pcd)")
+      ->required();
+  canon
+      ->add_option("--min-end-ratio", *ratio,
+                   "the handle's end spreads this many times less than the effector's; below "
+                   "it (a stick) the end nearer the model's origin is the handle's")
+      ->check(CLI::Range(1.0, 100.0));
+  canon->add_flag("--json", *cjson, "JSON output");
+  canon->callback([=] { *exit_code = run_canonize(*cin, *cout_path, *ratio, *cjson); });
+
   auto* recog = inc->add_subcommand(
       "recognize",
       "which known tool a view shows, its grasp and a confidence, or unknown (the classifier is "
@@ -342,7 +429,8 @@ void add_incorporate_command(CLI::App& app, int* exit_code) {
   auto ra = std::make_shared<RecognizeArgs>();
   recog->add_option("--known", ra->known,
                     "known tools: built-in names, tool files or directories (meshes, .pcd "
-                    "clouds) in the canonical hand frame; default: the 50 built-in tools");
+                    "clouds; a model not in the canonical hand frame is canonized from its "
+                    "shape); default: the 50 built-in tools");
   recog
       ->add_option("--view", ra->view,
                    "view cloud in the hand frame (.pcd/.ply), e.g. from depth_to_hand_cloud")
@@ -365,7 +453,9 @@ void add_incorporate_command(CLI::App& app, int* exit_code) {
   auto threads = std::make_shared<int>(1);
   auto limit = std::make_shared<int>(0);
   acc->add_option("--out", *out, "output JSON file");
-  acc->add_option("--tools-dir", *dir, "tool meshes to use instead of the built-in 50");
+  acc->add_option("--tools-dir", *dir,
+                  "tool meshes or clouds to use instead of the built-in 50 (one not in the "
+                  "canonical hand frame is canonized from its shape)");
   acc->add_option("--threads", *threads, "worker threads");
   acc->add_option("--limit", *limit, "only the first N tools (0 = all)");
   acc->callback([=] {

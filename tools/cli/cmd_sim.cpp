@@ -21,6 +21,7 @@
 #include "affordflow/sim/world.h"
 #include "cli/commands.h"
 #include "cli/supervisor.h"
+#include "tool_loading.h"
 
 namespace affordflow::cli {
 
@@ -28,11 +29,17 @@ namespace fs = std::filesystem;
 
 namespace {
 
-sim::ToolModel load_tool(const std::string& name) {
+/// A built-in tool by name, or a tool file put in the canonical hand frame from `frame`.
+sim::ToolModel load_tool(const std::string& name, const std::string& frame = "auto") {
   if (name.find('/') != std::string::npos || fs::path(name).has_extension())
-    return sim::load_tool_file(name);
+    return sim::load_tool_in_frame(name, sim::parse_tool_file_frame(frame));
   return sim::tool_by_name(name);
 }
+
+constexpr const char* kFrameHelp =
+    "frame of a tool file: canonical (the canonical hand frame), thesis (the thesis "
+    "simulator's .x meshes), shape (any frame: canonized from the shape) or auto (canonical "
+    "when it looks canonical, else shape)";
 
 nlohmann::json result_json(const sim::ActionResult& r) {
   nlohmann::json j{{"feasible", r.feasible},
@@ -116,7 +123,8 @@ void add_sim_command(CLI::App& app, int* exit_code) {
 
   struct ActionArgs {
     std::string tool;
-    double phi = 0, delta = 0, theta = 0, alpha = 0;
+    std::string frame = "auto";
+    double phi = 0, delta = 0, tilt = 0, theta = 0, alpha = 0;
     uint64_t seed = 1;
     bool json = false;
   };
@@ -132,6 +140,12 @@ void add_sim_command(CLI::App& app, int* exit_code) {
         ->check(CLI::Range(-180.0, 180.0));
     cmd->add_option("--delta", a->delta, "grasp displacement along the handle, cm")
         ->check(CLI::Range(-10.0, 10.0));
+    cmd->add_option("--tilt", a->tilt,
+                    "grasp tilt about the hand's Z, degrees (the thesis's simulator: 45); the "
+                    "wrist turns it back for the action, so the effect is the untilted one's")
+        ->check(CLI::Range(-90.0, 90.0));
+    cmd->add_option("--frame", a->frame, kFrameHelp)
+        ->check(CLI::IsMember({"canonical", "thesis", "shape", "auto"}));
     if (is_drag)
       cmd->add_option("--theta", a->theta, "direction, degrees (0 right, 90 away, 270 towards)")
           ->required();
@@ -143,8 +157,8 @@ void add_sim_command(CLI::App& app, int* exit_code) {
     cmd->add_flag("--json", a->json, "machine-readable output");
     cmd->callback([=]() {
       guarded(exit_code, [&] {
-        const sim::ToolModel tool = load_tool(a->tool);
-        const sim::Grasp g{a->phi, a->delta};
+        const sim::ToolModel tool = load_tool(a->tool, a->frame);
+        const sim::Grasp g{a->phi, a->delta, a->tilt};
         print_result(
             is_drag ? sim::drag(tool, g, a->theta, a->seed) : sim::pull(tool, g, a->alpha, a->seed),
             a->json);
@@ -160,13 +174,17 @@ void add_sim_command(CLI::App& app, int* exit_code) {
     cmd->add_option("--tool", a->tool, "built-in tool name or a tool file")->required();
     cmd->add_option("--phi", a->phi, "grasp orientation, degrees")->required();
     cmd->add_option("--delta", a->delta, "grasp displacement, cm");
+    cmd->add_option("--tilt", a->tilt, "grasp tilt about the hand's Z, degrees")
+        ->check(CLI::Range(-90.0, 90.0));
+    cmd->add_option("--frame", a->frame, kFrameHelp)
+        ->check(CLI::IsMember({"canonical", "thesis", "shape", "auto"}));
     cmd->add_option("--view", *view, "exploration view 0..4")->check(CLI::Range(0, 4));
     cmd->add_option("--seed", a->seed, "noise seed");
     cmd->add_option("--out", *out, "output directory")->required();
     cmd->callback([=]() {
       guarded(exit_code, [&] {
-        const sim::ToolModel tool = load_tool(a->tool);
-        const sim::View v = sim::render_view(tool, {a->phi, a->delta}, *view, a->seed);
+        const sim::ToolModel tool = load_tool(a->tool, a->frame);
+        const sim::View v = sim::render_view(tool, {a->phi, a->delta, a->tilt}, *view, a->seed);
         fs::create_directories(*out);
         Image mm = sim::depth_to_mm16(v.depth);
         cv::Mat depth(mm.height, mm.width, CV_16UC1, mm.data.data());
@@ -215,6 +233,8 @@ void add_sim_command(CLI::App& app, int* exit_code) {
       int domain = -1;
       std::string profile, name;
       std::vector<std::string> tools;
+      std::string tool_frame = "auto";
+      std::string thesis_tools;
     };
     auto a = std::make_shared<ServeArgs>();
     cmd->add_option("--workers", a->workers,
@@ -229,13 +249,23 @@ void add_sim_command(CLI::App& app, int* exit_code) {
                     "tool files or directories the server knows besides the built-in tools "
                     "(as sim_tool_poses's tool_files; clients send each tool's fingerprint and "
                     "a server with another tool of that name answers with an error)");
+    cmd->add_option("--tool-frame", a->tool_frame, kFrameHelp)
+        ->check(CLI::IsMember({"canonical", "thesis", "shape", "auto"}));
+    cmd->add_option("--thesis-tools", a->thesis_tools,
+                    "the thesis's tool set (its folder with meshes/), known as sim_tool_poses "
+                    "with library: thesis knows it");
     cmd->callback([=]() {
       try {
+        std::vector<sim::ToolModel> known;
         for (const auto& path : a->tools)
-          for (auto& t : sim::load_tool_files(path)) {
-            spdlog::info("sim serve: tool {} from {}", t.name, t.source);
-            sim::remember_tool(std::make_shared<const sim::ToolModel>(std::move(t)));
-          }
+          for (auto& t : sim::load_tools_in_frame(path, sim::parse_tool_file_frame(a->tool_frame)))
+            known.push_back(std::move(t));
+        if (!a->thesis_tools.empty())
+          for (auto& t : sim::thesis_tool_set(a->thesis_tools)) known.push_back(std::move(t));
+        for (auto& t : known) {
+          spdlog::info("sim serve: tool {} from {}", t.name, t.source);
+          sim::remember_tool(std::make_shared<const sim::ToolModel>(std::move(t)));
+        }
       } catch (const std::exception& e) {
         std::fprintf(stderr, "error: sim serve: %s\n", e.what());
         *exit_code = 2;
@@ -261,6 +291,9 @@ void add_sim_command(CLI::App& app, int* exit_code) {
           if (a->domain >= 0) c.args.insert(c.args.end(), {"--domain", std::to_string(a->domain)});
           if (!a->profile.empty()) c.args.insert(c.args.end(), {"--dds-profile", a->profile});
           for (const auto& t : a->tools) c.args.insert(c.args.end(), {"--tools", t});
+          c.args.insert(c.args.end(), {"--tool-frame", a->tool_frame});
+          if (!a->thesis_tools.empty())
+            c.args.insert(c.args.end(), {"--thesis-tools", a->thesis_tools});
           children.push_back(std::move(c));
         }
         Supervisor supervisor;
@@ -288,11 +321,14 @@ void add_sim_command(CLI::App& app, int* exit_code) {
         sim->add_subcommand("export", "write a tool's mesh (.obj .ply .stl) or cloud (.pcd)");
     auto tool = std::make_shared<std::string>();
     auto out = std::make_shared<std::string>();
+    auto frame = std::make_shared<std::string>("auto");
     cmd->add_option("--tool", *tool, "built-in tool name or a tool file")->required();
-    cmd->add_option("--out", *out, "output file")->required();
+    cmd->add_option("--out", *out, "output file, in the canonical hand frame")->required();
+    cmd->add_option("--frame", *frame, kFrameHelp)
+        ->check(CLI::IsMember({"canonical", "thesis", "shape", "auto"}));
     cmd->callback([=]() {
       guarded(exit_code, [&] {
-        sim::export_tool(load_tool(*tool), *out);
+        sim::export_tool(load_tool(*tool, *frame), *out);
         std::cout << "wrote " << *out << "\n";
       });
     });

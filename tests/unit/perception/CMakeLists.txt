@@ -1,5 +1,5 @@
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc)  # the segmentation test's reference
-add_executable(perception_tests test_incorporation.cpp test_recognition.cpp)
+add_executable(perception_tests test_incorporation.cpp test_recognition.cpp test_canonize.cpp)
 target_link_libraries(perception_tests PRIVATE affordflow::perception_algorithms affordflow::sim
                                                ${OpenCV_LIBS} GTest::gtest_main affordflow_warnings)
 # Recognition trains on views the simulator renders (recognition_training.h, sim/nodes).

@@ -2,7 +2,10 @@ add_executable(sim_tests
   test_camera.cpp
   test_tools.cpp
   test_physics.cpp
+  test_thesis_tools.cpp
 )
-target_link_libraries(sim_tests PRIVATE affordflow::sim GTest::gtest_main affordflow_warnings)
+# The thesis's tool set is read through the node area's loaders (tool_loading.h).
+target_link_libraries(sim_tests PRIVATE affordflow::sim affordflow_sim_nodes GTest::gtest_main
+                                        affordflow_warnings)
 gtest_discover_tests(sim_tests WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
                      PROPERTIES TIMEOUT 300 DISCOVERY_TIMEOUT 60)

@@ -36,6 +36,8 @@ struct WorldConfig {
 
 /// How the hand holds tools during actions: hand +X -> robot +X (towards the robot), hand +Y ->
 /// robot +Z (so the handle, along -Y, points down at the table), hand +Z -> robot -Y (left).
+/// A grasp's tilt is turned back by the wrist during actions (the handle still points down), so
+/// actions do not depend on it.
 Eigen::Matrix3d hand_orientation_for_actions();
 
 struct ActionResult {
