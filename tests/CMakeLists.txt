@@ -68,5 +68,5 @@ if(TARGET affordflow_learning_nodes AND TARGET affordflow_feature_nodes AND TARG
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/main_experiment_test.sh
                    $<TARGET_FILE:affordflow>
            WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
-  set_tests_properties(main_experiment PROPERTIES TIMEOUT 900)
+  set_tests_properties(main_experiment PROPERTIES TIMEOUT 1800)
 endif()

@@ -1,12 +1,15 @@
 name: drag_affordances
 description: >
-  The thesis's main experiment (thesis 6.4) end to end in simulation: 50 tools x 3
-  grasps x 4 trials x 8 drag directions gathered in the ODE simulator; OMS-EGI of each trial's
-  view of the oriented model (the model slightly rotated, as each trial perceives the tool anew)
-  in the three presets (BALAN, EGI, OCCUP) with 30 augmented vectors per tool-pose; the
-  parallel SOMs + GRNN evaluated over RAND and 1OUT splits beside the shuffled-pairing
-  baseline; action selection with the 1OUT models executed in the simulator; report.md,
-  results.json and pictures in the run directory.
+  The thesis's main experiment (thesis 6.4) end to end in simulation, with perception in the
+  loop by default: 50 tools x 3 grasps x 4 trials x 8 drag directions gathered in the ODE
+  simulator, each drag aimed with the tooltip the robot estimates; OMS-EGI of each trial's view
+  of the oriented model the robot perceives (the known canonical model posed by pose estimation
+  from a simulated depth view, turned slightly per trial as each trial perceives the tool anew)
+  in the three presets (BALAN, EGI, OCCUP), with 30 augmented vectors per tool-pose and preset
+  in the tool-pose SOM's training (the thesis's setting); the parallel SOMs + GRNN evaluated over
+  RAND, 1OUT and LOFO (leave one family out) splits beside the shuffled-pairing baseline; action
+  selection with the 1OUT models executed in the simulator; report.md, results.json and
+  pictures in the run directory. models=truth runs it on the simulator's exact models instead.
 params:
   seed: {default: 1, doc: seed of every random draw (simulation and learning)}
   tools: {default: procedural, doc: "the tool set: procedural (the built-in library) or thesis (the thesis's own meshes from thesis_tools, held as its simulator held them, with its names and families)"}
@@ -17,10 +20,10 @@ params:
   runs: {default: 50, doc: RAND splits}
   epochs: {default: 100, doc: batch epochs of both SOMs}
   samples: {default: 30, doc: augmented OMS-EGI vectors per tool-pose and preset}
-  observation_deg: {default: 0.0, doc: "per-trial observation noise: each trial's features are of the oriented model rotated by up to this many degrees about each hand axis (0 = the exact model)"}
-  augmentation: {default: false, doc: "train the tool-pose SOM on the augmented vectors too (the thesis's setting; on exact simulated models it lowers every figure, see docs/experiments.md)"}
+  observation_deg: {default: 3.0, doc: "per-trial observation noise: each trial's features are of the oriented model rotated by up to this many degrees about each hand axis (0 = one feature vector per tool-pose)"}
+  augmentation: {default: true, doc: "train the tool-pose SOM on the augmented vectors too (the thesis's setting; it helps on perceived models and lowers every figure on the simulator's exact ones, see docs/experiments.md)"}
   threads: {default: 0, doc: "learning threads (0 = all cores)"}
-  models: {default: truth, doc: "the oriented models the features are computed on: truth (the simulator's), estimated (pose estimation of the known canonical model from a simulated depth view) or reconstructed (merged from five depth views); see graphs/experiments/models/"}
+  models: {default: estimated, doc: "the oriented models the features are computed on and the tooltip the drags aim: estimated (pose estimation of the known canonical model from simulated depth views, what the robot perceives), reconstructed (merged from five depth views, no model of the tool) or truth (the simulator's exact model and tooltip); see graphs/experiments/models/"}
 include:
   - {file: "models/${models}.yaml", as: model, params: {seed: "${seed}"}}
 nodes:
@@ -61,7 +64,7 @@ nodes:
     params:
       method: som-grnn
       features: [BALAN, EGI, OCCUP]
-      splits: [RAND, 1OUT]
+      splits: [RAND, 1OUT, LOFO]
       runs: "${runs}"
       epochs: "${epochs}"
       augmentation: "${augmentation}"
@@ -76,6 +79,7 @@ edges:
   - {from: poses.pose, to: model.pose}
   - {from: poses.oriented, to: model.truth}
   - {from: poses.pose, to: drag.pose}
+  - {from: model.tooltip, to: drag.aim}
   - {from: drag.trials, to: trials_table.record}
   - {from: model.oriented, to: balan.cloud}
   - {from: model.oriented, to: egi.cloud}

@@ -73,7 +73,8 @@ const std::map<std::string, Definition>& definitions() {
         {"std_msgs/msg/Header"}}},
       {"affordflow_msgs/msg/ActionRequest",
        {"string correlation_id\nstring server\nstring tool\nfloat64 phi_deg\nfloat64 delta_cm\n"
-        "string action\nfloat64 param\nuint64 seed\nstd_msgs/Header header\n",
+        "float64 tilt_deg\nstring action\nfloat64 param\nuint64 seed\nbool aim\n"
+        "float64 aim_x_m\nfloat64 aim_y_m\nfloat64 aim_z_m\nstd_msgs/Header header\n",
         {"std_msgs/msg/Header"}}},
       {"affordflow_msgs/msg/ActionResult",
        {"string correlation_id\nstring server\nbool feasible\nstring reason\nfloat64 effect_m\n"

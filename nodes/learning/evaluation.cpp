@@ -46,7 +46,15 @@ std::string tool_pose_key(const TrialInfo& info) {
 }
 
 const char* split_name(SplitKind kind) {
-  return kind == SplitKind::kRandom ? "RAND" : "1OUT";
+  switch (kind) {
+    case SplitKind::kRandom:
+      return "RAND";
+    case SplitKind::kLeaveOneToolOut:
+      return "1OUT";
+    case SplitKind::kLeaveOneFamilyOut:
+      return "LOFO";
+  }
+  return "?";
 }
 
 bool parse_split(const std::string& text, SplitKind& out) {
@@ -58,6 +66,10 @@ bool parse_split(const std::string& text, SplitKind& out) {
     out = SplitKind::kLeaveOneToolOut;
     return true;
   }
+  if (text == "LOFO" || text == "lofo") {
+    out = SplitKind::kLeaveOneFamilyOut;
+    return true;
+  }
   return false;
 }
 
@@ -65,6 +77,24 @@ std::vector<Split> make_splits(const std::vector<TrialInfo>& trials, SplitKind k
                                int folds, uint64_t seed) {
   std::vector<Split> out;
   const size_t n = trials.size();
+  if (kind == SplitKind::kLeaveOneFamilyOut) {
+    std::set<std::string> families;
+    for (const auto& t : trials) families.insert(t.family);
+    if (families.size() < 2) {
+      throw std::invalid_argument(
+          "split LOFO leaves one family out for testing, but the dataset has only one family "
+          "('" +
+          (families.empty() ? std::string() : *families.begin()) +
+          "'): LOFO needs at least 2 families");
+    }
+    for (const std::string& family : families) {
+      Split s;
+      s.label = family;
+      for (size_t i = 0; i < n; ++i) (trials[i].family == family ? s.test : s.train).push_back(i);
+      out.push_back(std::move(s));
+    }
+    return out;
+  }
   if (kind == SplitKind::kLeaveOneToolOut) {
     std::set<std::string> names;
     for (const auto& t : trials) names.insert(t.tool);

@@ -26,10 +26,11 @@ double median(std::vector<double> values);
 std::string tool_pose_key(const TrialInfo& info);
 
 enum class SplitKind {
-  kRandom,           ///< RAND: k-fold over trials, stratified by tool-pose, repeated
-  kLeaveOneToolOut,  ///< 1OUT: all trials of one tool (all its grasps) for testing
+  kRandom,             ///< RAND: k-fold over trials, stratified by tool-pose, repeated
+  kLeaveOneToolOut,    ///< 1OUT: all trials of one tool (all its grasps) for testing
+  kLeaveOneFamilyOut,  ///< LOFO: all trials of every tool of one family for testing
 };
-const char* split_name(SplitKind kind);  ///< "RAND", "1OUT"
+const char* split_name(SplitKind kind);  ///< "RAND", "1OUT", "LOFO"
 bool parse_split(const std::string& text, SplitKind& out);
 
 struct Split {
@@ -42,8 +43,9 @@ struct Split {
 /// partition deals the trials round-robin into the folds, tool-pose by tool-pose (both in random
 /// order): each tool-pose's trials spread over different folds, fold sizes differ by at most one.
 /// 1OUT: one split per tool in name order; runs > 0 and fewer than the tools keeps a seeded
-/// choice of `runs` tools. Throws std::invalid_argument when the split is impossible (one tool
-/// for 1OUT, fewer trials than folds for RAND).
+/// choice of `runs` tools. LOFO: one split per family in name order (every run). Throws
+/// std::invalid_argument when the split is impossible (one tool for 1OUT, one family for LOFO,
+/// fewer trials than folds for RAND).
 std::vector<Split> make_splits(const std::vector<TrialInfo>& trials, SplitKind kind, int runs,
                                int folds, uint64_t seed);
 

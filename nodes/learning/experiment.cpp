@@ -198,10 +198,10 @@ SplitMetrics aggregate(std::vector<RunMetrics> runs) {
   return m;
 }
 
-/// Split names in the thesis's order: RAND, then 1OUT.
+/// Split names in the thesis's order: RAND, then 1OUT; then LOFO.
 std::vector<std::string> split_order(const ExperimentResults& r) {
   std::vector<std::string> out;
-  for (const char* name : {"RAND", "1OUT"}) {
+  for (const char* name : {"RAND", "1OUT", "LOFO"}) {
     if (r.splits.count(name)) out.push_back(name);
   }
   return out;

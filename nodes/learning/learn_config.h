@@ -38,7 +38,9 @@ struct LearnConfig {
       one_of({"som-grnn", "multi-model", "effect-categories"}));
     v("features", features, "feature presets to evaluate (column prefixes, e.g. BALAN, EGI, OCCUP)",
       non_empty());
-    v("splits", splits, "RAND (k-fold over trials) and/or 1OUT (leave one tool out)", non_empty());
+    v("splits", splits,
+      "RAND (k-fold over trials), 1OUT (leave one tool out), LOFO (leave one family out)",
+      non_empty());
     v("runs", runs, "RAND splits (partition / fold pairs; the thesis: 50)", at_least(1));
     v("folds", folds, "RAND folds", range(2, 100));
     v("tool_runs", tool_runs, "1OUT: 0 = every tool once, else a seeded choice of that many tools",

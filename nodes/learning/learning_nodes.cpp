@@ -8,6 +8,7 @@
 //   learn_affordances   dataset (Dataset) -> metrics (Record), action_selection (Record)
 //                       runs an experiment (architecture x presets x splits, baselines, action
 //                       selection) and writes results.json
+#include <algorithm>
 #include <cstdint>
 #include <exception>
 #include <filesystem>
@@ -330,7 +331,11 @@ class LearnAffordances : public Node {
           "RAND: " + std::to_string(p_.runs) + " runs of " + std::to_string(p_.folds) +
           "-fold splits; 1OUT: " +
           (p_.tool_runs > 0 ? std::to_string(p_.tool_runs) : std::string("every")) +
-          " tool(s) held out in turn");
+          " tool(s) held out in turn" +
+          (std::find(o.splits.begin(), o.splits.end(), SplitKind::kLeaveOneFamilyOut) !=
+                   o.splits.end()
+               ? std::string("; LOFO: every family held out in turn")
+               : std::string()));
       rc.settings.push_back("results.json holds every figure of this report");
       SomGrnnModel model;
       const std::string preset = o.action_features.empty() ? o.features.front() : o.action_features;
@@ -350,7 +355,7 @@ class LearnAffordances : public Node {
     auto metric_columns = std::make_shared<const std::vector<std::string>>(
         std::vector<std::string>{"split", "features", "mae_cm", "mae_bl_cm", "pi_pct", "runs"});
     int64_t ts = 0;
-    for (const char* split : {"RAND", "1OUT"}) {
+    for (const char* split : {"RAND", "1OUT", "LOFO"}) {
       if (!r.splits.count(split)) continue;
       for (const auto& [preset, m] : r.splits.at(split)) {
         auto rec = std::make_shared<Record>();

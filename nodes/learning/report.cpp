@@ -461,7 +461,7 @@ std::string prediction_table(const ExperimentResults& r, bool thesis) {
   s += thesis ? "thesis MAE | thesis MAE_BL | thesis PI (%) | runs |\n"
                 "|---|---|---:|---:|---:|---:|---:|---:|---:|\n"
               : "runs | other (means over runs) |\n|---|---|---:|---:|---:|---:|---|\n";
-  for (const char* split : {"RAND", "1OUT"}) {
+  for (const char* split : {"RAND", "1OUT", "LOFO"}) {
     if (!r.splits.count(split)) continue;
     for (const auto& [preset, m] : r.splits.at(split)) {
       s += std::string("| ") + split + " | " + preset + " | " + num(m.mae_cm) + " ± " +
@@ -573,8 +573,11 @@ std::vector<std::string> write_report(const ExperimentResults& r, const Affordan
         "(mean ± std over runs); MAE_BL: " +
         baseline +
         " (no learning); PI = (MAE_BL - MAE) / MAE_BL. RAND: k-fold over trials; 1OUT: every "
-        "tool held out once (all its grasps)." +
-        (thesis ? " The thesis's figures are from its simulation." : "") + "\n\n";
+        "tool held out once (all its grasps)" +
+        (r.splits.count("LOFO") ? std::string("; LOFO: every family held out once (all its "
+                                              "tools; the thesis has no such split)")
+                                : std::string()) +
+        "." + (thesis ? " The thesis's figures are from its simulation." : "") + "\n\n";
   md += prediction_table(r, thesis) + "\n";
   if (r.action_selection) {
     const ActionSelectionResults& a = *r.action_selection;

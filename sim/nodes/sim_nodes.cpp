@@ -221,7 +221,7 @@ const std::vector<std::string>& trial_columns() {
   static const std::vector<std::string> c = {
       "tool",         "family",   "phi_deg",    "delta_cm",   "trial", "action",
       "param",        "feasible", "effect_m",   "dx_m",       "dy_m",  "direction_deg",
-      "rotation_deg", "touched",  "object_x_m", "object_y_m", "seed"};
+      "rotation_deg", "touched",  "object_x_m", "object_y_m", "seed",  "aim_error_mm"};
   return c;
 }
 
@@ -270,6 +270,7 @@ class ActionTrials : public Node {
   using Params = TrialsParams;
   struct Ports {
     InputPort<ToolPose> pose;
+    InputPort<Record> aim;
     OutputPort<Record> trials;
   };
   static Ports declare(NodeDecl& d, const Params&) {
@@ -277,8 +278,16 @@ class ActionTrials : public Node {
         "Executes drag or pull trials for each tool-pose in the ODE simulator and emits one "
         "record per action: tool, family, phi_deg, delta_cm, trial, action, param, feasible, "
         "effect_m, dx_m, dy_m, direction_deg, rotation_deg, touched, object_x_m, object_y_m, "
-        "seed. Infeasible actions have feasible 0 and effect 0.");
+        "seed, aim_error_mm. Infeasible actions have feasible 0 and effect 0. With `aim` "
+        "connected, every action places and moves the tooltip the robot perceives instead of "
+        "the true one (the true tool does the physics); aim_error_mm is their distance.");
     return {d.input<ToolPose>("pose", "the tool-pose to act with"),
+            d.input<Record>("aim",
+                            "optional: the perceived tooltip of the tool-pose (columns "
+                            "tooltip_x, tooltip_y, tooltip_z, hand frame, metres, e.g. "
+                            "estimate_pose's pose or tool_frame's frame), at its timestamp; a "
+                            "record with ok 0 (no estimate) aims the grasp's nominal tooltip")
+                .make_optional(),
             d.output<Record>("trials", "one record per action")};
   }
   ActionTrials(const Params& p, Ports ports) : p_(p), ports_(ports) {
@@ -309,15 +318,39 @@ class ActionTrials : public Node {
     const ToolPose& tp = ctx.get(ports_.pose);
     const size_t n = static_cast<size_t>(p_.trials) * p_.values.size();
     std::vector<uint64_t> seeds = action_seeds(tp);
+    WorldConfig cfg;
+    double aim_error_mm = 0;
+    if (ctx.has(ports_.aim)) {
+      const Record& a = ctx.get(ports_.aim);
+      const std::string where = name_ + ": aim of tool-pose " + std::to_string(ctx.timestamp());
+      try {
+        // A failed estimate leaves the robot with the tooltip of the grasp it intended, which
+        // in this simulator is the grasp it has.
+        const bool ok = a.column_index("ok") < 0 || a.number("ok", where) != 0;
+        if (ok) {
+          const Eigen::Vector3d tip(a.number("tooltip_x", where), a.number("tooltip_y", where),
+                                    a.number("tooltip_z", where));
+          if (!tip.allFinite() || tip.norm() > 1.0)
+            return Status::Error(where +
+                                 ": the tooltip is not finite or more than 1 m from the "
+                                 "hand");
+          cfg.aim_tooltip_hand = tip;
+          aim_error_mm = (tip - tooltip_in_hand(*tp.tool, tp.grasp)).norm() * 1000;
+        }
+      } catch (const std::exception& e) {
+        return Status::Error(e.what());
+      }
+    }
     if (remote_) {
       // Every action goes to the servers at once; records leave in the in-process order, each
       // tool-pose's once all its results are back, while later tool-poses are in flight.
       // Tools from files go by name with their fingerprint: servers started with `--tools` and
       // the same files execute them, others refuse them with an error naming the tool.
-      InFlight f{ctx.packet(ports_.pose), ctx.timestamp(), std::move(seeds), {}};
+      InFlight f{ctx.packet(ports_.pose), ctx.timestamp(), std::move(seeds), {}, aim_error_mm};
       for (size_t i = 0; i < n; ++i)
-        f.tickets.push_back(remote_->submit(RemoteAction{
-            tp.tool->name, tp.grasp, p_.action, p_.values[i % p_.values.size()], f.seeds[i]}));
+        f.tickets.push_back(remote_->submit(RemoteAction{tp.tool->name, tp.grasp, p_.action,
+                                                         p_.values[i % p_.values.size()],
+                                                         f.seeds[i], cfg.aim_tooltip_hand}));
       queued_ += n;
       in_flight_.push_back(std::move(f));
       while (!in_flight_.empty() && queued_ - in_flight_.front().tickets.size() >= kMaxQueued) {
@@ -329,10 +362,10 @@ class ActionTrials : public Node {
     std::vector<ActionResult> results(n);
     parallel_for(n, 1, [&](size_t i) {
       const double v = p_.values[i % p_.values.size()];
-      results[i] = p_.action == "drag" ? drag(*tp.tool, tp.grasp, v, seeds[i])
-                                       : pull(*tp.tool, tp.grasp, v, seeds[i]);
+      results[i] = p_.action == "drag" ? drag(*tp.tool, tp.grasp, v, seeds[i], cfg)
+                                       : pull(*tp.tool, tp.grasp, v, seeds[i], cfg);
     });
-    emit_records(ctx, tp, ctx.timestamp(), results, seeds);
+    emit_records(ctx, tp, ctx.timestamp(), results, seeds, aim_error_mm);
     return Status::Ok();
   }
   Status finish(ProcessContext& ctx) override {
@@ -353,6 +386,7 @@ class ActionTrials : public Node {
     int64_t timestamp;
     std::vector<uint64_t> seeds;
     std::vector<uint64_t> tickets;
+    double aim_error_mm = 0;
   };
 
   std::vector<uint64_t> action_seeds(const ToolPose& tp) const {
@@ -381,12 +415,13 @@ class ActionTrials : public Node {
       }
     }
     if (!error.empty()) return Status::Error("executor dds: " + error);
-    emit_records(ctx, f.pose.get<ToolPose>(), f.timestamp, results, f.seeds);
+    emit_records(ctx, f.pose.get<ToolPose>(), f.timestamp, results, f.seeds, f.aim_error_mm);
     return Status::Ok();
   }
 
   void emit_records(ProcessContext& ctx, const ToolPose& tp, int64_t timestamp,
-                    const std::vector<ActionResult>& results, const std::vector<uint64_t>& seeds) {
+                    const std::vector<ActionResult>& results, const std::vector<uint64_t>& seeds,
+                    double aim_error_mm) {
     const size_t n = results.size();
     for (size_t i = 0; i < n; ++i) {
       const ActionResult& r = results[i];
@@ -408,7 +443,8 @@ class ActionTrials : public Node {
                      static_cast<int64_t>(r.touched ? 1 : 0),
                      r.object_start.x(),
                      r.object_start.y(),
-                     std::to_string(seeds[i])};
+                     std::to_string(seeds[i]),
+                     aim_error_mm};
       ctx.emit(ports_.trials, std::move(rec),
                timestamp * static_cast<int64_t>(n) + static_cast<int64_t>(i));
     }

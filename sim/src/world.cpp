@@ -243,7 +243,7 @@ class Simulation {
 
 struct ToolPlacement {
   Eigen::Matrix3d rotation;  // tool geometry (canonical frame) in R
-  Eigen::Vector3d tip;       // tooltip offset from the hand, in R
+  Eigen::Vector3d tip;       // aimed tooltip offset from the hand, in R (the true one by default)
   double lowest;             // lowest geometry point relative to the hand, z in R
   double lowest_near_tip;    // lowest surface point within kAimRadius (planar) of the tooltip
 };
@@ -252,7 +252,7 @@ struct ToolPlacement {
 // planar distance of it (a hook whose tip turns up, a blade whose tooltip is on its top edge).
 constexpr double kAimRadius = 0.03;
 
-ToolPlacement place(const ToolModel& tool, const Grasp& g) {
+ToolPlacement place(const ToolModel& tool, const Grasp& g, const WorldConfig& cfg) {
   const Eigen::Matrix3d r_hand = hand_orientation_for_actions();
   // The hand has no arm to limit it: for an action the wrist turns back by the grasp's tilt, so
   // the handle points down at the table as at tilt 0 and the tool meets the object the same
@@ -264,6 +264,12 @@ ToolPlacement place(const ToolModel& tool, const Grasp& g) {
   ToolPlacement p;
   p.rotation = r_hand * t_hand_tool.linear();
   p.tip = r_hand * (t_hand_tool * tool.tooltip);
+  if (cfg.aim_tooltip_hand) {
+    // The belief is in the hand frame of the tilted grasp; the wrist undoes the tilt.
+    const Eigen::Matrix3d untilt =
+        Eigen::AngleAxisd(-g.tilt_deg * kPi / 180.0, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    p.tip = r_hand * (untilt * *cfg.aim_tooltip_hand);
+  }
   p.lowest = 1e9;
   auto consider = [&](const Eigen::Vector3d& q) {
     p.lowest = std::min(p.lowest, (r_hand * (t_hand_tool * q)).z());
@@ -289,7 +295,7 @@ ActionResult act(const ToolModel& tool, const Grasp& g, const Eigen::Vector2d& t
                  const Eigen::Vector3d& motion, double motion_s, const Eigen::Vector2d& cube_xy,
                  const WorldConfig& cfg) {
   ActionResult r;
-  const ToolPlacement pl = place(tool, g);
+  const ToolPlacement pl = place(tool, g, cfg);
   const double hand_z_low = cfg.table_z + cfg.clearance - pl.lowest;
   const Eigen::Vector3d hand_low(tip_start.x() - pl.tip.x(), tip_start.y() - pl.tip.y(),
                                  hand_z_low);

@@ -1,9 +1,13 @@
 #!/usr/bin/env bash
-# The thesis's main experiment, as the README's first command runs it: the graph completes, writes
-# the report, results.json and pictures; results.json meets the figures the experiment must reach
-# (every OMS-EGI preset: RAND PI > 47 %, 1OUT PI > 36 %; action selection S > 81 %, G > 57 %),
-# each beside its no-learning baseline; `affordflow learn` on the exported dataset reproduces
-# every metric; a dataset without a column is a clear error.
+# The thesis's main experiment, as the README's first command runs it (perception in the loop:
+# features of the estimated models, drags aimed with the estimated tooltip): the graph completes,
+# writes the report, results.json and pictures; results.json meets the figures the experiment
+# must reach, each beside its no-learning baseline: every preset's MAE below its baseline; BALAN
+# and OCCUP above the thesis's best preset (RAND PI > 47 %, 1OUT PI > 36 %); EGI, whose
+# normals-only histograms vary more between the trials of a tool-pose than between tool-poses on
+# perceived models (docs/experiments.md), RAND PI > 25 %, 1OUT PI > 20 %; LOFO reported for every
+# preset; action selection S > 81 %, G > 57 %. `affordflow learn` on the exported dataset
+# reproduces every metric; a dataset without a column is a clear error.
 # Usage: main_experiment_test.sh path/to/affordflow   (run from the project root)
 set -u
 AF="$1"
@@ -39,14 +43,22 @@ def check(name, value, limit, beside):
     ok = value > limit
     print(("ok  " if ok else "FAIL") + f" {name} = {value:.1f} (> {limit}; {beside})")
     bad += not ok
-for split, limit in (("RAND", 47.0), ("1OUT", 36.0)):
-    for preset in ("BALAN", "EGI", "OCCUP"):
-        m = r["splits"][split][preset]
-        check(f"{split} {preset} PI %", m["pi_pct"], limit,
-              f"MAE {m['mae_cm']:.2f} cm, no learning {m['mae_bl_cm']:.2f} cm")
-        if not (m["mae_cm"] < m["mae_bl_cm"]):
-            print(f"FAIL {split} {preset}: MAE {m['mae_cm']} not below its baseline {m['mae_bl_cm']}")
-            bad += 1
+limits = {("RAND", "BALAN"): 47.0, ("RAND", "OCCUP"): 47.0, ("RAND", "EGI"): 25.0,
+          ("1OUT", "BALAN"): 36.0, ("1OUT", "OCCUP"): 36.0, ("1OUT", "EGI"): 20.0}
+for (split, preset), limit in limits.items():
+    m = r["splits"][split][preset]
+    check(f"{split} {preset} PI %", m["pi_pct"], limit,
+          f"MAE {m['mae_cm']:.2f} cm, no learning {m['mae_bl_cm']:.2f} cm")
+    if not (m["mae_cm"] < m["mae_bl_cm"]):
+        print(f"FAIL {split} {preset}: MAE {m['mae_cm']} not below its baseline {m['mae_bl_cm']}")
+        bad += 1
+for preset in ("BALAN", "EGI", "OCCUP"):
+    m = r["splits"].get("LOFO", {}).get(preset)
+    if not m or m["runs"] != 5:
+        print(f"FAIL LOFO {preset}: not reported over the 5 families: {m}"); bad += 1
+    else:
+        print(f"ok   LOFO {preset} PI % = {m['pi_pct']:.1f} (reported; MAE {m['mae_cm']:.2f} cm, "
+              f"no learning {m['mae_bl_cm']:.2f} cm)")
 a = r["action_selection"]
 if a["executor"] != "sim":
     print("FAIL action selection did not execute in the simulator:", a["executor"]); bad += 1
@@ -58,8 +70,8 @@ sys.exit(1 if bad else 0)
 PY
 
 # The exported dataset reproduces every metric through the CLI (same settings as the graph).
-if "$AF" learn --dataset "$RUN/dataset" --features BALAN,EGI,OCCUP --split RAND,1OUT \
-    --no-augmentation --executor sim --json --no-timing --save-model "$TMP/models" \
+if "$AF" learn --dataset "$RUN/dataset" --features BALAN,EGI,OCCUP --split RAND,1OUT,LOFO \
+    --executor sim --json --no-timing --save-model "$TMP/models" \
     >"$TMP/cli.json" 2>"$TMP/err"; then
   if diff -r "$RUN/models" "$TMP/models" >/dev/null; then ok "learn --save-model writes the graph's models"; else
     bad "learn --save-model writes the graph's models"; diff -r "$RUN/models" "$TMP/models" | head; fi
@@ -110,7 +122,8 @@ other() {  # other NAME[:LABEL] RESULTS... -- run options
     if python3 - "$TMP/$label/$f" <<'PY'; then ok "$label $f: PI > 0"; else bad "$label $f"; fi
 import json, sys
 r = json.load(open(sys.argv[1]))
-pis = [m["pi_pct"] for split in r["splits"].values() for m in split.values()]
+# LOFO (a family never seen) is reported, not required to beat its baseline.
+pis = [m["pi_pct"] for name, split in r["splits"].items() if name != "LOFO" for m in split.values()]
 print("  PI", pis)
 sys.exit(0 if pis and all(p > 0 for p in pis) else 1)
 PY
@@ -120,18 +133,30 @@ other pull_effect_categories results.json -- --set trials=3 --set runs=4
 other multi_model results_oriented.json results_canonical.json -- --set runs=4 \
   --set learn_oriented.tool_runs=5 --set learn_canonical.tool_runs=5
 
-# The main experiment on perceived models (pose estimation; reconstruction from five views)
-# instead of the simulator's, with smaller learning settings; the drags are the same.
-for m in estimated reconstructed; do
+# The main experiment on other models, with smaller learning settings: the simulator's own, and
+# the reconstruction from five views. Each aims its drags with its own tooltip: the true one
+# (aim error 0), or the perceived one (errors of millimetres, so other effects).
+for m in truth reconstructed; do
   other "drag_affordances:models_$m" results.json -- --set models=$m --set runs=4 --set epochs=20
-  if cmp -s "$RUN/drag_trials.csv" "$TMP/models_$m/drag_trials.csv"; then
-    ok "models=$m: the same drag trials"; else bad "models=$m: drag trials differ"; fi
+  if python3 - "$TMP/models_$m/drag_trials.csv" "$m" <<'PY'; then ok "models=$m: drags aimed with its tooltip"; else bad "models=$m: aim errors"; fi
+import csv, statistics, sys
+rows = list(csv.DictReader(open(sys.argv[1])))
+err = [float(r["aim_error_mm"]) for r in rows]
+assert len(rows) == 4800, len(rows)
+if sys.argv[2] == "truth":
+    assert max(err) == 0, max(err)
+else:
+    med = statistics.median(err)
+    print(f"  median aim error {med:.1f} mm")
+    assert 0 < med < 15, med
+PY
 done
 
-# From views to the action the robot would choose, with the run's saved BALAN model: 5 tools x
-# 3 grasps recognised among the 50 (or reconstructed), their predicted best drags executed. The
-# model was trained on the simulator's exact models, so only the true-model chain must reach
-# the truly best effect; the perceived chain's figure is reported (docs/incorporation.md).
+# From views to the action the robot would choose, with the run's saved BALAN model (trained on
+# perceived models): 5 tools x 3 grasps recognised among the 50 (or reconstructed), their
+# predicted best drags executed. The perceived chain, the robot's own loop, must reach 90 % of
+# the truly best effect; the same model fed the simulator's exact models (features it was not
+# trained on) 80 % (docs/incorporation.md has both over all 150 tool-poses).
 PP="$TMP/perceive"
 if "$AF" run graphs/incorporation/perceive_and_predict.yaml --set model="$RUN/models/BALAN" \
     --set 'tools=[rake2, hoe3, hook5, shovel1, stick4]' --out "$PP" --quiet >"$TMP/log" 2>&1; then
@@ -157,8 +182,9 @@ check("every tool-pose recognised or reconstructed",
 t, p = j["true_model"], j["perceived"]
 print(f"  effect of the truly best: true model {t['effect_of_best_pct']:.1f} %, perceived "
       f"{p['effect_of_best_pct']:.1f} %")
-check("true model chain reaches >= 90 % of the best effect", t["effect_of_best_pct"] >= 90)
-check("perceived chain reported", p["tool_poses"] == 15 and p["predicted"] == 15)
+check("perceived chain reaches >= 90 % of the best effect", p["effect_of_best_pct"] >= 90)
+check("true-model chain reaches >= 80 % of the best effect", t["effect_of_best_pct"] >= 80)
+check("perceived chain over every tool-pose", p["tool_poses"] == 15 and p["predicted"] == 15)
 sys.exit(1 if bad else 0)
 PY
 

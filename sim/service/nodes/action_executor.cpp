@@ -21,8 +21,13 @@ learning::ActionExecutor dds_executor(const AffordanceDataset& ds) {
   std::shared_ptr<SimClient> client = SimClient::create(sim::RemoteOptions{}, &s);
   if (!client) throw std::runtime_error("executor sim_dds: " + s.message());
   return [client, action](const learning::ActionRequest& req) {
-    const sim::ActionResult r = client->wait(client->submit(sim::RemoteAction{
-        req.pose.tool, {req.pose.phi_deg, req.pose.delta_cm}, action, req.action_value, req.seed}));
+    const sim::ActionResult r =
+        client->wait(client->submit(sim::RemoteAction{req.pose.tool,
+                                                      {req.pose.phi_deg, req.pose.delta_cm},
+                                                      action,
+                                                      req.action_value,
+                                                      req.seed,
+                                                      std::nullopt}));
     return r.feasible ? r.effect_m : 0.0;
   };
 }

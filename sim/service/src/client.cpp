@@ -176,9 +176,16 @@ struct SimClient::Impl {
     r.tool(fp.empty() ? p.action.tool : p.action.tool + "#" + fp);
     r.phi_deg(p.action.grasp.phi_deg);
     r.delta_cm(p.action.grasp.delta_cm);
+    r.tilt_deg(p.action.grasp.tilt_deg);
     r.action(p.action.action);
     r.param(p.action.value);
     r.seed(p.action.seed);
+    r.aim(p.action.aim_tooltip_hand.has_value());
+    if (p.action.aim_tooltip_hand) {
+      r.aim_x_m(p.action.aim_tooltip_hand->x());
+      r.aim_y_m(p.action.aim_tooltip_hand->y());
+      r.aim_z_m(p.action.aim_tooltip_hand->z());
+    }
     return r;
   }
 

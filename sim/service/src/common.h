@@ -123,6 +123,12 @@ inline std::string check_request(const msg::ActionRequest& r) {
     return "phi_deg outside -180..180";
   if (!std::isfinite(r.delta_cm()) || std::abs(r.delta_cm()) > 10)
     return "delta_cm outside -10..10";
+  if (!std::isfinite(r.tilt_deg()) || std::abs(r.tilt_deg()) > 90)
+    return "tilt_deg outside -90..90";
+  if (r.aim() &&
+      (!std::isfinite(r.aim_x_m()) || !std::isfinite(r.aim_y_m()) || !std::isfinite(r.aim_z_m()) ||
+       std::abs(r.aim_x_m()) > 1 || std::abs(r.aim_y_m()) > 1 || std::abs(r.aim_z_m()) > 1))
+    return "aim tooltip not finite or more than 1 m from the hand";
   if (!std::isfinite(r.param()) || std::abs(r.param()) > 1e6) return "param is not finite";
   if (r.action() == "pull" && std::abs(r.param()) > 20) return "pull alpha_cm outside -20..20";
   return "";

@@ -67,10 +67,13 @@ struct SimServer::Impl {
                 mine + ") is not the client's (" + spec.substr(hash + 1) +
                 "): start the server with --tools and the client's tool files");
         }
-        const sim::Grasp g{req.phi_deg(), req.delta_cm()};
+        const sim::Grasp g{req.phi_deg(), req.delta_cm(), req.tilt_deg()};
+        sim::WorldConfig cfg;
+        if (req.aim())
+          cfg.aim_tooltip_hand = Eigen::Vector3d(req.aim_x_m(), req.aim_y_m(), req.aim_z_m());
         const sim::ActionResult r = req.action() == "drag"
-                                        ? sim::drag(*tool, g, req.param(), req.seed())
-                                        : sim::pull(*tool, g, req.param(), req.seed());
+                                        ? sim::drag(*tool, g, req.param(), req.seed(), cfg)
+                                        : sim::pull(*tool, g, req.param(), req.seed(), cfg);
         res.feasible(r.feasible);
         res.reason(r.reason);
         res.effect_m(r.effect_m);

@@ -4,12 +4,14 @@
 // the in-process gather.
 #include <fastdds/rtps/common/SerializedPayload.h>
 #include <gtest/gtest.h>
+
 #include <unistd.h>
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/publisher/DataWriter.hpp>
 #include <fastdds/dds/publisher/Publisher.hpp>
 #include <fastdds/dds/publisher/qos/DataWriterQos.hpp>
 #include <fastdds/dds/topic/TopicDataType.hpp>
+#include <optional>
 
 #include <sys/wait.h>
 #include <chrono>
@@ -80,10 +82,12 @@ TEST(SimService, AnswersAreTheInProcessSimulatorsBitForBit) {
   ASSERT_TRUE(server && client);
   std::vector<sim::RemoteAction> actions;
   for (int k = 0; k < 8; ++k)
-    actions.push_back({"rake2", {0, 0}, "drag", 45.0 * k, 100u + static_cast<uint64_t>(k)});
-  actions.push_back({"hook3", {90, 1}, "pull", 2.0, 7});
-  actions.push_back({"stick0", {-90, 0}, "pull", -3.0, 8});
-  actions.push_back({"hoe1", {0, 0}, "drag", 90.0, 9});  // reach/feasibility as in-process
+    actions.push_back(
+        {"rake2", {0, 0}, "drag", 45.0 * k, 100u + static_cast<uint64_t>(k), std::nullopt});
+  actions.push_back({"hook3", {90, 1}, "pull", 2.0, 7, std::nullopt});
+  actions.push_back({"stick0", {-90, 0}, "pull", -3.0, 8, std::nullopt});
+  actions.push_back(
+      {"hoe1", {0, 0}, "drag", 90.0, 9, std::nullopt});  // reach/feasibility as in-process
   std::vector<uint64_t> tickets;
   for (const auto& a : actions) tickets.push_back(client->submit(a));
   for (size_t i = 0; i < actions.size(); ++i) {
@@ -109,10 +113,10 @@ TEST(SimService, BadRequestsGiveErrorsAndTheServerGoesOn) {
   auto server = start_server(domain, "test-b");
   auto client = start_client(domain);
   ASSERT_TRUE(server && client);
-  const uint64_t unknown = client->submit({"no_such_tool", {0, 0}, "drag", 0, 1});
-  const uint64_t push = client->submit({"rake0", {0, 0}, "push", 0, 1});
-  const uint64_t nan = client->submit({"rake0", {0, 0}, "drag", std::nan(""), 1});
-  const uint64_t good = client->submit({"rake0", {0, 0}, "drag", 270, 1});
+  const uint64_t unknown = client->submit({"no_such_tool", {0, 0}, "drag", 0, 1, std::nullopt});
+  const uint64_t push = client->submit({"rake0", {0, 0}, "push", 0, 1, std::nullopt});
+  const uint64_t nan = client->submit({"rake0", {0, 0}, "drag", std::nan(""), 1, std::nullopt});
+  const uint64_t good = client->submit({"rake0", {0, 0}, "drag", 270, 1, std::nullopt});
   try {
     client->wait(unknown);
     ADD_FAILURE() << "an unknown tool gave a result";
@@ -130,7 +134,7 @@ TEST(SimService, NoServerFailsAfterTheWait) {
   auto client = start_client(63, 1.0);
   ASSERT_TRUE(client);
   const auto t0 = Clock::now();
-  const uint64_t t = client->submit({"rake0", {0, 0}, "drag", 0, 1});
+  const uint64_t t = client->submit({"rake0", {0, 0}, "drag", 0, 1, std::nullopt});
   try {
     client->wait(t);
     ADD_FAILURE() << "a result without any server";
@@ -150,8 +154,8 @@ TEST(SimService, TwoClientsDropEachOthersAnswers) {
   ASSERT_TRUE(server && a && b);
   std::vector<uint64_t> ta, tb;
   for (int k = 0; k < 6; ++k) {
-    ta.push_back(a->submit({"hoe2", {0, 0}, "drag", 45.0 * k, 1}));
-    tb.push_back(b->submit({"hoe2", {0, 0}, "drag", 45.0 * k, 2}));
+    ta.push_back(a->submit({"hoe2", {0, 0}, "drag", 45.0 * k, 1, std::nullopt}));
+    tb.push_back(b->submit({"hoe2", {0, 0}, "drag", 45.0 * k, 2, std::nullopt}));
   }
   for (int k = 0; k < 6; ++k) {
     const auto tool = sim::find_tool("hoe2");
@@ -240,7 +244,7 @@ TEST(SimService, MalformedRequestsAreDroppedAndCounted) {
   // ... and the server still answers.
   auto client = start_client(domain);
   ASSERT_TRUE(client);
-  expect_same(client->wait(client->submit({"rake0", {0, 0}, "drag", 180, 3})),
+  expect_same(client->wait(client->submit({"rake0", {0, 0}, "drag", 180, 3, std::nullopt})),
               sim::drag(*sim::find_tool("rake0"), {0, 0}, 180, 3));
   raw->publisher()->delete_datawriter(w);
 }

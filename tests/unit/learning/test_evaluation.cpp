@@ -118,6 +118,34 @@ TEST(Splits, LeaveOneToolOutHoldsOutEveryGraspOfATool) {
                std::invalid_argument);
 }
 
+TEST(Splits, LeaveOneFamilyOutHoldsOutEveryToolOfAFamily) {
+  const auto trials = grid_trials(5, 3, 2);  // tools 0, 2, 4 are rakes; 1, 3 hooks
+  const std::vector<Split> splits = make_splits(trials, SplitKind::kLeaveOneFamilyOut, 0, 4, 1);
+  ASSERT_EQ(splits.size(), 2u);
+  EXPECT_EQ(splits[0].label, "hook");
+  EXPECT_EQ(splits[1].label, "rake");
+  EXPECT_EQ(splits[0].test.size(), 2u * 3 * 2);
+  EXPECT_EQ(splits[1].test.size(), 3u * 3 * 2);
+  for (const Split& s : splits) {
+    EXPECT_EQ(s.train.size() + s.test.size(), trials.size());
+    for (size_t i : s.test) EXPECT_EQ(trials[i].family, s.label);
+    for (size_t i : s.train) EXPECT_NE(trials[i].family, s.label);
+  }
+  // `runs` does not thin the families out: every family is held out.
+  EXPECT_EQ(make_splits(trials, SplitKind::kLeaveOneFamilyOut, 1, 4, 1).size(), 2u);
+  SplitKind k;
+  ASSERT_TRUE(parse_split("LOFO", k));
+  EXPECT_EQ(k, SplitKind::kLeaveOneFamilyOut);
+  EXPECT_STREQ(split_name(k), "LOFO");
+  try {
+    make_splits(grid_trials(1, 3, 4), SplitKind::kLeaveOneFamilyOut, 0, 4, 1);
+    FAIL() << "one family must be rejected";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("only one family ('rake')"), std::string::npos)
+        << e.what();
+  }
+}
+
 TEST(ActionSelection, ReplayExecutorAnswersWithRecordedEffects) {
   SyntheticDatasetOptions o;
   o.families = 2;

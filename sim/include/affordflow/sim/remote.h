@@ -8,6 +8,7 @@
 #include <map>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -24,6 +25,7 @@ struct RemoteAction {
   std::string action;  ///< drag (value: theta_deg) or pull (value: alpha_cm)
   double value = 0;
   uint64_t seed = 0;
+  std::optional<Eigen::Vector3d> aim_tooltip_hand;  ///< WorldConfig::aim_tooltip_hand
 };
 
 struct RemoteOptions {

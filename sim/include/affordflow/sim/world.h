@@ -6,6 +6,7 @@
 
 #include <Eigen/Core>
 #include <cstdint>
+#include <optional>
 #include <string>
 
 #include "affordflow/sim/grasp.h"
@@ -32,6 +33,10 @@ struct WorldConfig {
   double lift = 0.08;        ///< hand lifted this much before and after the action
   double dt = 0.004;         ///< physics step, seconds
   double reach = 0.70;       ///< hand must stay within this planar distance of the torso
+  /// The tooltip the robot aims, in the hand frame of the grasp, as it perceives it (e.g. from
+  /// pose estimation): actions place and move this point, as a robot's kinematic chain extended
+  /// by the estimated tooltip would, while the true tool does the physics. Unset: the true one.
+  std::optional<Eigen::Vector3d> aim_tooltip_hand;
 };
 
 /// How the hand holds tools during actions: hand +X -> robot +X (towards the robot), hand +Y ->
