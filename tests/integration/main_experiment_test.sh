@@ -6,7 +6,7 @@
 # and OCCUP above the thesis's best preset (RAND PI > 47 %, 1OUT PI > 36 %); EGI, whose
 # normals-only histograms vary more between the trials of a tool-pose than between tool-poses on
 # perceived models (docs/experiments.md), RAND PI > 25 %, 1OUT PI > 20 %; LOFO reported for every
-# preset; action selection S > 81 %, G > 57 %. `affordflow learn` on the exported dataset
+# preset; action selection S > 81 %, G > 57 %. `affordflow learn` on an exported dataset
 # reproduces every metric; a dataset without a column is a clear error.
 # Usage: main_experiment_test.sh path/to/affordflow   (run from the project root)
 set -u
@@ -68,25 +68,6 @@ if set(a["per_family"]) != {"hoe", "hook", "rake", "shovel", "stick"}:
     print("FAIL per_family:", sorted(a["per_family"])); bad += 1
 sys.exit(1 if bad else 0)
 PY
-
-# The exported dataset reproduces every metric through the CLI (same settings as the graph).
-if "$AF" learn --dataset "$RUN/dataset" --features BALAN,EGI,OCCUP --split RAND,1OUT,LOFO \
-    --executor sim --json --no-timing --save-model "$TMP/models" \
-    >"$TMP/cli.json" 2>"$TMP/err"; then
-  if diff -r "$RUN/models" "$TMP/models" >/dev/null; then ok "learn --save-model writes the graph's models"; else
-    bad "learn --save-model writes the graph's models"; diff -r "$RUN/models" "$TMP/models" | head; fi
-  if python3 - "$RUN/results.json" "$TMP/cli.json" <<'PY'; then ok "learn reproduces the experiment"; else bad "learn reproduces the experiment"; fi
-import json, sys
-a = json.load(open(sys.argv[1])); b = json.load(open(sys.argv[2]))
-a.pop("timing_s", None); b.pop("timing_s", None)
-if a != b:
-    for k in a:
-        if a.get(k) != b.get(k): print("differs:", k)
-    sys.exit(1)
-PY
-else
-  bad "learn on the exported dataset"; cat "$TMP/err"
-fi
 
 # The saved model predicts every trial of the dataset it was trained on.
 if "$AF" predict --model "$RUN/models/BALAN" --features "$RUN/dataset/trials.csv" --json \
@@ -151,6 +132,27 @@ else:
     assert 0 < med < 15, med
 PY
 done
+
+# An exported dataset reproduces every metric through the CLI (same settings as the graph that
+# exported it: the models=truth run above, whose learning is short).
+TR="$TMP/models_truth"
+if "$AF" learn --dataset "$TR/dataset" --features BALAN,EGI,OCCUP --split RAND,1OUT,LOFO \
+    --runs 4 --epochs 20 --executor sim --json --no-timing --save-model "$TMP/models" \
+    >"$TMP/cli.json" 2>"$TMP/err"; then
+  if diff -r "$TR/models" "$TMP/models" >/dev/null; then ok "learn --save-model writes the graph's models"; else
+    bad "learn --save-model writes the graph's models"; diff -r "$TR/models" "$TMP/models" | head; fi
+  if python3 - "$TR/results.json" "$TMP/cli.json" <<'PY'; then ok "learn reproduces the experiment"; else bad "learn reproduces the experiment"; fi
+import json, sys
+a = json.load(open(sys.argv[1])); b = json.load(open(sys.argv[2]))
+a.pop("timing_s", None); b.pop("timing_s", None)
+if a != b:
+    for k in a:
+        if a.get(k) != b.get(k): print("differs:", k)
+    sys.exit(1)
+PY
+else
+  bad "learn on the exported dataset"; cat "$TMP/err"
+fi
 
 # From views to the action the robot would choose, with the run's saved BALAN model (trained on
 # perceived models): 5 tools x 3 grasps recognised among the 50 (or reconstructed), their
