@@ -2,7 +2,8 @@ name: drag_affordances
 description: >
   The thesis's main experiment (thesis 6.4) end to end in simulation, with perception in the
   loop by default: 50 tools x 3 grasps x 4 trials x 8 drag directions gathered in the ODE
-  simulator, each drag aimed with the tooltip the robot estimates; OMS-EGI of each trial's view
+  simulator, each drag aimed with the tooltip the robot estimates and its effect measured from
+  the head camera's views of the object before and after; OMS-EGI of each trial's view
   of the oriented model the robot perceives (the known canonical model posed by pose estimation
   from a simulated depth view, turned slightly per trial as each trial perceives the tool anew)
   in the three presets (BALAN, EGI, OCCUP), with 30 augmented vectors per tool-pose and preset
@@ -22,6 +23,7 @@ params:
   samples: {default: 30, doc: augmented OMS-EGI vectors per tool-pose and preset}
   observation_deg: {default: 3.0, doc: "per-trial observation noise: each trial's features are of the oriented model rotated by up to this many degrees about each hand axis (0 = one feature vector per tool-pose)"}
   augmentation: {default: true, doc: "train the tool-pose SOM on the augmented vectors too (the thesis's setting; it helps on perceived models and lowers every figure on the simulator's exact ones, see docs/experiments.md)"}
+  effect: {default: seen_effect_m, doc: "the effect the dataset learns from: seen_effect_m (the object's displacement as the head camera's depth views before and after each drag show it, what the robot perceives) or effect_m (the simulator's true displacement); drag_trials.csv has both and effect_error_mm between them"}
   threads: {default: 0, doc: "learning threads (0 = all cores)"}
   models: {default: estimated, doc: "the oriented models the features are computed on and the tooltip the drags aim: estimated (pose estimation of the known canonical model from simulated depth views, what the robot perceives), reconstructed (merged from five depth views, no model of the tool) or truth (the simulator's exact model and tooltip); see graphs/experiments/models/"}
 include:
@@ -32,7 +34,7 @@ nodes:
     params: {phis: [-90, 0, 90], library: "${tools}", thesis_dir: "${thesis_tools}", tilt: "${tilt}"}
   drag:
     type: sim_action_trials
-    params: {action: drag, trials: "${trials}", seed: "${seed}", executor: "${executor}"}
+    params: {action: drag, trials: "${trials}", seed: "${seed}", executor: "${executor}", observe: true}
   trials_table:
     type: csv_sink
     params: {path: drag_trials.csv}
@@ -56,6 +58,7 @@ nodes:
     params: {preset: OCCUP, samples: "${samples}", seed: "${seed}"}
   dataset:
     type: assemble_dataset
+    params: {effect_column: "${effect}"}
   save:
     type: dataset_sink
     params: {path: dataset}
@@ -75,11 +78,13 @@ nodes:
       report: .
       models: models
       title: "Drag affordances of 50 simulated tools (thesis 6.4)"
+      setup: ["tools=${tools}", "models=${models}", "effect=${effect}", "tilt=${tilt}", "observation_deg=${observation_deg}"]
 edges:
   - {from: poses.pose, to: model.pose}
   - {from: poses.oriented, to: model.truth}
   - {from: poses.pose, to: drag.pose}
   - {from: model.tooltip, to: drag.aim}
+  - {from: model.tooltip, to: dataset.aim}
   - {from: drag.trials, to: trials_table.record}
   - {from: model.oriented, to: balan.cloud}
   - {from: model.oriented, to: egi.cloud}

@@ -18,7 +18,7 @@ params:
   phis: {default: [-90, 0, 90], doc: "grasp orientations, degrees"}
   trials: {default: 4, doc: drags per tool-pose and action}
   seed: {default: 2, doc: "seed of the depth noise and the executed drags (the main experiment gathers with 1)"}
-  training_views: {default: 24, doc: rendered training views per known tool}
+  training_views: {default: 64, doc: rendered training views per known tool}
 nodes:
   poses: {type: sim_tool_poses, params: {tools: "${tools}", phis: "${phis}"}}
   camera: {type: sim_camera_views, params: {views: [0, 1, 2, 3, 4], seed: "${seed}"}}

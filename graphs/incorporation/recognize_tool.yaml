@@ -17,7 +17,7 @@ params:
     default: [rake0, rake1, rake2, rake3, rake4, rake5, rake6, rake7, rake8, rake9, hoe0, hoe1, hoe2, hoe3, hoe4, hoe5, hoe6, hoe7, hoe8, hoe9, hook0, hook1, hook2, hook3, hook4, hook5, hook6, hook7, hook8, hook9, shovel0, shovel1, shovel2, shovel3, shovel4, shovel5, shovel6, shovel7, shovel8, shovel9, stick0, stick1, stick2, stick3, stick4, stick5, stick6, stick7, stick8, stick9, flat_top0, flat_top1, flat_top2, flat_top3, flat_top4, star0, star1, star2, star3, star4]
     doc: the tools shown to the camera (known or not)
   known: {default: [], doc: "the known tools; empty = the 50 of the default library"}
-  training_views: {default: 24, doc: rendered training views per known tool}
+  training_views: {default: 64, doc: rendered training views per known tool}
   views: {default: [0], doc: "exploration views the one view of each case is drawn from (0..3)"}
 nodes:
   poses:

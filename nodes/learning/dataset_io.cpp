@@ -184,7 +184,8 @@ DatasetReadResult failure(std::string error) {
   return r;
 }
 
-std::string read_meta(const std::string& path, std::string& action, std::vector<double>& values) {
+std::string read_meta(const std::string& path, std::string& action, std::vector<double>& values,
+                      AffordanceDataset::AimMap& aims) {
   std::ifstream in(path, std::ios::binary);
   if (!in) return path + ": cannot open the file for reading";
   const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
@@ -211,9 +212,29 @@ std::string read_meta(const std::string& path, std::string& action, std::vector<
       if (!item.value().is_string() || item.value().get<std::string>() != "m") {
         return path + ": 'effect_unit' must be \"m\" (effects are stored in metres)";
       }
+    } else if (key == "aims") {
+      const char* what =
+          ": 'aims' must be an array of {tool, phi_deg, delta_cm, tooltip_m: [x, y, z]} with a "
+          "finite tooltip within 1 m of the hand";
+      if (!item.value().is_array()) return path + what;
+      for (const auto& a : item.value()) {
+        if (!a.is_object() || !a.contains("tool") || !a["tool"].is_string() ||
+            !a.contains("phi_deg") || !a["phi_deg"].is_number() || !a.contains("delta_cm") ||
+            !a["delta_cm"].is_number() || !a.contains("tooltip_m") || !a["tooltip_m"].is_array() ||
+            a["tooltip_m"].size() != 3)
+          return path + what;
+        Eigen::Vector3d tip;
+        for (int k = 0; k < 3; ++k) {
+          if (!a["tooltip_m"][k].is_number()) return path + what;
+          tip[k] = a["tooltip_m"][k].get<double>();
+        }
+        if (!tip.allFinite() || tip.norm() > 1.0) return path + what;
+        aims[{a["tool"].get<std::string>(), a["phi_deg"].get<double>(),
+              a["delta_cm"].get<double>()}] = tip;
+      }
     } else if (key != "columns" && key != "description") {
       return path + ": unknown key '" + key +
-             "' (known: action, action_values, effect_unit, columns, description)";
+             "' (known: action, action_values, effect_unit, aims, columns, description)";
     }
   }
   return "";
@@ -397,17 +418,22 @@ DatasetReadResult read_dataset(const std::string& path) {
   }
   std::string action;
   std::vector<double> values;
+  AffordanceDataset::AimMap aims;
   const std::string meta = (dir / "dataset.json").string();
   if (fs::exists(meta)) {
-    if (std::string e = read_meta(meta, action, values); !e.empty()) return failure(e);
+    if (std::string e = read_meta(meta, action, values, aims); !e.empty()) return failure(e);
   }
   const TableReadResult trials = read_csv_file(trials_path);
   const std::string aug_path = (dir / "augmented.csv").string();
+  DatasetReadResult r;
   if (fs::exists(aug_path)) {
     const TableReadResult aug = read_csv_file(aug_path);
-    return dataset_from_tables(trials, &aug, trials_path, aug_path, action, values);
+    r = dataset_from_tables(trials, &aug, trials_path, aug_path, action, values);
+  } else {
+    r = dataset_from_tables(trials, nullptr, trials_path, "", action, values);
   }
-  return dataset_from_tables(trials, nullptr, trials_path, "", action, values);
+  if (r.error.empty()) r.dataset.aims = std::move(aims);
+  return r;
 }
 
 std::string check_dataset(const AffordanceDataset& ds) {
@@ -471,6 +497,15 @@ std::string write_dataset(const AffordanceDataset& ds, const std::string& dir) {
   meta["action"] = ds.action;
   meta["action_values"] = ds.action_values;
   meta["effect_unit"] = "m";
+  if (!ds.aims.empty()) {
+    nlohmann::ordered_json aims = nlohmann::ordered_json::array();
+    for (const auto& [key, tip] : ds.aims)
+      aims.push_back({{"tool", std::get<0>(key)},
+                      {"phi_deg", std::get<1>(key)},
+                      {"delta_cm", std::get<2>(key)},
+                      {"tooltip_m", {tip.x(), tip.y(), tip.z()}}});
+    meta["aims"] = std::move(aims);
+  }
   meta["description"] =
       "trials.csv: tool, family, phi (deg), delta (cm), trial, eff_0..eff_K-1 (m, one per "
       "action value), feature presets P_0..P_S-1";

@@ -53,6 +53,8 @@ const char* split_name(SplitKind kind) {
       return "1OUT";
     case SplitKind::kLeaveOneFamilyOut:
       return "LOFO";
+    case SplitKind::kLeaveOnePoseOut:
+      return "LOPO";
   }
   return "?";
 }
@@ -68,6 +70,10 @@ bool parse_split(const std::string& text, SplitKind& out) {
   }
   if (text == "LOFO" || text == "lofo") {
     out = SplitKind::kLeaveOneFamilyOut;
+    return true;
+  }
+  if (text == "LOPO" || text == "lopo") {
+    out = SplitKind::kLeaveOnePoseOut;
     return true;
   }
   return false;
@@ -91,6 +97,22 @@ std::vector<Split> make_splits(const std::vector<TrialInfo>& trials, SplitKind k
       Split s;
       s.label = family;
       for (size_t i = 0; i < n; ++i) (trials[i].family == family ? s.test : s.train).push_back(i);
+      out.push_back(std::move(s));
+    }
+    return out;
+  }
+  if (kind == SplitKind::kLeaveOnePoseOut) {
+    std::set<std::string> keys;
+    for (const auto& t : trials) keys.insert(tool_pose_key(t));
+    if (keys.size() < 2)
+      throw std::invalid_argument(
+          "split LOPO leaves one tool-pose out for testing, but the "
+          "dataset has only one tool-pose: LOPO needs at least 2");
+    for (const std::string& key : keys) {
+      Split s;
+      s.label = key;
+      for (size_t i = 0; i < n; ++i)
+        (tool_pose_key(trials[i]) == key ? s.test : s.train).push_back(i);
       out.push_back(std::move(s));
     }
     return out;
@@ -234,6 +256,7 @@ ActionSelectionScore score_action_selection(const std::vector<ActionOutcome>& ou
   ActionSelectionScore s;
   for (const auto& o : outcomes) {
     ++s.trials;
+    if (o.effect > kGoalEffectM) ++s.goals;  // false for NaN (not executable)
     if (o.effect > o.threshold) {
       ++s.successes;
     } else {
@@ -243,6 +266,7 @@ ActionSelectionScore score_action_selection(const std::vector<ActionOutcome>& ou
   if (s.trials > 0) {
     s.s_pct = 100.0 * s.successes / s.trials;
     s.g_pct = 100.0 * (s.successes - s.failures * unsuccessful_options) / s.trials;
+    s.goal_pct = 100.0 * s.goals / s.trials;
   }
   return s;
 }

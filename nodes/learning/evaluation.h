@@ -29,8 +29,9 @@ enum class SplitKind {
   kRandom,             ///< RAND: k-fold over trials, stratified by tool-pose, repeated
   kLeaveOneToolOut,    ///< 1OUT: all trials of one tool (all its grasps) for testing
   kLeaveOneFamilyOut,  ///< LOFO: all trials of every tool of one family for testing
+  kLeaveOnePoseOut,    ///< LOPO: all trials of one tool-pose for testing (the thesis's 6.2 LOO)
 };
-const char* split_name(SplitKind kind);  ///< "RAND", "1OUT", "LOFO"
+const char* split_name(SplitKind kind);  ///< "RAND", "1OUT", "LOFO", "LOPO"
 bool parse_split(const std::string& text, SplitKind& out);
 
 struct Split {
@@ -78,8 +79,10 @@ struct ActionSelectionScore {
   int trials = 0;
   int successes = 0;
   int failures = 0;
-  double s_pct = 0.0;  ///< S = 100 successes / trials
-  double g_pct = 0.0;  ///< G = 100 (successes - failures * unsuccessful_options) / trials
+  double s_pct = 0.0;     ///< S = 100 successes / trials
+  double g_pct = 0.0;     ///< G = 100 (successes - failures * unsuccessful_options) / trials
+  int goals = 0;          ///< executions that moved the object more than the goal distance
+  double goal_pct = 0.0;  ///< the thesis's goal accuracy (6.2): 100 goals / trials
 };
 
 struct ActionOutcome {
@@ -88,7 +91,11 @@ struct ActionOutcome {
   double threshold = 0.0;  ///< the tool-pose's baseline: median of its recorded effects
 };
 
-/// Success = effect > threshold (thesis 6.4.3.d); unsuccessful_options = 1 (below the baseline).
+/// The goal of the thesis's goal accuracy (6.2): the object moved more than 5 cm.
+constexpr double kGoalEffectM = 0.05;
+
+/// Success = effect > threshold (thesis 6.4.3.d); unsuccessful_options = 1 (below the baseline);
+/// goals: effect > kGoalEffectM.
 ActionSelectionScore score_action_selection(const std::vector<ActionOutcome>& outcomes,
                                             int unsuccessful_options = 1);
 /// The same per family, in family-name order.

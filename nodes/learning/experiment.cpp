@@ -198,10 +198,10 @@ SplitMetrics aggregate(std::vector<RunMetrics> runs) {
   return m;
 }
 
-/// Split names in the thesis's order: RAND, then 1OUT; then LOFO.
+/// Split names in the thesis's order: RAND, then 1OUT; then LOFO and LOPO.
 std::vector<std::string> split_order(const ExperimentResults& r) {
   std::vector<std::string> out;
-  for (const char* name : {"RAND", "1OUT", "LOFO"}) {
+  for (const char* name : {"RAND", "1OUT", "LOFO", "LOPO"}) {
     if (r.splits.count(name)) out.push_back(name);
   }
   return out;
@@ -569,16 +569,20 @@ std::string results_json(const ExperimentResults& r, bool include_timing) {
     aj["G_pct"] = a.total.g_pct;
     aj["S_bl_pct"] = a.baseline.s_pct;
     aj["G_bl_pct"] = a.baseline.g_pct;
+    aj["goal_pct"] = a.total.goal_pct;
+    aj["goal_bl_pct"] = a.baseline.goal_pct;
     aj["trials"] = a.total.trials;
     aj["executions_per_pose"] = a.executions_per_pose;
     aj["executor"] = a.executor;
     Json pf = Json::object();
     for (const auto& [family, s] : a.per_family) {
       const auto bl = a.per_family_baseline.find(family);
-      Json fj{{"S_pct", s.s_pct}, {"G_pct", s.g_pct}, {"trials", s.trials}};
+      Json fj{
+          {"S_pct", s.s_pct}, {"G_pct", s.g_pct}, {"goal_pct", s.goal_pct}, {"trials", s.trials}};
       if (bl != a.per_family_baseline.end()) {
         fj["S_bl_pct"] = bl->second.s_pct;
         fj["G_bl_pct"] = bl->second.g_pct;
+        fj["goal_bl_pct"] = bl->second.goal_pct;
       }
       pf[family] = std::move(fj);
     }

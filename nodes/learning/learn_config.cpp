@@ -16,7 +16,8 @@ std::vector<std::string> LearnConfig::default_split_names() {
 std::string LearnConfig::validate() const {
   for (const auto& s : splits) {
     SplitKind k;
-    if (!parse_split(s, k)) return "splits: unknown split '" + s + "' (known: RAND, 1OUT, LOFO)";
+    if (!parse_split(s, k))
+      return "splits: unknown split '" + s + "' (known: RAND, 1OUT, LOFO, LOPO)";
   }
   if (!find_action_executor(executor)) {
     std::string known;

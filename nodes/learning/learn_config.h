@@ -39,7 +39,8 @@ struct LearnConfig {
     v("features", features, "feature presets to evaluate (column prefixes, e.g. BALAN, EGI, OCCUP)",
       non_empty());
     v("splits", splits,
-      "RAND (k-fold over trials), 1OUT (leave one tool out), LOFO (leave one family out)",
+      "RAND (k-fold over trials), 1OUT (leave one tool out), LOFO (leave one family out), LOPO "
+      "(leave one tool-pose out, the thesis's 6.2 LOO)",
       non_empty());
     v("runs", runs, "RAND splits (partition / fold pairs; the thesis: 50)", at_least(1));
     v("folds", folds, "RAND folds", range(2, 100));

@@ -211,10 +211,14 @@ struct LearnParams : LearnConfig {
   std::string report;
   std::string title;
   std::string models;
+  std::vector<std::string> setup;
 
   template <class V>
   void visit(V& v) {
     LearnConfig::visit(v);
+    v("setup", setup,
+      "the run's set-up as key=value entries (tools, models, effect, tilt, observation_deg), "
+      "listed in report.md and read by its comparison with the thesis's set-up");
     v("results", results, "results JSON file (relative to the run directory); empty = none");
     v("report", report,
       "directory for report.md and the pictures (relative to the run directory, '.' = the run "
@@ -335,7 +339,24 @@ class LearnAffordances : public Node {
           (std::find(o.splits.begin(), o.splits.end(), SplitKind::kLeaveOneFamilyOut) !=
                    o.splits.end()
                ? std::string("; LOFO: every family held out in turn")
+               : std::string()) +
+          (std::find(o.splits.begin(), o.splits.end(), SplitKind::kLeaveOnePoseOut) !=
+                   o.splits.end()
+               ? std::string("; LOPO: every tool-pose held out in turn")
                : std::string()));
+      for (const std::string& kv : p_.setup) {
+        const size_t eq = kv.find('=');
+        if (eq == std::string::npos || eq == 0)
+          return Status::Error("setup entry '" + kv + "' is not key=value");
+        rc.setup[kv.substr(0, eq)] = kv.substr(eq + 1);
+      }
+      if (!rc.setup.empty()) {
+        std::string line = "set-up:";
+        for (const auto& [k, v] : rc.setup) line += " " + k + " " + v + ",";
+        line.back() = ' ';
+        while (!line.empty() && line.back() == ' ') line.pop_back();
+        rc.settings.push_back(line);
+      }
       rc.settings.push_back("results.json holds every figure of this report");
       SomGrnnModel model;
       const std::string preset = o.action_features.empty() ? o.features.front() : o.action_features;
@@ -355,7 +376,7 @@ class LearnAffordances : public Node {
     auto metric_columns = std::make_shared<const std::vector<std::string>>(
         std::vector<std::string>{"split", "features", "mae_cm", "mae_bl_cm", "pi_pct", "runs"});
     int64_t ts = 0;
-    for (const char* split : {"RAND", "1OUT", "LOFO"}) {
+    for (const char* split : {"RAND", "1OUT", "LOFO", "LOPO"}) {
       if (!r.splits.count(split)) continue;
       for (const auto& [preset, m] : r.splits.at(split)) {
         auto rec = std::make_shared<Record>();

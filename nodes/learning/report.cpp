@@ -461,7 +461,7 @@ std::string prediction_table(const ExperimentResults& r, bool thesis) {
   s += thesis ? "thesis MAE | thesis MAE_BL | thesis PI (%) | runs |\n"
                 "|---|---|---:|---:|---:|---:|---:|---:|---:|\n"
               : "runs | other (means over runs) |\n|---|---|---:|---:|---:|---:|---|\n";
-  for (const char* split : {"RAND", "1OUT", "LOFO"}) {
+  for (const char* split : {"RAND", "1OUT", "LOFO", "LOPO"}) {
     if (!r.splits.count(split)) continue;
     for (const auto& [preset, m] : r.splits.at(split)) {
       s += std::string("| ") + split + " | " + preset + " | " + num(m.mae_cm) + " ± " +
@@ -483,10 +483,133 @@ std::string prediction_table(const ExperimentResults& r, bool thesis) {
   return s;
 }
 
+/// "+1.5" / "-3.0": a difference in points.
+std::string signed_num(double v, int decimals = 1) {
+  if (!std::isfinite(v)) return "-";
+  return (v > 0 ? "+" : "") + num(v, decimals);
+}
+
+/// The comparison with the thesis that the figures alone do not make: the differences in
+/// points, what they say about the tool set and the simulator (from this run's figures), and
+/// how this run's set-up differs from the thesis's.
+std::string against_thesis(const ExperimentResults& r,
+                           const std::map<std::string, std::string>& setup) {
+  const auto& t = thesis_prediction();
+  if (!r.splits.count("RAND") || !r.splits.count("1OUT")) return "";
+  const auto& rand = r.splits.at("RAND");
+  const auto& out = r.splits.at("1OUT");
+  std::string md =
+      "## Against the thesis\n\nPI in points, ours minus the thesis's, and what "
+      "leaving a tool out costs (RAND PI - 1OUT PI):\n\n"
+      "| features | RAND | 1OUT | RAND - 1OUT, ours | RAND - 1OUT, thesis |\n"
+      "|---|---:|---:|---:|---:|\n";
+  double gap_ours = 0, gap_thesis = 0;
+  int n = 0;
+  for (const auto& [preset, m] : rand) {
+    if (!out.count(preset) || !t.at("RAND").count(preset)) continue;
+    const double o = out.at(preset).pi_pct;
+    const double tr = t.at("RAND").at(preset).pi_pct, to = t.at("1OUT").at(preset).pi_pct;
+    md += "| " + preset + " | " + signed_num(m.pi_pct - tr) + " | " + signed_num(o - to) + " | " +
+          num(m.pi_pct - o, 1) + " | " + num(tr - to, 1) + " |\n";
+    gap_ours += m.pi_pct - o;
+    gap_thesis += tr - to;
+    ++n;
+  }
+  if (n == 0) return "";
+  gap_ours /= n;
+  gap_thesis /= n;
+  md += "\nWhat this run's figures say:\n\n";
+  if (rand.count("BALAN")) {
+    const double bl = rand.at("BALAN").mae_bl_cm, tbl = t.at("RAND").at("BALAN").mae_bl_cm;
+    md += "- **No-learning baseline**: RAND BALAN MAE_BL " + num(bl) + " cm against the thesis's " +
+          num(tbl) + " cm: " +
+          (bl < 0.8 * tbl ? "this run's effects differ less between tool-poses than the thesis's"
+           : bl > 1.25 * tbl
+               ? "this run's effects differ more between tool-poses than the thesis's"
+               : "the effects differ between tool-poses about as much as the thesis's") +
+          "; PI is relative to the baseline, so it compares across that difference.\n";
+  }
+  md += "- **Generalisation to a new tool**: leaving one tool out costs " + num(gap_ours, 1) +
+        " points of PI on average over the presets, against the thesis's " + num(gap_thesis, 1) +
+        (gap_ours < gap_thesis / 3
+             ? ": a held-out tool's siblings in its family predict it almost as well as its own "
+               "trials do (compare the MAEs of RAND and 1OUT above, which PI's baseline "
+               "normalises).\n"
+         : gap_ours > 2 * gap_thesis
+             ? ": a held-out tool is harder to predict here than in the thesis.\n"
+             : ": of the thesis's order.\n");
+  if (r.splits.count("LOFO") && r.splits.at("LOFO").count("BALAN"))
+    md += "- **A family never seen** (LOFO, a split the thesis did not run): BALAN PI " +
+          num(r.splits.at("LOFO").at("BALAN").pi_pct, 1) +
+          " %; near 0 means the features of one family say nothing about another's effects.\n";
+  if (r.action_selection) {
+    std::string above;
+    for (const auto& [family, sc] : r.action_selection->per_family) {
+      auto ts = thesis_selection().find(family);
+      if (ts != thesis_selection().end() && sc.s_pct > ts->second.s_pct + 20)
+        above += (above.empty() ? "" : ", ") + family + " (S " + num(sc.s_pct, 1) + " against " +
+                 num(ts->second.s_pct, 1) + " %)";
+    }
+    if (!above.empty())
+      md += "- **Action selection above the thesis's by more than 20 points**: " + above +
+            ". The thesis put its stick and shovel figures down to contact glitches of the iCub "
+            "simulator; ODE's contacts here have none, so those tools' best drags are found.\n";
+  }
+  auto get = [&](const char* k) {
+    auto it = setup.find(k);
+    return it == setup.end() ? std::string() : it->second;
+  };
+  std::string lines;
+  const std::string tools = get("tools"), models = get("models"), effect = get("effect");
+  if (tools == "thesis")
+    lines +=
+        "- tools: the thesis's own 50 meshes, with its names and families, held as its "
+        "simulator held them (tilt " +
+        (get("tilt").empty() ? std::string("0") : get("tilt")) +
+        " deg; the thesis's drag data used 45).\n";
+  else if (tools == "procedural")
+    lines +=
+        "- tools: the procedural library (50 box tools in the thesis's five families, as "
+        "different within a family as the thesis's tools by their shape descriptors), not "
+        "the thesis's tools; `tools=thesis` runs the thesis's own.\n";
+  if (models == "estimated")
+    lines +=
+        "- features: of the tool's known model posed by pose estimation from simulated "
+        "depth views; the thesis computed them on clouds reconstructed from its stereo "
+        "views, whose normals are noisier.\n";
+  else if (models == "reconstructed")
+    lines +=
+        "- features: of models reconstructed from five simulated depth views, as the "
+        "thesis's were from its stereo views.\n";
+  else if (models == "truth")
+    lines +=
+        "- features: of the simulator's exact models, which the thesis's robot never had; "
+        "the drags aim the true tooltip.\n";
+  if (effect == "seen_effect_m")
+    lines +=
+        "- effects: the object's displacement as the head camera's depth views before and "
+        "after each drag show it (the records hold the true one beside it).\n";
+  else if (effect == "effect_m")
+    lines += "- effects: the simulator's true displacement of the object.\n";
+  if (!get("observation_deg").empty())
+    lines +=
+        "- each trial perceives the tool anew: its features are of the model turned by up "
+        "to " +
+        get("observation_deg") + " deg about each hand axis.\n";
+  lines +=
+      "- the simulator: ODE with a 5 cm cube and the hand's actuation noise, not the iCub "
+      "simulator.\n";
+  md +=
+      "\nHow this run's set-up differs from the thesis's (Mar, 2017, section 6.4; each "
+      "difference is measured in the project's docs/experiments.md):\n\n" +
+      lines + "\n";
+  return md;
+}
+
 std::string selection_table(const ActionSelectionResults& a, bool thesis) {
   std::string s =
-      "| family | S (%) | G (%) | S_BL (%) | G_BL (%) | thesis S (%) | thesis G (%) | executions "
-      "|\n|---|---:|---:|---:|---:|---:|---:|---:|\n";
+      "| family | S (%) | G (%) | S_BL (%) | G_BL (%) | thesis S (%) | thesis G (%) | goal (%) | "
+      "goal_BL (%) | executions |\n|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";
   auto row = [&](const std::string& family, const ActionSelectionScore& sc,
                  const ActionSelectionScore& bl) {
     auto t = thesis_selection().find(family);
@@ -496,7 +619,8 @@ std::string selection_table(const ActionSelectionResults& a, bool thesis) {
          num(sc.s_pct, 1) + (total ? "**" : "") + " | " + (total ? "**" : "") + num(sc.g_pct, 1) +
          (total ? "**" : "") + " | " + num(bl.s_pct, 1) + " | " + num(bl.g_pct, 1) + " | " +
          (has ? num(t->second.s_pct, 1) : "-") + " | " + (has ? num(t->second.g_pct, 1) : "-") +
-         " | " + std::to_string(sc.trials) + " |\n";
+         " | " + num(sc.goal_pct, 1) + " | " + num(bl.goal_pct, 1) + " | " +
+         std::to_string(sc.trials) + " |\n";
   };
   for (const auto& [family, sc] : a.per_family) row(family, sc, a.per_family_baseline.at(family));
   row("total", a.total, a.baseline);
@@ -577,6 +701,9 @@ std::vector<std::string> write_report(const ExperimentResults& r, const Affordan
         (r.splits.count("LOFO") ? std::string("; LOFO: every family held out once (all its "
                                               "tools; the thesis has no such split)")
                                 : std::string()) +
+        (r.splits.count("LOPO") ? std::string("; LOPO: every tool-pose held out once (all its "
+                                              "trials; the thesis's leave-one-out of 6.2)")
+                                : std::string()) +
         "." + (thesis ? " The thesis's figures are from its simulation." : "") + "\n\n";
   md += prediction_table(r, thesis) + "\n";
   if (r.action_selection) {
@@ -588,10 +715,12 @@ std::vector<std::string> write_report(const ExperimentResults& r, const Affordan
           "action with the largest predicted effect, executed " +
           std::to_string(a.executions_per_pose) + " times (executor: " + a.executor +
           "). Success: the effect exceeds the median of all effects recorded for that tool-pose. "
-          "S = successes / executions; G = (successes - failures) / executions. S_BL, G_BL: the "
-          "same with the shuffled-pairing models.\n\n";
+          "S = successes / executions; G = (successes - failures) / executions; goal: the "
+          "thesis's goal accuracy of 6.2, executions that moved the object more than 5 cm. S_BL, "
+          "G_BL, goal_BL: the same with the shuffled-pairing models.\n\n";
     md += selection_table(a, thesis) + "\n";
   }
+  if (thesis) md += against_thesis(r, ctx.setup);
   if (!pictures.empty()) {
     md += "## Pictures\n\n";
     for (const std::string& p : pictures) md += "![" + p + "](" + p + ")\n\n";

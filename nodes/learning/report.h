@@ -4,6 +4,7 @@
 // and their U-matrices.
 #pragma once
 
+#include <map>
 #include <string>
 #include <vector>
 
@@ -17,6 +18,9 @@ struct ReportContext {
   std::string title = "affordance learning";
   /// Settings worth stating at the top (one line each), e.g. "SOMs 15 x 20 hexagonal".
   std::vector<std::string> settings;
+  /// The run's set-up (tools, models, effect, tilt, observation_deg: key -> value), for the
+  /// comparison with the thesis's set-up; empty = not stated.
+  std::map<std::string, std::string> setup;
   /// A som-grnn model trained on the whole dataset with `model_features`, for the SOM
   /// pictures; null = no SOM pictures.
   const SomGrnnModel* model = nullptr;

@@ -260,7 +260,8 @@ Recognition ToolRecognizer::recognize_cloud(const PointCloud& input,
 }
 
 Recognition ToolRecognizer::recognize_ranked(const PointCloud& view, const CameraView* frame,
-                                             const std::vector<float>& best) const {
+                                             const std::vector<float>& best,
+                                             const std::vector<float>* closest) const {
   Recognition out;
   std::vector<size_t> order(known_.size());
   for (size_t i = 0; i < order.size(); ++i) order[i] = i;
@@ -273,10 +274,15 @@ Recognition ToolRecognizer::recognize_ranked(const PointCloud& view, const Camer
     c.distance = std::sqrt(static_cast<double>(best[order[k]]));
     out.candidates.push_back(c);
   }
-  if (out.candidates.front().distance > p_.max_descriptor_distance) {
-    out.reason = "the view is unlike every known tool's views (descriptor distance " +
-                 fmt(out.candidates.front().distance, 2) + " > " +
-                 fmt(p_.max_descriptor_distance, 2) + ")";
+  // Several views: unknown only when every view is unlike every known tool's views (one view
+  // cut off at the image's border, or foreshortened, must not hide the others' match).
+  const double nearest =
+      closest ? std::sqrt(static_cast<double>(*std::min_element(closest->begin(), closest->end())))
+              : out.candidates.front().distance;
+  if (nearest > p_.max_descriptor_distance) {
+    out.reason = std::string(closest ? "every view is" : "the view is") +
+                 " unlike every known tool's views (descriptor distance " + fmt(nearest, 2) +
+                 " > " + fmt(p_.max_descriptor_distance, 2) + ")";
     return out;
   }
   const size_t verify = std::min<size_t>(listed, static_cast<size_t>(p_.candidates));
@@ -364,6 +370,7 @@ Recognition ToolRecognizer::recognize(const std::vector<const CameraView*>& view
   std::vector<ViewCloud> clouds;
   std::vector<size_t> index;
   std::vector<float> sum(known_.size(), 0.f);
+  std::vector<float> closest(known_.size(), std::numeric_limits<float>::max());
   size_t primary = budget;
   for (size_t i = 0; i < budget; ++i) {
     ViewCloud vc = view_to_cloud(*views[i], p_.pose.view);
@@ -377,7 +384,10 @@ Recognition ToolRecognizer::recognize(const std::vector<const CameraView*>& view
       continue;
     }
     const std::vector<float> best = tool_distances(d);
-    for (size_t t = 0; t < sum.size(); ++t) sum[t] += best[t];
+    for (size_t t = 0; t < sum.size(); ++t) {
+      sum[t] += best[t];
+      closest[t] = std::min(closest[t], best[t]);
+    }
     if (primary == budget && !touches_lower_border(vc.segment.mask)) primary = clouds.size();
     clouds.push_back(std::move(vc));
     index.push_back(i);
@@ -390,7 +400,7 @@ Recognition ToolRecognizer::recognize(const std::vector<const CameraView*>& view
   }
   if (primary == budget) primary = 0;
   for (float& s : sum) s /= static_cast<float>(clouds.size());
-  r = recognize_ranked(clouds[primary].cloud, views[index[primary]], sum);
+  r = recognize_ranked(clouds[primary].cloud, views[index[primary]], sum, &closest);
   r.views_tried = static_cast<int>(budget);
   r.views_used = static_cast<int>(clouds.size());
   r.cut_view = touches_lower_border(clouds[primary].segment.mask);

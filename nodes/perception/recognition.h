@@ -67,7 +67,7 @@ struct RecognitionParams {
   /// test, at 8 mm, lets a rake's tines explain a plate); the unexplained fraction also weighs
   /// `explain_weight_m` in the candidate's score.
   double explain_distance_m = 0.004;
-  double min_explained = 0.96;
+  double min_explained = 0.90;
   double explain_weight_m = 0.01;
 };
 
@@ -150,9 +150,11 @@ class ToolRecognizer {
   void build(const std::vector<std::vector<PointCloud>>* views);
   /// Squared descriptor distance from `d` to each known tool's nearest training view.
   std::vector<float> tool_distances(const std::vector<float>& d) const;
-  /// Verification of a ranking (squared distances per tool) on one view.
+  /// Verification of a ranking (squared distances per tool) on one view; `closest`, with
+  /// several views, each tool's smallest squared distance over them, for the unknown test.
   Recognition recognize_ranked(const PointCloud& view, const CameraView* frame,
-                               const std::vector<float>& best) const;
+                               const std::vector<float>& best,
+                               const std::vector<float>* closest = nullptr) const;
   std::vector<KnownTool> known_;
   RecognitionParams p_;
   std::vector<std::unique_ptr<PoseEstimator>> estimators_;

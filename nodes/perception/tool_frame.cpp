@@ -116,10 +116,24 @@ ToolFrame estimate_tool_frame(const PointCloud& cloud, const ToolFrameParams& pa
     std::vector<Eigen::Vector3d> centres;
     for (int k = 0; k < kSlabs; ++k) {
       if (su[k].size() < 5) continue;
-      const double cu = 0.5 * (quantile(su[k], 0.02) + quantile(su[k], 0.98));
-      const double cw = 0.5 * (quantile(sw[k], 0.02) + quantile(sw[k], 0.98));
+      // The cross-section's centre from its extents in 8 directions (the least-squares point
+      // whose projection on each direction is the middle of the extent along it): exact for a
+      // symmetric section, and a square bar seen along its diagonal no longer hangs on the few
+      // points at its corners.
+      Eigen::Matrix2d a = Eigen::Matrix2d::Zero();
+      Eigen::Vector2d b = Eigen::Vector2d::Zero();
+      std::vector<double> proj(su[k].size());
+      for (int j = 0; j < 8; ++j) {
+        const double ang = j * 3.14159265358979323846 / 8;
+        const Eigen::Vector2d dir(std::cos(ang), std::sin(ang));
+        for (size_t i = 0; i < proj.size(); ++i) proj[i] = dir.x() * su[k][i] + dir.y() * sw[k][i];
+        const double m = 0.5 * (quantile(proj, 0.02) + quantile(proj, 0.98));
+        a += dir * dir.transpose();
+        b += dir * m;
+      }
+      const Eigen::Vector2d c = a.ldlt().solve(b);
       const double cy = mid + (k + 0.5) * (hi - mid) / kSlabs;
-      centres.emplace_back(cy, cu, cw);
+      centres.emplace_back(cy, c.x(), c.y());
     }
     if (centres.size() < 4) break;
     // Least-squares line through the slab centres.

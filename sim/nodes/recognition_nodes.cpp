@@ -41,7 +41,7 @@ std::string fixed(double v, int decimals) {
 struct RecognizeParams {
   std::vector<std::string> known;
   std::vector<std::string> known_files;
-  int64_t training_views = 24;
+  int64_t training_views = 64;
   int64_t seed = 1;
   int64_t candidates = 3;
   int64_t views_per_pose = 1;
@@ -96,7 +96,7 @@ class RecognizeTool : public Node {
             "nearest-neighbour classifier over a descriptor of the partial view that does not "
             "change as the tool turns about its handle (trained on views of each known tool the "
             "simulated camera renders in random grasps, at open), then pose estimation of its "
-            "best candidates in order until one fits the view (feasibility, free space, 96 % of "
+            "best candidates in order until one fits the view (feasibility, free space, 90 % of "
             "the view within 4 mm of the model). None fits: the tool is unknown (known = 0, "
             "with the reason), and the caller reconstructs it instead. Emits at timestamp = "
             "tool-pose index.");

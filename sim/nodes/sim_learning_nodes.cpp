@@ -56,6 +56,7 @@ class AssembleDataset : public Node {
     InputPort<Record> trials;
     InputPort<FeatureVector> features;
     InputPort<FeatureVector> augmented;
+    InputPort<Record> aim;
     OutputPort<AffordanceDataset> dataset;
   };
 
@@ -79,6 +80,13 @@ class AssembleDataset : public Node {
              "extra vectors per tool-pose and preset (omsegi_augment), for the tool-pose SOM")
             .make_collect()
             .allow_fan_in()
+            .make_optional(),
+        d.input<Record>("aim",
+                        "optional: the tooltip each tool-pose's actions aimed (the record "
+                        "sim_action_trials' aim had: tooltip_x, tooltip_y, tooltip_z in the hand "
+                        "frame, ok 0 = the true one), at the tool-pose's timestamp; kept in the "
+                        "dataset so that executors of new actions aim the same")
+            .make_collect()
             .make_optional(),
         d.output<AffordanceDataset>("dataset", "the assembled dataset")};
   }
@@ -212,6 +220,28 @@ class AssembleDataset : public Node {
       aug[ts][preset].push_back(&f);
     }
     if (!aug.empty()) add_augmented(ds, poses, aug, preset_size);
+
+    for (const Packet& p : ctx.collected(ports_.aim)) {
+      const Record& r = p.get<Record>();
+      const std::string where = "aim record at timestamp " + std::to_string(p.timestamp_ns);
+      auto pose = poses.find(p.timestamp_ns);
+      if (pose == poses.end()) throw std::invalid_argument(where + ": it names no tool-pose");
+      if (r.column_index("ok") >= 0 && r.number("ok", where) == 0) continue;
+      const Eigen::Vector3d tip(r.number("tooltip_x", where), r.number("tooltip_y", where),
+                                r.number("tooltip_z", where));
+      if (!tip.allFinite() || tip.norm() > 1.0)
+        throw std::invalid_argument(where +
+                                    ": the tooltip is not finite or more than 1 m from "
+                                    "the hand");
+      const ToolPose& tp = *pose->second;
+      // Kept as the action sees it: the wrist turns a grasp's tilt back for actions (and the
+      // dataset, like the executors, knows no tilt), so the aim goes into the untilted frame.
+      const Eigen::Matrix3d untilt =
+          Eigen::AngleAxisd(-tp.grasp.tilt_deg * 3.14159265358979323846 / 180.0,
+                            Eigen::Vector3d::UnitZ())
+              .toRotationMatrix();
+      ds.aims[{tp.tool->name, tp.grasp.phi_deg, tp.grasp.delta_cm}] = untilt * tip;
+    }
     return ds;
   }
 
@@ -304,11 +334,16 @@ learning::ActionExecutor simulator_executor(const AffordanceDataset& ds) {
     throw std::invalid_argument("executor sim: action '" + action +
                                 "' is not one the simulator executes (drag, pull)");
   }
-  return [action](const learning::ActionRequest& req) {
+  // Aimed as the gathering aimed them: with the tooltip the robot perceived, when the dataset
+  // has it, else the true one.
+  return [action, aims = ds.aims](const learning::ActionRequest& req) {
     const std::shared_ptr<const ToolModel> tool = find_tool(req.pose.tool);
     const Grasp g{req.pose.phi_deg, req.pose.delta_cm};
-    const ActionResult r = action == "drag" ? drag(*tool, g, req.action_value, req.seed)
-                                            : pull(*tool, g, req.action_value, req.seed);
+    WorldConfig cfg;
+    auto aim = aims.find({req.pose.tool, req.pose.phi_deg, req.pose.delta_cm});
+    if (aim != aims.end()) cfg.aim_tooltip_hand = aim->second;
+    const ActionResult r = action == "drag" ? drag(*tool, g, req.action_value, req.seed, cfg)
+                                            : pull(*tool, g, req.action_value, req.seed, cfg);
     return r.feasible ? r.effect_m : 0.0;
   };
 }

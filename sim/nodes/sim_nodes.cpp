@@ -4,6 +4,7 @@
 #include <charconv>
 #include <deque>
 #include <filesystem>
+#include <limits>
 #include <memory>
 #include <random>
 
@@ -239,6 +240,11 @@ struct TrialsParams {
     v("values", values,
       "action parameters; empty = the thesis's: drag theta 0..315 step 45, pull alpha -5..5 cm");
     v("seed", seed, "base seed; every action's seed derives from it and the action's identity");
+    v("observe", observe,
+      "also measure each effect as the robot sees it: the object located in the head camera's "
+      "depth view of the table before and after the action (the arm withdrawn), in columns "
+      "seen_effect_m, seen_dx_m, seen_dy_m, object_seen and effect_error_mm (the seen against "
+      "the true displacement)");
     v("executor", executor,
       "local (the simulator in this process) or dds (simulator servers, affordflow sim serve; "
       "tools from files need servers started with --tools and the same files; same records)",
@@ -252,6 +258,7 @@ struct TrialsParams {
     v("wait_servers_s", wait_servers_s, "executor dds: fail when no server is alive for this long",
       range(0.0, 86400.0));
   }
+  bool observe = false;
   std::string executor = "local";
   int64_t domain = -1;
   int64_t window = 0;
@@ -297,7 +304,12 @@ class ActionTrials : public Node {
       else
         for (int a = -5; a <= 5; ++a) p_.values.push_back(a);
     }
-    columns_ = std::make_shared<const std::vector<std::string>>(trial_columns());
+    std::vector<std::string> columns = trial_columns();
+    if (p_.observe)
+      for (const char* c :
+           {"seen_effect_m", "seen_dx_m", "seen_dy_m", "object_seen", "effect_error_mm"})
+        columns.emplace_back(c);
+    columns_ = std::make_shared<const std::vector<std::string>>(std::move(columns));
   }
   Status open(const NodeEnvironment& env) override {
     name_ = env.name;
@@ -445,9 +457,52 @@ class ActionTrials : public Node {
                      r.object_start.y(),
                      std::to_string(seeds[i]),
                      aim_error_mm};
+      if (p_.observe) observe_effect(r, p_.values[i % p_.values.size()], seeds[i], *rec);
       ctx.emit(ports_.trials, std::move(rec),
                timestamp * static_cast<int64_t>(n) + static_cast<int64_t>(i));
     }
+  }
+
+  /// The effect as the head camera sees it: the object located before and after the action.
+  /// Computed here from the result's true start and displacement (not in the simulator), so it
+  /// is the same for every executor. An action that was not executed moved nothing, which the
+  /// robot knows without looking. An object out of the image gives NaN and object_seen 0.
+  void observe_effect(const ActionResult& r, double value, uint64_t seed, Record& rec) const {
+    const WorldConfig world;
+    Box cube;
+    cube.half = Eigen::Vector3d::Constant(world.cube_size / 2);
+    cube.center = r.object_start;
+    double dx = 0, dy = 0, error_mm = 0;
+    bool seen = true;
+    if (r.feasible) {
+      CameraConfig head;
+      const ObjectSighting before =
+          observe_object(cube, world.table_z, derive_seed(seed, "before"), head);
+      cube.center += Eigen::Vector3d(r.dx_m, r.dy_m, 0);
+      cube.rotation = Eigen::AngleAxisd(r.rotation_deg * 3.14159265358979323846 / 180.0,
+                                        Eigen::Vector3d::UnitZ())
+                          .toRotationMatrix();
+      // Afterwards the head looks halfway along the path the robot commanded (what it knows),
+      // so the object is in view wherever the action left it: a pull ends 20 cm nearer the
+      // robot, at the edge of the first view.
+      if (before.seen) {
+        constexpr double kRad = 3.14159265358979323846 / 180.0;
+        const Eigen::Vector2d half_path =
+            p_.action == "drag"
+                ? 0.5 * 0.15 * Eigen::Vector2d(-std::sin(value * kRad), std::cos(value * kRad))
+                : Eigen::Vector2d(0.5 * 0.20, 0);
+        head.table_gaze.head<2>() = before.xy + half_path;
+      }
+      const ObjectSighting after =
+          observe_object(cube, world.table_z, derive_seed(seed, "after"), head);
+      seen = before.seen && after.seen;
+      const double nan = std::numeric_limits<double>::quiet_NaN();
+      dx = seen ? after.xy.x() - before.xy.x() : nan;
+      dy = seen ? after.xy.y() - before.xy.y() : nan;
+      error_mm = seen ? std::hypot(dx - r.dx_m, dy - r.dy_m) * 1000 : nan;
+    }
+    rec.values.insert(rec.values.end(),
+                      {std::hypot(dx, dy), dx, dy, static_cast<int64_t>(seen ? 1 : 0), error_mm});
   }
 
   Params p_;
@@ -481,7 +536,17 @@ struct ViewsParams {
       range(0, 5));
     v("seed", seed, "base seed of the depth noise");
     v("noise", noise, "stereo noise and holes (false: exact depth)");
+    v("repeat", repeat,
+      "frames of each view per tool-pose, each from its own observation pose (jitter_deg), e.g. "
+      "one per trial so trials do not share a feature vector; views x repeat <= 16",
+      range(1, 16));
+    v("jitter_deg", jitter_deg,
+      "observation pose randomised per frame: the wrist turned by up to this many degrees "
+      "about each hand axis (uniform, from seed and the frame); 0 = the view exactly",
+      range(0.0, 30.0));
   }
+  int64_t repeat = 1;
+  double jitter_deg = 0.0;
 };
 
 /// Renders the exploration views of each tool-pose with the simulated depth camera.
@@ -491,24 +556,68 @@ class CameraViews : public Node {
   using Params = ViewsParams;
   struct Ports {
     InputPort<ToolPose> pose;
+    InputPort<Record> aim;
     OutputPort<View> view;
     OutputPort<Image> depth;
     OutputPort<Image> color;
+    OutputPort<Record> anchors;
   };
   static Ports declare(NodeDecl& d, const Params&) {
     d.category("sim").doc(
         "Renders each tool-pose held in front of the robot's eyes from the exploration views: a "
         "640x480 depth frame (metres) with stereo noise, a label and a colour image, the "
         "intrinsics and the camera and hand poses (the kinematics seg2cloud needs). View k of "
-        "tool-pose i has timestamp i * 16 + k.");
+        "tool-pose i has timestamp i * 16 + k; with repeat r, frame j of view k has i * 16 + "
+        "k * r + j. anchors: the tooltip's and the hand's image positions in each frame (for "
+        "shape2d's rotation and crop), from the tooltip the robot perceives (aim) or else the "
+        "true one, and the hand's pose, which its kinematics know.");
     return {d.input<ToolPose>("pose", "the tool-pose to show"),
+            d.input<Record>("aim",
+                            "optional: the perceived tooltip of the tool-pose (tooltip_x, "
+                            "tooltip_y, tooltip_z, hand frame, metres; ok 0 = none), at its "
+                            "timestamp, for the anchors")
+                .make_optional(),
             d.output<View>("view", "frame + intrinsics + T_robot_camera + T_robot_hand"),
             d.output<Image>("depth", "depth, float metres, camera frame").frame("camera"),
-            d.output<Image>("color", "shaded colour image, RGB").frame("camera")};
+            d.output<Image>("color", "shaded colour image, RGB").frame("camera"),
+            d.output<Record>("anchors",
+                             "tip_u, tip_v, hand_u, hand_v: the tooltip and the hand origin "
+                             "projected into the frame, pixels")};
   }
-  CameraViews(const Params& p, Ports ports) : p_(p), ports_(ports) { cfg_.noise = p.noise; }
+  CameraViews(const Params& p, Ports ports) : p_(p), ports_(ports) {
+    cfg_.noise = p.noise;
+    anchor_columns_ = std::make_shared<const std::vector<std::string>>(
+        std::vector<std::string>{"tip_u", "tip_v", "hand_u", "hand_v"});
+  }
+  Status open(const NodeEnvironment& env) override {
+    name_ = env.name;
+    const size_t frames = p_.views.size() * static_cast<size_t>(p_.repeat);
+    if (frames > static_cast<size_t>(kViewsPerToolPose))
+      return Status::Error(name_ + ": " + std::to_string(p_.views.size()) + " views x repeat " +
+                           std::to_string(p_.repeat) + " = " + std::to_string(frames) +
+                           " frames per tool-pose, more than the " +
+                           std::to_string(kViewsPerToolPose) + " its timestamps can name");
+    return Status::Ok();
+  }
   Status process(ProcessContext& ctx) override {
     const ToolPose& tp = ctx.get(ports_.pose);
+    Eigen::Vector3d tip = tooltip_in_hand(*tp.tool, tp.grasp);
+    if (ctx.has(ports_.aim)) {
+      const Record& a = ctx.get(ports_.aim);
+      const std::string where = name_ + ": aim of tool-pose " + std::to_string(ctx.timestamp());
+      try {
+        if (a.column_index("ok") < 0 || a.number("ok", where) != 0) {
+          tip = Eigen::Vector3d(a.number("tooltip_x", where), a.number("tooltip_y", where),
+                                a.number("tooltip_z", where));
+          if (!tip.allFinite() || tip.norm() > 1.0)
+            return Status::Error(where +
+                                 ": the tooltip is not finite or more than 1 m from the "
+                                 "hand");
+        }
+      } catch (const std::exception& e) {
+        return Status::Error(e.what());
+      }
+    }
     std::vector<double> chosen = p_.views;
     if (p_.choose > 0 && static_cast<size_t>(p_.choose) < chosen.size()) {
       std::mt19937_64 gen(derive_seed(
@@ -518,26 +627,61 @@ class CameraViews : public Node {
       chosen.resize(static_cast<size_t>(p_.choose));
       std::sort(chosen.begin(), chosen.end());
     }
-    for (double vk : chosen) {
-      const int k = static_cast<int>(vk);
-      const uint64_t seed = derive_seed(static_cast<uint64_t>(p_.seed),
-                                        "view/" + tp.tool->name + "/" + fmt(tp.grasp.phi_deg) +
-                                            "/" + fmt(tp.grasp.delta_cm) + "/" + std::to_string(k));
-      auto view = std::make_shared<View>(render_view(*tp.tool, tp.grasp, k, seed, cfg_));
-      view->tool_pose = ctx.timestamp();
-      view->view = k;
-      const int64_t ts = view_timestamp(view->tool_pose, k);
-      ctx.emit(ports_.depth, std::make_shared<const Image>(view->depth), ts);
-      ctx.emit(ports_.color, std::make_shared<const Image>(view->color), ts);
-      ctx.emit(ports_.view, std::move(view), ts);
+    const std::string id =
+        tp.tool->name + "/" + fmt(tp.grasp.phi_deg) + "/" + fmt(tp.grasp.delta_cm) + "/";
+    for (size_t vi = 0; vi < chosen.size(); ++vi) {
+      const int k = static_cast<int>(chosen[vi]);
+      for (int64_t j = 0; j < p_.repeat; ++j) {
+        // Frame 0 of a view keeps the seed it always had, so repeat 1 renders the same bytes.
+        const std::string frame = std::to_string(k) + (j == 0 ? "" : "/" + std::to_string(j));
+        const uint64_t seed = derive_seed(static_cast<uint64_t>(p_.seed), "view/" + id + frame);
+        CameraConfig cfg = cfg_;
+        if (p_.jitter_deg > 0) {
+          std::mt19937_64 gen(derive_seed(static_cast<uint64_t>(p_.seed), "jitter/" + id + frame));
+          std::uniform_real_distribution<double> u(-p_.jitter_deg, p_.jitter_deg);
+          constexpr double kRad = 3.14159265358979323846 / 180.0;
+          const double ax = u(gen) * kRad, ay = u(gen) * kRad, az = u(gen) * kRad;
+          cfg.wrist_offset = (Eigen::AngleAxisd(ax, Eigen::Vector3d::UnitX()) *
+                              Eigen::AngleAxisd(ay, Eigen::Vector3d::UnitY()) *
+                              Eigen::AngleAxisd(az, Eigen::Vector3d::UnitZ()))
+                                 .toRotationMatrix();
+        }
+        auto view = std::make_shared<View>(render_view(*tp.tool, tp.grasp, k, seed, cfg));
+        view->tool_pose = ctx.timestamp();
+        view->view = k;
+        const int slot =
+            static_cast<int>(p_.repeat == 1 ? k : static_cast<int64_t>(vi) * p_.repeat + j);
+        const int64_t ts = view_timestamp(view->tool_pose, slot);
+        ctx.emit(ports_.anchors, anchors(*view, tip), ts);
+        ctx.emit(ports_.depth, std::make_shared<const Image>(view->depth), ts);
+        ctx.emit(ports_.color, std::make_shared<const Image>(view->color), ts);
+        ctx.emit(ports_.view, std::move(view), ts);
+      }
     }
     return Status::Ok();
   }
 
  private:
+  /// The tooltip (hand frame) and the hand origin projected into the view's image.
+  std::shared_ptr<Record> anchors(const View& v, const Eigen::Vector3d& tip_hand) const {
+    const Eigen::Isometry3d T_cam_hand = v.T_robot_camera.inverse() * v.T_robot_hand;
+    auto project = [&](const Eigen::Vector3d& p_hand) {
+      const Eigen::Vector3d c = T_cam_hand * p_hand;
+      return Eigen::Vector2d(v.intrinsics.fx * c.x() / c.z() + v.intrinsics.cx,
+                             v.intrinsics.fy * c.y() / c.z() + v.intrinsics.cy);
+    };
+    const Eigen::Vector2d t = project(tip_hand), h = project(Eigen::Vector3d::Zero());
+    auto rec = std::make_shared<Record>();
+    rec->columns = anchor_columns_;
+    rec->values = {t.x(), t.y(), h.x(), h.y()};
+    return rec;
+  }
+
   Params p_;
   Ports ports_;
   CameraConfig cfg_;
+  std::string name_;
+  std::shared_ptr<const std::vector<std::string>> anchor_columns_;
 };
 AFFORDFLOW_REGISTER_NODE(CameraViews);
 

@@ -57,15 +57,18 @@ const std::vector<Eigen::Vector2d>& exploration_views() {
 }
 
 Eigen::Isometry3d camera_pose(const CameraConfig& cfg) {
-  const Eigen::Vector3d target = cfg.hand + Eigen::Vector3d(0, 0, -cfg.look_below_hand);
-  const Eigen::Vector3d z = (target - cfg.eye).normalized();
+  return camera_looking_at(cfg.eye, cfg.hand + Eigen::Vector3d(0, 0, -cfg.look_below_hand));
+}
+
+Eigen::Isometry3d camera_looking_at(const Eigen::Vector3d& eye, const Eigen::Vector3d& target) {
+  const Eigen::Vector3d z = (target - eye).normalized();
   const Eigen::Vector3d up(0, 0, 1);
   const Eigen::Vector3d y = (-up + up.dot(z) * z).normalized();
   Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
   t.linear().col(0) = y.cross(z);
   t.linear().col(1) = y;
   t.linear().col(2) = z;
-  t.translation() = cfg.eye;
+  t.translation() = eye;
   return t;
 }
 
@@ -120,34 +123,23 @@ void shape(Image& im, int w, int h, PixelFormat f) {
   im.frame = "camera";
   im.data.resize(static_cast<size_t>(w) * h * bytes_per_pixel(f));
 }
-}  // namespace
 
-void render_view_into(const ToolModel& tool, const Grasp& g, int k, uint64_t seed,
-                      const CameraConfig& cfg, View& view) {
-  view.intrinsics = cfg.intrinsics;
-  view.T_robot_hand = exploration_hand_pose(cfg, k);
-  view.T_robot_camera = camera_pose(cfg);
-  const Eigen::Isometry3d T_cam_robot = view.T_robot_camera.inverse();
-  const Eigen::Isometry3d T_cam_tool = T_cam_robot * view.T_robot_hand * grasp_transform(g);
-  const Eigen::Isometry3d T_cam_hand = T_cam_robot * view.T_robot_hand;
+/// A mesh of the scene in camera coordinates; its label is its Embree geometry id.
+struct SceneMesh {
+  std::vector<Eigen::Vector3f> vertices;
+  const std::vector<Eigen::Vector3i>* triangles = nullptr;
+  unsigned label = 0;
+};
 
-  // Scene in camera coordinates: tool (id 1), hand (id 2).
+/// Renders the table plane and `meshes` (camera coordinates) through `in` (the full image or a
+/// crop of it) into `view`, with the noise model drawn from `seed`.
+void render_scene(const std::vector<SceneMesh>& meshes, const Eigen::Isometry3d& T_cam_robot,
+                  const CameraIntrinsics& in, uint64_t seed, const CameraConfig& cfg, View& view) {
   RTCScene scene = rtcNewScene(device());
-  std::vector<Eigen::Vector3f> tv;
-  for (const auto& v : tool.mesh.vertices) tv.push_back((T_cam_tool * v).cast<float>());
-  if (tv.empty()) throw std::invalid_argument(tool.name + ": no render geometry");
-  add_mesh(scene, tv, tool.mesh.triangles, 1);
-  TriangleMesh hand;
-  Box palm;
-  palm.center = Eigen::Vector3d(0, 0.035, 0);  // the palm sits above the handle base
-  palm.half = Eigen::Vector3d(0.03, 0.035, 0.02);
-  hand.append_box(palm);
-  std::vector<Eigen::Vector3f> hv;
-  for (const auto& v : hand.vertices) hv.push_back((T_cam_hand * v).cast<float>());
-  add_mesh(scene, hv, hand.triangles, 2);
+  for (const auto& m : meshes) add_mesh(scene, m.vertices, *m.triangles, m.label);
   rtcCommitScene(scene);
 
-  const CameraIntrinsics& in = cfg.intrinsics;
+  view.intrinsics = in;
   const int W = in.width, H = in.height;
   shape(view.depth, W, H, PixelFormat::kDepth32F);
   shape(view.label, W, H, PixelFormat::kLabel16);
@@ -155,10 +147,10 @@ void render_view_into(const ToolModel& tool, const Grasp& g, int k, uint64_t see
   thread_local std::vector<float> shade;
   shade.resize(static_cast<size_t>(W) * H);
 
-  // Region where the tool or hand can appear: their vertices' projection, padded.
+  // Region where the meshes can appear: their vertices' projection, padded.
   int u0 = W, v0 = H, u1 = -1, v1 = -1;
-  for (const auto* vs : {&tv, &hv}) {
-    for (const auto& p : *vs) {
+  for (const auto& m : meshes) {
+    for (const auto& p : m.vertices) {
       if (p.z() <= 1e-3f) {
         u0 = v0 = 0;
         u1 = W - 1;
@@ -299,12 +291,227 @@ void render_view_into(const ToolModel& tool, const Grasp& g, int k, uint64_t see
     const uint16_t* label = view.label.row<uint16_t>(v);
     uint8_t* rgb = view.color.row<uint8_t>(v);
     for (int u = 0; u < W; ++u) {
-      static const uint8_t palette[4][3] = {
-          {20, 20, 28}, {200, 120, 40}, {225, 185, 160}, {150, 150, 150}};
+      static const uint8_t palette[5][3] = {
+          {20, 20, 28}, {200, 120, 40}, {225, 185, 160}, {150, 150, 150}, {60, 110, 200}};
       const float s = shade[static_cast<size_t>(v) * W + u];
       for (int c = 0; c < 3; ++c) rgb[3 * u + c] = static_cast<uint8_t>(palette[label[u]][c] * s);
     }
   }
+}
+
+}  // namespace
+
+void render_view_into(const ToolModel& tool, const Grasp& g, int k, uint64_t seed,
+                      const CameraConfig& cfg, View& view) {
+  view.T_robot_hand = exploration_hand_pose(cfg, k);
+  if (!cfg.wrist_offset.isIdentity(0.0))
+    view.T_robot_hand.linear() = view.T_robot_hand.linear() * cfg.wrist_offset;
+  view.T_robot_camera = camera_pose(cfg);
+  const Eigen::Isometry3d T_cam_robot = view.T_robot_camera.inverse();
+  const Eigen::Isometry3d T_cam_tool = T_cam_robot * view.T_robot_hand * grasp_transform(g);
+  const Eigen::Isometry3d T_cam_hand = T_cam_robot * view.T_robot_hand;
+
+  // Scene in camera coordinates: tool (label 1), hand (label 2).
+  std::vector<SceneMesh> meshes(2);
+  for (const auto& v : tool.mesh.vertices)
+    meshes[0].vertices.push_back((T_cam_tool * v).cast<float>());
+  if (meshes[0].vertices.empty()) throw std::invalid_argument(tool.name + ": no render geometry");
+  meshes[0].triangles = &tool.mesh.triangles;
+  meshes[0].label = 1;
+  TriangleMesh hand;
+  Box palm;
+  palm.center = Eigen::Vector3d(0, 0.035, 0);  // the palm sits above the handle base
+  palm.half = Eigen::Vector3d(0.03, 0.035, 0.02);
+  hand.append_box(palm);
+  for (const auto& v : hand.vertices) meshes[1].vertices.push_back((T_cam_hand * v).cast<float>());
+  meshes[1].triangles = &hand.triangles;
+  meshes[1].label = 2;
+  render_scene(meshes, T_cam_robot, cfg.intrinsics, seed, cfg, view);
+}
+
+bool render_object_view(const Box& object, uint64_t seed, const CameraConfig& cfg, View& view,
+                        int margin_px) {
+  view.T_robot_camera = camera_looking_at(cfg.eye, cfg.table_gaze);
+  view.T_robot_hand = Eigen::Isometry3d::Identity();
+  const Eigen::Isometry3d T_cam_robot = view.T_robot_camera.inverse();
+  TriangleMesh mesh;
+  mesh.append_box(object);
+  std::vector<SceneMesh> meshes(1);
+  for (const auto& v : mesh.vertices) meshes[0].vertices.push_back((T_cam_robot * v).cast<float>());
+  meshes[0].triangles = &mesh.triangles;
+  meshes[0].label = 4;
+  // The window of the full image around the object's projection: the pixels outside it see
+  // only the table, so rendering the window gives the same measurement for a fraction of the
+  // cost. An object whose projection leaves the image is not seen whole.
+  const CameraIntrinsics& full = cfg.intrinsics;
+  double u0 = 1e18, v0 = 1e18, u1 = -1e18, v1 = -1e18;
+  for (const auto& p : meshes[0].vertices) {
+    if (p.z() <= 0.05f) return false;
+    const double u = full.fx * p.x() / p.z() + full.cx, v = full.fy * p.y() / p.z() + full.cy;
+    u0 = std::min(u0, u);
+    v0 = std::min(v0, v);
+    u1 = std::max(u1, u);
+    v1 = std::max(v1, v);
+  }
+  if (u0 < 0 || v0 < 0 || u1 > full.width - 1 || v1 > full.height - 1) return false;
+  const int cu0 = std::max(0, static_cast<int>(std::floor(u0)) - margin_px);
+  const int cv0 = std::max(0, static_cast<int>(std::floor(v0)) - margin_px);
+  const int cu1 = std::min(full.width - 1, static_cast<int>(std::ceil(u1)) + margin_px);
+  const int cv1 = std::min(full.height - 1, static_cast<int>(std::ceil(v1)) + margin_px);
+  CameraIntrinsics crop = full;
+  crop.width = cu1 - cu0 + 1;
+  crop.height = cv1 - cv0 + 1;
+  crop.cx = full.cx - cu0;
+  crop.cy = full.cy - cv0;
+  render_scene(meshes, T_cam_robot, crop, seed, cfg, view);
+  return true;
+}
+
+ObjectSighting locate_object(const View& view, double table_z, double min_height) {
+  ObjectSighting s;
+  const CameraIntrinsics& in = view.intrinsics;
+  if (view.depth.format != PixelFormat::kDepth32F || view.depth.width != in.width ||
+      view.depth.height != in.height)
+    throw std::invalid_argument(
+        "locate_object: the view's depth is not a float depth image of "
+        "its intrinsics' size");
+  std::vector<Eigen::Vector3d> above;
+  for (int v = 0; v < in.height; ++v) {
+    const float* depth = view.depth.row<float>(v);
+    for (int u = 0; u < in.width; ++u) {
+      const double z = depth[u];
+      if (!(z > 0) || !std::isfinite(z)) continue;
+      const Eigen::Vector3d p = view.T_robot_camera * Eigen::Vector3d((u - in.cx) / in.fx * z,
+                                                                      (v - in.cy) / in.fy * z, z);
+      if (p.z() > table_z + min_height) above.push_back(p);
+    }
+  }
+  s.points = static_cast<int>(above.size());
+  if (above.size() < 20) return s;
+  // The top face: points within a few millimetres of the highest (its 95th percentile, robust
+  // to outliers); the side faces the camera sees would pull a centroid of every point towards
+  // the camera.
+  std::vector<double> zs;
+  zs.reserve(above.size());
+  for (const auto& p : above) zs.push_back(p.z());
+  const size_t k = (zs.size() * 95) / 100;
+  std::nth_element(zs.begin(), zs.begin() + static_cast<std::ptrdiff_t>(k), zs.end());
+  const double top = zs[k];
+  Eigen::Vector2d sum = Eigen::Vector2d::Zero();
+  int n = 0;
+  for (const auto& p : above)
+    if (p.z() >= top - 0.006) {
+      sum += p.head<2>();
+      ++n;
+    }
+  if (n < 10) return s;
+  s.seen = true;
+  s.xy = sum / n;
+  s.top_z = top;
+  return s;
+}
+
+ObjectSighting locate_box(const View& view, double table_z, const Eigen::Vector3d& half) {
+  ObjectSighting s = locate_object(view, table_z);
+  if (!s.seen) return s;
+  // The points above the table, at most 400 of them (a fixed stride: deterministic).
+  const CameraIntrinsics& in = view.intrinsics;
+  std::vector<Eigen::Vector3d> pts;
+  for (int v = 0; v < in.height; ++v) {
+    const float* depth = view.depth.row<float>(v);
+    for (int u = 0; u < in.width; ++u) {
+      const double z = depth[u];
+      if (!(z > 0) || !std::isfinite(z)) continue;
+      const Eigen::Vector3d p = view.T_robot_camera * Eigen::Vector3d((u - in.cx) / in.fx * z,
+                                                                      (v - in.cy) / in.fy * z, z);
+      if (p.z() > table_z + 0.01) pts.push_back(p);
+    }
+  }
+  if (pts.size() > 400) {
+    std::vector<Eigen::Vector3d> kept;
+    const double stride = static_cast<double>(pts.size()) / 400.0;
+    for (int i = 0; i < 400; ++i) kept.push_back(pts[static_cast<size_t>(i * stride)]);
+    pts.swap(kept);
+  }
+  const double cz = table_z + half.z();
+  // Huber cost of the points' signed distances to the surface of a box at (x, y, yaw).
+  auto cost = [&](const Eigen::Vector3d& q) {
+    const double c = std::cos(q.z()), sn = std::sin(q.z());
+    double sum = 0;
+    for (const auto& p : pts) {
+      const double dx = p.x() - q.x(), dy = p.y() - q.y();
+      const Eigen::Vector3d l(c * dx + sn * dy, -sn * dx + c * dy, p.z() - cz);
+      const Eigen::Vector3d o = l.cwiseAbs() - half;
+      const double d = o.maxCoeff() > 0 ? o.cwiseMax(0.0).norm() : o.maxCoeff();
+      const double a = std::abs(d), k = 0.003;
+      sum += a < k ? 0.5 * d * d : k * (a - 0.5 * k);
+    }
+    return sum;
+  };
+  // Coordinate descent with shrinking steps from two yaws (a cube's yaw repeats every 90 deg):
+  // a few hundred cost evaluations, well-behaved on the piecewise-smooth cost.
+  Eigen::Vector3d best(s.xy.x(), s.xy.y(), 0);
+  double best_cost = 1e300;
+  for (double yaw0 : {0.0, 3.14159265358979323846 / 4}) {
+    Eigen::Vector3d q(s.xy.x(), s.xy.y(), yaw0);
+    double f = cost(q);
+    Eigen::Vector3d step(0.004, 0.004, 0.2);
+    for (int round = 0; round < 40 && step.x() > 5e-5; ++round) {
+      bool moved = false;
+      for (int k = 0; k < 3; ++k)
+        for (double sign : {1.0, -1.0}) {
+          Eigen::Vector3d t = q;
+          t[k] += sign * step[k];
+          const double ft = cost(t);
+          if (ft < f) {
+            f = ft;
+            q = t;
+            moved = true;
+            break;
+          }
+        }
+      if (!moved) step *= 0.5;
+    }
+    if (f < best_cost) {
+      best_cost = f;
+      best = q;
+    }
+  }
+  // The fit pins an axis only where a side face across it is seen; along an axis with none
+  // (the camera nearly in that face's plane), the top face can slide by the few millimetres its
+  // edges leave free. There the centroid of the top face's own points (nearer the fitted top
+  // than any side), a uniform sample of it, gives the centre instead.
+  const double c = std::cos(best.z()), sn = std::sin(best.z());
+  auto local = [&](const Eigen::Vector3d& p) {
+    const double dx = p.x() - best.x(), dy = p.y() - best.y();
+    return Eigen::Vector3d(c * dx + sn * dy, -sn * dx + c * dy, p.z() - cz);
+  };
+  const Eigen::Vector3d eye = local(view.T_robot_camera.translation());
+  Eigen::Vector2d sum = Eigen::Vector2d::Zero();
+  int n = 0;
+  for (const auto& p : pts) {
+    const Eigen::Vector3d l = local(p);
+    const Eigen::Vector3d gap = half - l.cwiseAbs();
+    if (l.z() > 0 && gap.z() < gap.x() && gap.z() < gap.y()) {
+      sum += l.head<2>();
+      ++n;
+    }
+  }
+  Eigen::Vector2d off = Eigen::Vector2d::Zero();
+  for (int k = 0; k < 2 && n >= 10; ++k)
+    if ((std::abs(eye[k]) - half[k]) / eye.norm() < 0.15) off[k] = sum[k] / n;
+  const Eigen::Vector2d centre =
+      best.head<2>() + Eigen::Vector2d(c * off.x() - sn * off.y(), sn * off.x() + c * off.y());
+  s.xy = centre;
+  s.yaw_deg = std::remainder(best.z() * 180.0 / 3.14159265358979323846, 90.0);
+  return s;
+}
+
+ObjectSighting observe_object(const Box& object, double table_z, uint64_t seed,
+                              const CameraConfig& cfg) {
+  thread_local View view;
+  if (!render_object_view(object, seed, cfg, view)) return {};
+  return locate_box(view, table_z, object.half);
 }
 
 }  // namespace affordflow::sim

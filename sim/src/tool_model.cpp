@@ -1,6 +1,7 @@
 // Procedural tool generator. Every tool is a handle (a square bar along -Y from the origin)
 // plus an effector built from boxes at its far end; the parameters of variant i come from a
-// Kronecker sequence so the 10 variants of a family spread evenly over the documented ranges.
+// Kronecker sequence so the 10 variants of a family spread evenly over the documented ranges,
+// which for the experiments' five families are the spreads of the thesis's own tools.
 #include <algorithm>
 #include <cmath>
 #include <mutex>
@@ -156,55 +157,141 @@ const std::vector<std::string>& all_families() {
   return f;
 }
 
+/// A square bar of half width `w` from `a` to `b` (its local Y along b - a), for curved parts.
+Box segment_box(const Eigen::Vector3d& a, const Eigen::Vector3d& b, double w) {
+  const Eigen::Vector3d d = b - a;
+  const double len = d.norm();
+  const Eigen::Vector3d y = d / len;
+  const Eigen::Vector3d x = (Eigen::Vector3d::UnitX() - y * y.x()).normalized();
+  Box bx;
+  bx.center = 0.5 * (a + b);
+  bx.half = {w, len / 2 + 0.0005, w};  // overlapping a little, so the joints have no gaps
+  bx.rotation.col(0) = x;
+  bx.rotation.col(1) = y;
+  bx.rotation.col(2) = x.cross(y);
+  return bx;
+}
+
 ToolModel make_tool(const std::string& family, int index) {
   Builder b;
   auto s = [&](int k) { return spread(index, k); };
-  const double thick = 0.005;
+  const double thick = 0.005;  // flat_top's plate and star's arms
+  // The five families of the experiments vary as much as the thesis's own tools do: their
+  // ranges are the spreads measured on the thesis's models (docs/simulator.md#tools). Each has
+  // a grip, a thicker bar where the hand holds it, over a thinner shaft, as the thesis's tools.
+  double grip = 0;
+  auto add_grip = [&](double shaft_half_width) {
+    grip = lerp(0.06, 0.12, s(6));
+    const double gw = std::max(0.010, shaft_half_width);
+    b.t.shape["grip_length_m"] = grip;
+    b.t.boxes.push_back(box({0, -grip / 2, 0}, {gw, grip / 2, gw}));
+  };
   if (family == "stick") {
-    b.handle(lerp(0.24, 0.34, s(0)), lerp(0.005, 0.012, s(1)));
-    return finish(b, family, index, {0, -b.L, 0});
+    const double L = lerp(0.227, 0.256, s(0)), r = lerp(0.0033, 0.0053, s(1));
+    add_grip(r);
+    b.L = L;
+    b.r = r;
+    b.t.shape["handle_length_m"] = L;
+    b.t.shape["handle_half_width_m"] = r;
+    // Some sticks are wavy (the thesis's has four of ten): a sine of 1 or 1.5 periods in a plane
+    // through the handle axis, zero at both ends, its last lobe towards -X so the tip stays the
+    // effector's end.
+    double amp = lerp(-0.010, 0.011, s(2));
+    if (amp < 0.002) amp = 0;
+    b.t.shape["wave_amplitude_m"] = amp;
+    if (amp > 0) {
+      const double periods = 0.5 * std::round(2 * lerp(1.0, 1.5, s(3)));
+      const double plane = deg(lerp(0.0, 90.0, s(4)));
+      b.t.shape["wave_periods"] = periods;
+      b.t.shape["wave_plane_deg"] = plane * 180.0 / kPi;
+      const double y0 = -std::max(grip, 0.06);  // straight where the hand holds it
+      b.t.boxes.push_back(box({0, y0 / 2, 0}, {r, -y0 / 2, r}));
+      constexpr int n = 36;
+      Eigen::Vector3d prev;
+      for (int j = 0; j <= n; ++j) {
+        const double t = static_cast<double>(j) / n;
+        const double d = -amp * std::sin(2 * kPi * periods * (1 - t));
+        const Eigen::Vector3d p(d * std::cos(plane), y0 + (-L - y0) * t, d * std::sin(plane));
+        if (j > 0) b.t.boxes.push_back(segment_box(prev, p, r));
+        prev = p;
+      }
+    } else {
+      b.t.boxes.push_back(box({0, -L / 2, 0}, {r, L / 2, r}));
+    }
+    return finish(b, family, index, {0, -L, 0});
   }
   if (family == "hoe") {
-    b.handle(lerp(0.22, 0.30, s(0)), lerp(0.006, 0.010, s(1)));
-    const double depth = lerp(0.06, 0.12, s(2)), width = lerp(0.04, 0.08, s(3));
-    const double angle = lerp(0.0, 25.0, s(4));
+    const double r = lerp(0.0064, 0.0107, s(1));
+    add_grip(r);
+    b.handle(0.232, r);  // the thesis's hoes are all of one length
+    const double depth = lerp(0.072, 0.111, s(2)), width = lerp(0.016, 0.092, s(3));
+    const double angle = lerp(-2.0, 5.0, s(4)), blade = lerp(0.003, 0.013, s(5));
     b.t.shape["blade_depth_m"] = depth;
     b.t.shape["blade_width_m"] = width;
     b.t.shape["blade_angle_deg"] = angle;
+    b.t.shape["blade_bladeness_m"] = blade;
     const Eigen::Vector3d pivot(0, -b.L, 0);
-    b.t.boxes.push_back(box({depth / 2 - b.r / 2, -b.L - thick / 2, 0},
-                            {depth / 2 + b.r / 2, thick / 2, width / 2}, angle, pivot));
+    b.t.boxes.push_back(box({depth / 2 - b.r / 2, -b.L - blade / 2, 0},
+                            {depth / 2 + b.r / 2, blade / 2, width / 2}, angle, pivot));
     Eigen::Vector3d tip = pivot + Eigen::AngleAxisd(deg(angle), Eigen::Vector3d::UnitZ()) *
-                                      Eigen::Vector3d(depth, -thick / 2, 0);
+                                      Eigen::Vector3d(depth, -blade / 2, 0);
     return finish(b, family, index, tip);
   }
   if (family == "rake") {
-    b.handle(lerp(0.22, 0.30, s(0)), lerp(0.006, 0.010, s(1)));
-    const double width = lerp(0.06, 0.13, s(2)), tine = lerp(0.02, 0.05, s(3));
-    const int tines = 3 + static_cast<int>(std::floor(s(4) * 5));  // 3..7
-    const double bar_depth = 0.012, bar_h = 0.010;
+    const double r = lerp(0.0035, 0.0115, s(1));
+    add_grip(r);
+    // A web above the head on some (the thesis's has four of ten) moves the head down.
+    double web = lerp(-0.06, 0.06, s(7));
+    if (web < 0.015) web = 0;
+    b.handle(lerp(0.205, 0.242, s(0)) + web, r);
+    const double width = lerp(0.074, 0.166, s(2)), tine = lerp(0.030, 0.052, s(3));
+    // A solid plate (three of the thesis's ten) or 5..8 tines; one in ten droops 25 degrees.
+    const double t4 = s(4);
+    const int tines = t4 < 0.3 ? 1 : 5 + static_cast<int>(std::floor((t4 - 0.3) / 0.7 * 4));
+    const double droop = s(8) >= 0.88 ? 25.0 : 0.0;
+    const double bar_depth = 0.016, bar_h = 0.010;
     b.t.shape["head_width_m"] = width;
     b.t.shape["tine_length_m"] = tine;
     b.t.shape["tines"] = tines;
+    b.t.shape["web_length_m"] = web;
+    b.t.shape["droop_deg"] = droop;
     b.t.boxes.push_back(
         box({bar_depth / 2 - b.r, -b.L - bar_h / 2, 0}, {bar_depth / 2, bar_h / 2, width / 2}));
+    if (web > 0)
+      b.t.boxes.push_back(box({0, -b.L + web / 2, 0}, {std::min(b.r, 0.003), web / 2, width / 4}));
     const double front = bar_depth - b.r;
-    for (int k = 0; k < tines; ++k) {
-      double z = tines == 1 ? 0 : -width / 2 + 0.003 + k * (width - 0.006) / (tines - 1);
-      b.t.boxes.push_back(box({front + tine / 2, -b.L - bar_h / 2, z}, {tine / 2, 0.003, 0.0025}));
+    const Eigen::Vector3d pivot(front, -b.L - bar_h / 2, 0);
+    if (tines == 1) {
+      b.t.boxes.push_back(box({front + tine / 2, -b.L - bar_h / 2, 0}, {tine / 2, 0.003, width / 2},
+                              -droop, pivot));
+    } else {
+      for (int k = 0; k < tines; ++k) {
+        const double z = -width / 2 + 0.003 + k * (width - 0.006) / (tines - 1);
+        b.t.boxes.push_back(
+            box({front + tine / 2, -b.L - bar_h / 2, z}, {tine / 2, 0.003, 0.0025}, -droop, pivot));
+      }
     }
-    return finish(b, family, index, {front + tine, -b.L - bar_h / 2, 0});
+    const Eigen::Vector3d tip = pivot + Eigen::AngleAxisd(deg(-droop), Eigen::Vector3d::UnitZ()) *
+                                            Eigen::Vector3d(tine, 0, 0);
+    return finish(b, family, index, tip);
   }
   if (family == "hook") {
-    b.handle(lerp(0.22, 0.31, s(0)), lerp(0.006, 0.010, s(1)));
-    const double reach = lerp(0.06, 0.13, s(2)), barb = lerp(0.015, 0.04, s(3));
-    const double angle = lerp(-10.0, 25.0, s(4));
-    const double w = 0.006;
+    const double r = lerp(0.0040, 0.0097, s(1));
+    add_grip(r);
+    b.handle(lerp(0.192, 0.278, s(0)), r);
+    const double reach = lerp(0.071, 0.121, s(2)), barb = lerp(0.032, 0.129, s(3));
+    const double angle = lerp(-3.0, 9.0, s(4)), w = lerp(0.0045, 0.0140, s(5));
+    // Some arms also stick out behind the handle (a T more than an L).
+    double back = lerp(-0.060, 0.035, s(7));
+    if (back < 0.005) back = 0;
     b.t.shape["arm_length_m"] = reach;
     b.t.shape["barb_length_m"] = barb;
     b.t.shape["arm_angle_deg"] = angle;
+    b.t.shape["arm_half_width_m"] = w;
+    b.t.shape["arm_back_m"] = back;
     const Eigen::Vector3d pivot(0, -b.L, 0);
-    b.t.boxes.push_back(box({reach / 2, -b.L - w, 0}, {reach / 2, w, w}, angle, pivot));
+    b.t.boxes.push_back(
+        box({(reach - back) / 2, -b.L - w, 0}, {(reach + back) / 2, w, w}, angle, pivot));
     b.t.boxes.push_back(
         box({reach - w, -b.L - 2 * w + barb / 2, 0}, {w, barb / 2, w}, angle, pivot));
     Eigen::Vector3d tip = pivot + Eigen::AngleAxisd(deg(angle), Eigen::Vector3d::UnitZ()) *
@@ -212,19 +299,50 @@ ToolModel make_tool(const std::string& family, int index) {
     return finish(b, family, index, tip);
   }
   if (family == "shovel") {
-    b.handle(lerp(0.20, 0.28, s(0)), lerp(0.006, 0.010, s(1)));
-    const double length = lerp(0.05, 0.10, s(2)), width = lerp(0.05, 0.10, s(3));
-    const double lean = lerp(0.0, 25.0, s(4));
+    const double r = lerp(0.0044, 0.0057, s(1));
+    add_grip(r);
+    b.handle(lerp(0.149, 0.249, s(0)), r);
+    // The thesis's long handles carry long blades: both follow s(0).
+    const double length = lerp(0.044, 0.132, s(0)), width = lerp(0.063, 0.114, s(3));
+    const double lean = lerp(0.0, 6.0, s(4)), scoop = lerp(0.0, 0.018, s(5));
     b.t.shape["blade_length_m"] = length;
     b.t.shape["blade_width_m"] = width;
     b.t.shape["blade_lean_deg"] = lean;
+    b.t.shape["blade_scoop_m"] = scoop;
     const Eigen::Vector3d pivot(0, -b.L, 0);
-    // Leaning forward: the blade's lower edge moves towards +X (a rotation about -Z... +Z turns
-    // -Y towards +X).
-    b.t.boxes.push_back(
-        box({0, -b.L - length / 2, 0}, {0.002, length / 2, width / 2}, lean, pivot));
-    Eigen::Vector3d tip = pivot + Eigen::AngleAxisd(deg(lean), Eigen::Vector3d::UnitZ()) *
-                                      Eigen::Vector3d(0.002, -length, 0);
+    // Leaning forward: the blade's lower edge moves towards +X (+Z turns -Y towards +X).
+    const Eigen::Matrix3d lean_r =
+        Eigen::AngleAxisd(deg(lean), Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    Eigen::Vector3d tip;
+    if (scoop > 0.0005) {
+      // A scoop: a centre panel half the blade's width and two wings whose outer edges come
+      // forward by `scoop` (towards +X), as six of the thesis's ten shovels.
+      const double cw = width / 4, sw = width / 4, hl = std::hypot(scoop, sw) / 2;
+      Box centre;
+      centre.center = pivot + lean_r * Eigen::Vector3d(0, -length / 2, 0);
+      centre.half = {0.002, length / 2, cw};
+      centre.rotation = lean_r;
+      b.t.boxes.push_back(centre);
+      for (double sgn : {1.0, -1.0}) {
+        const Eigen::Vector3d c(scoop / 2, -length / 2, sgn * (cw + sw / 2));
+        const Eigen::Vector3d zd = Eigen::Vector3d(scoop, 0, sgn * sw) / (2 * hl);
+        const Eigen::Vector3d yd = Eigen::Vector3d::UnitY();
+        Box wing;
+        wing.center = pivot + lean_r * c;
+        wing.half = {0.002, length / 2, hl};
+        Eigen::Matrix3d m;
+        m.col(0) = yd.cross(zd);
+        m.col(1) = yd;
+        m.col(2) = zd;
+        wing.rotation = lean_r * m;
+        b.t.boxes.push_back(wing);
+      }
+      tip = pivot + lean_r * Eigen::Vector3d(0.002 + scoop, -length, 0);
+    } else {
+      b.t.boxes.push_back(
+          box({0, -b.L - length / 2, 0}, {0.002, length / 2, width / 2}, lean, pivot));
+      tip = pivot + lean_r * Eigen::Vector3d(0.002, -length, 0);
+    }
     return finish(b, family, index, tip);
   }
   if (family == "flat_top") {

@@ -69,6 +69,22 @@ if set(a["per_family"]) != {"hoe", "hook", "rake", "shovel", "stick"}:
 sys.exit(1 if bad else 0)
 PY
 
+# Every drag's effect is seen by the head camera too, close to the simulator's truth, and the
+# dataset learns from the seen one.
+if python3 - "$RUN/drag_trials.csv" "$RUN/dataset/trials.csv" <<'PY'; then ok "effects seen by the head camera"; else bad "effects seen by the head camera"; fi
+import csv, statistics, sys
+rows = list(csv.DictReader(open(sys.argv[1])))
+assert len(rows) == 4800, len(rows)
+assert all(r["object_seen"] == "1" for r in rows), "a cube out of view"
+err = [float(r["effect_error_mm"]) for r in rows if r["feasible"] == "1"]
+print(f"  effect error median {statistics.median(err):.2f} mm, max {max(err):.2f} mm")
+assert statistics.median(err) < 2 and max(err) < 10, (statistics.median(err), max(err))
+seen = sorted(round(float(r["seen_effect_m"]), 9) for r in rows)
+ds = list(csv.DictReader(open(sys.argv[2])))
+learned = sorted(round(float(r[f"eff_{k}"]), 9) for r in ds for k in range(8))
+assert seen == learned, "the dataset's effects are not the seen ones"
+PY
+
 # The saved model predicts every trial of the dataset it was trained on.
 if "$AF" predict --model "$RUN/models/BALAN" --features "$RUN/dataset/trials.csv" --json \
     >"$TMP/pred.json" 2>"$TMP/err" &&

@@ -391,12 +391,14 @@ params:
   executor: {default: local}
 nodes:
   poses: {type: sim_tool_poses, params: {tools: [rake0, hook1, stick2], phis: [0, 90]}}
-  drag: {type: sim_action_trials, params: {action: drag, trials: 2, executor: "${executor}"}}
+  drag: {type: sim_action_trials, params: {action: drag, trials: 2, executor: "${executor}", observe: true}}
   table: {type: csv_sink, params: {path: t.csv}}
 edges:
   - {from: poses.pose, to: drag.pose}
   - {from: drag.trials, to: table.record}
 )";
+  // The effect seen by the head camera is computed beside the simulator's, so it is the same
+  // with either executor, and close to the true one.
   auto [code, out] = run_script(d, R"(
 $CLI sim serve --domain 67 --workers 2 --name w > $D/serve.log 2>&1 &
 S=$!
@@ -406,11 +408,15 @@ sleep 0.5
 kill -TERM $S; wait $S; SS=$?
 echo "codes local=$L dds=$R serve=$SS"
 cmp $D/local/t.csv $D/dds/t.csv && echo "records identical"
+awk -F, 'NR == 1 { for (i = 1; i <= NF; ++i) c[$i] = i; next }
+  { n++; if ($c["object_seen"] == 1) seen++; e = $c["effect_error_mm"] + 0; if (e > worst) worst = e }
+  END { printf "seen %d of %d, worst effect error %s mm\n", seen, n, (worst < 5 ? "below 5" : worst) }' $D/local/t.csv
 cat $D/dds.log $D/serve.log
 )");
   EXPECT_EQ(code, 0) << out;
   EXPECT_NE(out.find("codes local=0 dds=0 serve=0"), std::string::npos) << out;
   EXPECT_NE(out.find("records identical"), std::string::npos) << out;
+  EXPECT_NE(out.find("seen 96 of 96, worst effect error below 5 mm"), std::string::npos) << out;
   // 3 tools x 2 grasps x 2 trials x 8 directions, shared by both workers.
   std::smatch m;
   ASSERT_TRUE(std::regex_search(out, m, std::regex(R"(server w/0 stops: (\d+) served)"))) << out;

@@ -78,6 +78,7 @@ TEST(Dataset, WriteThenReadIsLossless) {
   ds.trials[0].delta_cm = -2.0;
   ds.effects(1, 2) = 0.1 + 1e-17;  // not representable differently, but exercises the writer
   ds.effects(2, 3) = 1.0 / 3.0;
+  ds.aims[{ds.trials[0].tool, ds.trials[0].phi_deg, ds.trials[0].delta_cm}] = {0.07, -0.25, 1e-3};
   TempDir dir;
   ASSERT_EQ(write_dataset(ds, dir.path("out")), "");
   const DatasetReadResult r = read_dataset(dir.path("out"));
@@ -86,6 +87,7 @@ TEST(Dataset, WriteThenReadIsLossless) {
   ASSERT_EQ(back.size(), ds.size());
   EXPECT_EQ(back.action_values, ds.action_values);
   EXPECT_EQ(back.effects, ds.effects);
+  EXPECT_EQ(back.aims, ds.aims);
   ASSERT_EQ(back.features.size(), 4u);  // BALAN, BALAN_CANON, EGI, EGI_CANON
   for (const auto& [name, m] : ds.features) EXPECT_EQ(back.features.at(name), m) << name;
   for (const auto& [name, m] : ds.augmented_features) {
@@ -107,6 +109,25 @@ TEST(Dataset, WriteThenReadIsLossless) {
   for (const char* f : {"trials.csv", "augmented.csv", "dataset.json"}) {
     EXPECT_EQ(slurp(dir.path(std::string("out/") + f)), slurp(dir.path(std::string("again/") + f)))
         << f;
+  }
+}
+
+TEST(DatasetErrors, AimsThatAreNotTooltips) {
+  SyntheticDatasetOptions o;
+  o.families = 2;
+  o.tools_per_family = 2;
+  o.feature_length = 3;
+  TempDir dir;
+  ASSERT_EQ(write_dataset(make_synthetic_dataset(o), dir.path("d")), "");
+  for (const char* aims :
+       {R"("aims": 3)", R"("aims": [{"tool": "x", "phi_deg": 0, "delta_cm": 0}])",
+        R"("aims": [{"tool": "x", "phi_deg": 0, "delta_cm": 0, "tooltip_m": [0, 2, 0]}])"}) {
+    std::ofstream(dir.path("d/dataset.json"))
+        << R"({"action": "drag", "action_values": [0, 45, 90, 135, 180, 225, 270, 315], )" << aims
+        << "}";
+    expect_error(read_dataset(dir.path("d")).error,
+                 "dataset\\.json: 'aims' must be an array of \\{tool, phi_deg, delta_cm, "
+                 "tooltip_m: \\[x, y, z\\]\\} with a finite tooltip within 1 m of the hand");
   }
 }
 

@@ -55,6 +55,12 @@ TEST(ActionSelection, SuccessRateAndGamblingScoreByHand) {
   EXPECT_DOUBLE_EQ(score_action_selection({{"a", 0, 1}}).g_pct, -100.0);
   EXPECT_DOUBLE_EQ(score_action_selection({{"a", 1, 0}, {"a", 0, 1}, {"a", 1, 0}}, 2).g_pct, 0.0);
   EXPECT_EQ(score_action_selection({}).trials, 0);
+  // The goal accuracy counts moves of more than 5 cm, whatever the baseline: rake 0.12, 0.09,
+  // 0.06 and hook 0.07 of the 8 (NaN is no move).
+  EXPECT_EQ(total.goals, 4);
+  EXPECT_DOUBLE_EQ(total.goal_pct, 50.0);
+  EXPECT_DOUBLE_EQ(by.at("stick").goal_pct, 0.0);
+  EXPECT_DOUBLE_EQ(score_action_selection({{"a", 0.05, 0}}).goal_pct, 0.0);  // not more than
   Eigen::VectorXd p(4);
   p << 0.1, 0.3, 0.3, 0.2;
   EXPECT_EQ(best_action(p), 1);
@@ -144,6 +150,24 @@ TEST(Splits, LeaveOneFamilyOutHoldsOutEveryToolOfAFamily) {
     EXPECT_NE(std::string(e.what()).find("only one family ('rake')"), std::string::npos)
         << e.what();
   }
+}
+
+TEST(Splits, LeaveOnePoseOutHoldsOutEveryTrialOfAToolPose) {
+  const auto trials = grid_trials(3, 2, 4);  // 3 tools x 2 grasps x 4 trials
+  const std::vector<Split> splits = make_splits(trials, SplitKind::kLeaveOnePoseOut, 0, 4, 1);
+  ASSERT_EQ(splits.size(), 6u);
+  for (const Split& s : splits) {
+    EXPECT_EQ(s.test.size(), 4u);
+    EXPECT_EQ(s.train.size(), trials.size() - 4);
+    for (size_t i : s.test) EXPECT_EQ(tool_pose_key(trials[i]), s.label);
+    for (size_t i : s.train) EXPECT_NE(tool_pose_key(trials[i]), s.label);
+  }
+  SplitKind k;
+  ASSERT_TRUE(parse_split("LOPO", k));
+  EXPECT_EQ(k, SplitKind::kLeaveOnePoseOut);
+  EXPECT_STREQ(split_name(k), "LOPO");
+  EXPECT_THROW(make_splits(grid_trials(1, 1, 4), SplitKind::kLeaveOnePoseOut, 0, 4, 1),
+               std::invalid_argument);
 }
 
 TEST(ActionSelection, ReplayExecutorAnswersWithRecordedEffects) {

@@ -129,6 +129,50 @@ TEST(AssembleDataset, JoinsTrialsFeaturesAndAugmentation) {
   EXPECT_EQ(ds.augmented_features.at("EGI").cols(), 3);
 }
 
+TEST(AssembleDataset, KeepsTheAimsAndTheExecutorAimsThemAsTheGatheringDid) {
+  // rake0 held at phi 0 with a tilt of 45 deg, its actions aimed 1 cm off the true tooltip.
+  Streams s = example_streams();
+  auto tilted = std::make_shared<sim::ToolPose>();
+  tilted->tool = std::make_shared<const sim::ToolModel>(sim::tool_by_name("rake0"));
+  tilted->grasp = sim::Grasp{0.0, 0.0, 45.0};
+  s.poses[0] = make_packet<sim::ToolPose>(std::shared_ptr<const sim::ToolPose>(tilted), 0);
+  const Eigen::Vector3d aim =
+      sim::tooltip_in_hand(*tilted->tool, tilted->grasp) + Eigen::Vector3d(0.01, 0, 0);
+  Record a;
+  a.columns = std::make_shared<const std::vector<std::string>>(
+      std::vector<std::string>{"ok", "tooltip_x", "tooltip_y", "tooltip_z"});
+  a.values = {int64_t{1}, aim.x(), aim.y(), aim.z()};
+  NodeHarness node("assemble_dataset");
+  ASSERT_TRUE(node.open().ok());
+  ASSERT_TRUE(node.fire_collected({{"pose", s.poses},
+                                   {"trials", s.trials},
+                                   {"features", s.features},
+                                   {"aim", {make_packet(std::move(a), 0)}}})
+                  .ok());
+  const AffordanceDataset ds = node.outputs("dataset").at(0).get<AffordanceDataset>();
+  ASSERT_EQ(ds.aims.size(), 1u);  // hook0 has no aim: its actions aim the true tooltip
+  const Eigen::Vector3d kept = ds.aims.at({"rake0", 0.0, 0.0});
+  // The dataset keeps the aim as the action sees it, the tilt turned back by the wrist.
+  const Eigen::Vector3d untilted =
+      Eigen::AngleAxisd(-45.0 * 3.14159265358979323846 / 180.0, Eigen::Vector3d::UnitZ()) * aim;
+  EXPECT_LT((kept - untilted).norm(), 1e-12);
+  // The executor of action selection drags as sim_action_trials did with that aim, to the bit.
+  const learning::ActionExecutorFactory factory = learning::find_action_executor("sim");
+  const learning::ActionExecutor exec = factory(ds);
+  learning::ActionRequest req;
+  req.pose = TrialInfo{"rake0", "rake", 0.0, 0.0, 0};
+  req.action_value = 270.0;
+  req.seed = 99;
+  sim::WorldConfig cfg;
+  cfg.aim_tooltip_hand = aim;
+  const sim::ActionResult gathered = sim::drag(*tilted->tool, tilted->grasp, 270.0, 99, cfg);
+  const double expected = gathered.feasible ? gathered.effect_m : 0.0;
+  const double effect = exec(req);
+  EXPECT_EQ(std::memcmp(&effect, &expected, sizeof(double)), 0) << effect << " vs " << expected;
+  const sim::ActionResult true_aim = sim::drag(*tilted->tool, sim::Grasp{0.0, 0.0}, 270.0, 99);
+  EXPECT_NE(effect, true_aim.feasible ? true_aim.effect_m : 0.0);  // the aim made a difference
+}
+
 TEST(AssembleDataset, PresetNamesFromDescriptors) {
   Streams s = example_streams();
   s.augmented.clear();

@@ -46,13 +46,15 @@ Eigen::Isometry3d random_pose(std::mt19937_64& rng, double max_shift_m) {
 
 // Every library tool with an effector, in five random frames (any rotation, shifts up to 30 cm,
 // so the model's origin says nothing about the handle's side): the frame comes back within
-// 5 degrees about the handle and the tooltip within 5 mm of the tool's own.
+// 5 degrees about the handle and the tooltip within 5 mm of the one the tooltip rule finds on
+// the canonical model.
 TEST(Canonize, RotatedAndShiftedLibraryToolsComeBack) {
   std::mt19937_64 rng(7);
   int cases = 0;
   for (const std::string& family : sim::experiment_families()) {
     for (int index : {0, 4, 9}) {
       const sim::ToolModel tool = sim::make_tool(family, index);
+      const Eigen::Vector3d rule_tip = sim::tooltip_by_rule(tool.cloud);
       for (int k = 0; k < 5; ++k) {
         // Sticks have two alike ends: their handle side comes from the origin, so their moves
         // keep the origin nearest the handle's end (a shift of at most 2 cm).
@@ -66,9 +68,12 @@ TEST(Canonize, RotatedAndShiftedLibraryToolsComeBack) {
         // A stick's square bar is the same after a quarter turn about its axis: phi modulo 90.
         const double phi = stick ? std::remainder(r.phi_deg, 90.0) : r.phi_deg;
         EXPECT_LT(std::abs(phi), 5.0) << tool.name << " case " << k << ": total " << r.angle_deg;
-        EXPECT_LT((c.tooltip - tool.tooltip).norm(), 0.005)
+        // Against the thesis's tooltip rule on the true canonical cloud, the rule canonization
+        // applies: the generator's own tooltip sits mid-thickness of a blade up to 13 mm thick,
+        // where no surface point is, so it would charge the rule's choice to the frame.
+        EXPECT_LT((c.tooltip - rule_tip).norm(), 0.005)
             << tool.name << " case " << k << ": tooltip " << c.tooltip.transpose() << " vs "
-            << tool.tooltip.transpose();
+            << rule_tip.transpose();
         // The handle comes back along -Y from the origin.
         const Eigen::Vector3d han =
             c.to_canonical.linear() * applied.linear() * Eigen::Vector3d::UnitY();

@@ -47,7 +47,7 @@ class RecognitionSet : public ::testing::Test {
     for (const char* n : {"rake2", "hoe3", "hook5", "shovel1", "stick4", "stick7"})
       tools_.push_back(sim::tool_by_name(n));
     sim::RecognizerTraining training;
-    training.views = 16;
+    training.views = 64;
     recognizer_ = sim::make_recognizer(tools_, training, RecognitionParams{}).release();
   }
   static void TearDownTestSuite() {

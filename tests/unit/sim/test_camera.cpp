@@ -1,6 +1,9 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cstdio>
 #include <cstring>
+#include <random>
 
 #include "affordflow/sim/camera.h"
 #include "affordflow/sim/world.h"
@@ -67,6 +70,72 @@ TEST(Camera, NoiseAndHolesAreSeededAndBounded) {
   EXPECT_GT(holes, 0);
   EXPECT_LT(holes, tool / 2);
   EXPECT_LT(max_err, 0.02);
+}
+
+Box cube_at(double x, double y, double yaw_deg) {
+  const WorldConfig world;
+  Box b;
+  b.half = Eigen::Vector3d::Constant(world.cube_size / 2);
+  b.center = Eigen::Vector3d(x, y, world.table_z + world.cube_size / 2);
+  b.rotation = Eigen::AngleAxisd(yaw_deg * 3.14159265358979323846 / 180.0, Eigen::Vector3d::UnitZ())
+                   .toRotationMatrix();
+  return b;
+}
+
+TEST(Camera, TheObjectViewIsAWindowOfTheFullImage) {
+  CameraConfig cfg;
+  cfg.noise = false;
+  View window, full;
+  ASSERT_TRUE(render_object_view(cube_at(-0.45, 0.15, 20), 1, cfg, window));
+  ASSERT_TRUE(render_object_view(cube_at(-0.45, 0.15, 20), 1, cfg, full, 100000));
+  ASSERT_EQ(full.depth.width, 640);
+  ASSERT_EQ(full.depth.height, 480);
+  ASSERT_LT(window.depth.width, 160);
+  const int du = static_cast<int>(std::lround(cfg.intrinsics.cx - window.intrinsics.cx));
+  const int dv = static_cast<int>(std::lround(cfg.intrinsics.cy - window.intrinsics.cy));
+  int object = 0;
+  for (int v = 0; v < window.depth.height; ++v)
+    for (int u = 0; u < window.depth.width; ++u) {
+      ASSERT_EQ(window.depth.row<float>(v)[u], full.depth.row<float>(v + dv)[u + du]);
+      ASSERT_EQ(window.label.row<uint16_t>(v)[u], full.label.row<uint16_t>(v + dv)[u + du]);
+      object += window.label.row<uint16_t>(v)[u] == 4;
+    }
+  int object_full = 0;
+  for (int v = 0; v < 480; ++v)
+    for (int u = 0; u < 640; ++u) object_full += full.label.row<uint16_t>(v)[u] == 4;
+  EXPECT_GT(object, 500);
+  EXPECT_EQ(object, object_full);  // the window holds the whole object
+}
+
+TEST(Camera, TheObjectIsLocatedWithinMillimetresOfTheTruth) {
+  // Positions and yaws over the region the drags move the cube in, against the simulator's
+  // truth, with the depth noise and holes on.
+  const WorldConfig world;
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> ux(-0.65, -0.28), uy(-0.15, 0.30), uyaw(-45, 45);
+  std::vector<double> errors;
+  for (int i = 0; i < 300; ++i) {
+    const double x = ux(rng), y = uy(rng);
+    const ObjectSighting s = observe_object(cube_at(x, y, uyaw(rng)), world.table_z, 100 + i);
+    ASSERT_TRUE(s.seen) << x << " " << y;
+    EXPECT_NEAR(s.top_z, world.table_z + world.cube_size, 0.006);
+    errors.push_back((s.xy - Eigen::Vector2d(x, y)).norm());
+  }
+  std::sort(errors.begin(), errors.end());
+  EXPECT_LT(errors[errors.size() / 2], 0.001);
+  EXPECT_LT(errors.back(), 0.004);
+  std::printf("object position error: median %.2f mm, max %.2f mm\n",
+              errors[errors.size() / 2] * 1000, errors.back() * 1000);
+  const ObjectSighting a = observe_object(cube_at(-0.4, 0.1, 0), world.table_z, 5),
+                       b = observe_object(cube_at(-0.4, 0.1, 0), world.table_z, 5);
+  EXPECT_EQ(a.xy, b.xy);  // seeded
+}
+
+TEST(Camera, AnObjectOutsideTheImageIsNotSeen) {
+  const WorldConfig world;
+  EXPECT_FALSE(observe_object(cube_at(-0.4, 0.9, 0), world.table_z, 1).seen);  // far right
+  EXPECT_FALSE(observe_object(cube_at(0.3, 0.0, 0), world.table_z, 1).seen);   // behind the eye
+  EXPECT_TRUE(observe_object(cube_at(-0.4, 0.1, 0), world.table_z, 1).seen);
 }
 
 }  // namespace

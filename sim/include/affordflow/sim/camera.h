@@ -27,6 +27,20 @@ struct CameraConfig {
   double grazing_cos = 0.12;                ///< surfaces seen more edge-on are holes
   bool noise = true;
   bool color = true;  ///< also render the shaded colour image (false: depth and labels only)
+  /// An extra wrist rotation after the view's (in the hand frame), e.g. an observation pose
+  /// randomised per trial; identity = the view exactly.
+  Eigen::Matrix3d wrist_offset = Eigen::Matrix3d::Identity();
+  /// Where the head looks when it watches the table (the drags' object start, on the table).
+  Eigen::Vector3d table_gaze{-0.40, 0.10, -0.155};
+};
+
+/// The planar position of an object on the table as the head camera sees it.
+struct ObjectSighting {
+  bool seen = false;  ///< false: too few points above the table, or out of the image
+  Eigen::Vector2d xy = Eigen::Vector2d::Zero();  ///< centre of its top face in R, metres
+  double top_z = 0;                              ///< height of its top face in R
+  double yaw_deg = 0;  ///< locate_box: yaw about R's Z, modulo 90 deg, in [-45, 45]
+  int points = 0;      ///< depth points above the table
 };
 
 /// The exploration views (wrist rotations about hand Y and X, degrees): the thesis's five
@@ -41,6 +55,8 @@ using View = CameraView;
 Eigen::Isometry3d exploration_hand_pose(const CameraConfig& cfg, int k);
 /// Camera pose in R looking from cfg.eye at the hand.
 Eigen::Isometry3d camera_pose(const CameraConfig& cfg);
+/// Camera pose in R at `eye` looking at `target`, image rows pointing down.
+Eigen::Isometry3d camera_looking_at(const Eigen::Vector3d& eye, const Eigen::Vector3d& target);
 
 /// Renders the tool held with grasp `g` in view `k`; noise drawn from `seed`.
 View render_view(const ToolModel& tool, const Grasp& g, int k, uint64_t seed,
@@ -49,6 +65,23 @@ View render_view(const ToolModel& tool, const Grasp& g, int k, uint64_t seed,
 /// The same into an existing View, reusing its buffers (no allocation when the size is unchanged).
 void render_view_into(const ToolModel& tool, const Grasp& g, int k, uint64_t seed,
                       const CameraConfig& cfg, View& out);
+
+/// The head camera's view of a box-shaped object on the table with the arm withdrawn (table and
+/// object only, label 4), looking at cfg.table_gaze: the window of the full image that holds the
+/// object's projection plus `margin_px` (the rest of the image sees only the table), with the
+/// same noise model. False, and `view` unchanged, when the object's projection leaves the image.
+bool render_object_view(const Box& object, uint64_t seed, const CameraConfig& cfg, View& view,
+                        int margin_px = 12);
+/// The object in a view: the depth points more than `min_height` above the table plane, and the
+/// centroid of their top layer (within 6 mm of their 95th height percentile).
+ObjectSighting locate_object(const View& view, double table_z, double min_height = 0.01);
+/// The same refined by fitting a box of the known half extents `half`, resting on the table, to
+/// every point above it (planar position and yaw, Huber loss on the points' distances to its
+/// surface): the top layer alone is pulled towards the camera by the side faces it sees edge-on.
+ObjectSighting locate_box(const View& view, double table_z, const Eigen::Vector3d& half);
+/// Both: where the robot sees the box `object` (its size known), with noise drawn from `seed`.
+ObjectSighting observe_object(const Box& object, double table_z, uint64_t seed,
+                              const CameraConfig& cfg = {});
 
 /// Depth as 16-bit millimetres (0 = no measurement), e.g. for PNG files.
 Image depth_to_mm16(const Image& depth32f);

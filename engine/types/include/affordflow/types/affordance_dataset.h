@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <map>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include <Eigen/Core>
@@ -38,6 +39,12 @@ struct AffordanceDataset {
   /// to train the tool-pose SOM; rows described by `augmented`, presets as in `features`.
   std::vector<TrialInfo> augmented;
   std::map<std::string, Eigen::MatrixXd> augmented_features;
+  /// The tooltip (hand frame, metres) the robot aimed each tool-pose's actions with, as it
+  /// perceived it, by (tool, phi_deg, delta_cm); a tool-pose not here aimed the true tooltip.
+  /// An executor of new actions aims the same. In the frame of the grasp without its tilt,
+  /// which the wrist turns back for actions.
+  using AimMap = std::map<std::tuple<std::string, double, double>, Eigen::Vector3d>;
+  AimMap aims;
 
   size_t size() const { return trials.size(); }
   Eigen::Index actions() const { return effects.cols(); }

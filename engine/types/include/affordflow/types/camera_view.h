@@ -29,7 +29,8 @@ constexpr int64_t tool_pose_of_timestamp(int64_t timestamp) {
 
 struct CameraView {
   Image depth;  ///< kDepth32F metres along the optical axis (or kDepth16Mm), 0 = no measurement
-  Image label;  ///< kLabel16: 0 background, 1 tool, 2 hand, 3 table (empty when not rendered)
+  Image label;  ///< kLabel16: 0 background, 1 tool, 2 hand, 3 table, 4 object (empty when not
+                ///< rendered)
   Image color;  ///< kRgb8, shaded (empty when not rendered)
   CameraIntrinsics intrinsics;
   Eigen::Isometry3d T_robot_camera = Eigen::Isometry3d::Identity();

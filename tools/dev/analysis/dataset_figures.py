@@ -1,0 +1,146 @@
+#!/usr/bin/python3
+"""The figures docs/experiments.md quotes about a main-experiment run, from its files.
+
+usage: dataset_figures.py RUN_DIR [RUN_DIR ...]
+
+For each run directory (written by `affordflow run graphs/experiments/drag_affordances.yaml`):
+- feature spread: per preset, the mean squared distance of a tool-pose's trial vectors from
+  their mean (within) over that of the tool-pose means from theirs (between);
+- effect spread between the trials of one tool-pose and drag direction (drag_trials.csv): the
+  median standard deviation per family, and the median coefficient of variation where the drag
+  moves the object more than 1 cm;
+- what the head camera's measurement adds: median and maximum of effect_error_mm;
+- how alike siblings act: the mean absolute difference (over the drag directions) between a
+  tool-pose's mean affordance vector and that of its nearest sibling (same family and grasp),
+  beside the mean absolute deviation of its own trials from that mean;
+- a memorising regressor: 1-nearest-neighbour in feature space, MAE and PI (against a random
+  training trial's effects) for RAND (4 folds x 5 partitions) and 1OUT (every tool out), the
+  gap the features and tools allow whatever the learner.
+Needs numpy. Deterministic (seeded).
+"""
+import collections
+import csv
+import statistics
+import sys
+
+import numpy as np
+
+
+def load_dataset(run):
+    rows = list(csv.DictReader(open(run + "/dataset/trials.csv")))
+    k = len([c for c in rows[0] if c.startswith("eff_")])
+    eff = np.array([[float(r[f"eff_{i}"]) for i in range(k)] for r in rows])
+    return rows, eff
+
+
+def preset_matrix(rows, preset):
+    cols = [c for c in rows[0] if c.startswith(preset + "_") and c[len(preset) + 1:].isdigit()]
+    cols.sort(key=lambda c: int(c.rsplit("_", 1)[1]))
+    return np.array([[float(r[c]) for c in cols] for r in rows])
+
+
+def feature_spread(rows, presets):
+    groups = collections.defaultdict(list)
+    for i, r in enumerate(rows):
+        groups[(r["tool"], r["phi"], r["delta"])].append(i)
+    out = []
+    for preset in presets:
+        x = preset_matrix(rows, preset)
+        within = np.mean([np.mean(np.sum((x[g] - x[g].mean(0)) ** 2, 1)) for g in groups.values()])
+        means = np.array([x[g].mean(0) for g in groups.values()])
+        between = np.mean(np.sum((means - means.mean(0)) ** 2, 1))
+        out.append(f"{preset} {within / between:.2f}")
+    return "feature variance within / between tool-poses: " + ", ".join(out)
+
+
+def effect_spread(run):
+    rows = list(csv.DictReader(open(run + "/drag_trials.csv")))
+    g = collections.defaultdict(list)
+    for r in rows:
+        g[(r["family"], r["tool"], r["phi_deg"], r["param"])].append(float(r["effect_m"]))
+    fam = collections.defaultdict(lambda: ([], []))
+    for (f, *_), e in g.items():
+        if len(e) < 2:
+            continue
+        sd, m = statistics.stdev(e), statistics.mean(e)
+        fam[f][0].append(sd)
+        if m > 0.01:
+            fam[f][1].append(sd / m)
+    parts = [f"{f} {1000 * statistics.median(sd):.1f} mm / {100 * statistics.median(cv):.1f} %"
+             for f, (sd, cv) in sorted(fam.items())]
+    allsd = [x for v in fam.values() for x in v[0]]
+    allcv = [x for v in fam.values() for x in v[1]]
+    lines = [f"effect spread (median std / CV): all {1000 * statistics.median(allsd):.1f} mm / "
+             f"{100 * statistics.median(allcv):.1f} %; " + ", ".join(parts)]
+    if rows and "effect_error_mm" in rows[0]:
+        err = [float(r["effect_error_mm"]) for r in rows if r["feasible"] == "1"]
+        seen = sum(r["object_seen"] == "1" for r in rows)
+        lines.append(f"seen effect error: median {statistics.median(err):.2f} mm, max "
+                     f"{max(err):.2f} mm; object seen in {seen} of {len(rows)} drags")
+    return lines
+
+
+def siblings(rows, eff):
+    by = collections.defaultdict(list)
+    for i, r in enumerate(rows):
+        by[(r["family"], r["phi"], r["delta"], r["tool"])].append(i)
+    means = {k: eff[v].mean(0) for k, v in by.items()}
+    trial = np.mean([np.abs(eff[v] - eff[v].mean(0)).mean() for v in by.values()])
+    near = []
+    for (fam, phi, delta, tool), m in means.items():
+        d = [np.abs(m - m2).mean() for (f2, p2, d2, t2), m2 in means.items()
+             if f2 == fam and p2 == phi and d2 == delta and t2 != tool]
+        if d:
+            near.append(min(d))
+    return (f"siblings: nearest sibling's mean affordance vector {100 * np.mean(near):.2f} cm "
+            f"away (median {100 * np.median(near):.2f}), a tool-pose's own trials "
+            f"{100 * trial:.2f} cm from their mean")
+
+
+def nearest_neighbour(rows, eff, presets):
+    tools = np.array([r["tool"] for r in rows])
+    n = len(rows)
+    idx = np.arange(n)
+    out = []
+    for preset in presets:
+        rng = np.random.default_rng(1)
+        x = preset_matrix(rows, preset)
+        sq = (x ** 2).sum(1)
+        dist = sq[:, None] + sq[None, :] - 2 * x @ x.T
+
+        def mae(test, train):
+            nn = train[dist[np.ix_(test, train)].argmin(1)]
+            return np.abs(eff[test] - eff[nn]).mean()
+
+        def baseline(test, train):
+            return np.abs(eff[test] - eff[rng.choice(train, len(test))]).mean()
+
+        rand = []
+        for _ in range(5):
+            for fold in np.array_split(rng.permutation(n), 4):
+                train = np.setdiff1d(idx, fold)
+                rand.append((mae(fold, train), baseline(fold, train)))
+        out_ = [(mae(idx[tools == t], idx[tools != t]), baseline(idx[tools == t], idx[tools != t]))
+                for t in np.unique(tools)]
+        (rm, rb), (om, ob) = np.mean(rand, 0), np.mean(out_, 0)
+        out.append(f"{preset} RAND {100 * rm:.2f} cm (PI {100 * (rb - rm) / rb:.1f}), 1OUT "
+                   f"{100 * om:.2f} cm (PI {100 * (ob - om) / ob:.1f})")
+    return "1-NN: " + "; ".join(out)
+
+
+def main():
+    if len(sys.argv) < 2:
+        sys.exit(__doc__)
+    for run in sys.argv[1:]:
+        rows, eff = load_dataset(run)
+        presets = [p for p in ("BALAN", "EGI", "OCCUP") if p + "_0" in rows[0]]
+        print(f"## {run}")
+        print(feature_spread(rows, presets))
+        for line in effect_spread(run):
+            print(line)
+        print(siblings(rows, eff))
+        print(nearest_neighbour(rows, eff, presets))
+
+
+if __name__ == "__main__":
+    main()
