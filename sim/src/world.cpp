@@ -154,7 +154,15 @@ class Simulation {
       dBodySetAngularVel(tool_, 0, 0, 0);
     }
     tool_contacts_ = 0;
-    dSpaceCollide(space_, this, &Simulation::near_callback);
+    if (mesh_data_) {
+      // Debian's ODE is built without concurrent trimesh collision (its trimesh-trimesh and
+      // trimesh-box colliders share state): two simulations colliding meshes at once crashed
+      // in fetchMeshTriangle, so tools from mesh files collide under the step lock too.
+      std::lock_guard lock(ode_step_lock());
+      dSpaceCollide(space_, this, &Simulation::near_callback);
+    } else {
+      dSpaceCollide(space_, this, &Simulation::near_callback);
+    }
     {
       std::lock_guard lock(ode_step_lock());
       dRandSetSeed(rand_state_);
