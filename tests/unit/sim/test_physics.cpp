@@ -1,4 +1,7 @@
 #include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
 
 #include <cstring>
 #include <thread>
@@ -69,6 +72,25 @@ TEST(Determinism, SameSeedSameBitsInAnyThread) {
   for (const auto& r : in_threads) EXPECT_TRUE(same(a, r));
   ActionResult other = drag(t, {90, 0}, 225, 43);
   EXPECT_NE(other.object_start, a.object_start);
+}
+
+TEST(Determinism, AToolFromAMeshFileActsTheSameInAnyThread) {
+  // A mesh tool collides as a triangle mesh; Debian's ODE crashed when two simulations collided
+  // meshes at once (multi_model with the thesis's tools), so this runs 8 at once.
+  const std::filesystem::path file = std::filesystem::temp_directory_path() /
+                                     ("affordflow_mesh_" + std::to_string(::getpid()) + ".obj");
+  export_tool(make_tool("rake", 3), file.string());
+  const ToolModel t = load_tool_file(file.string());
+  std::filesystem::remove(file);
+  ASSERT_FALSE(t.mesh.triangles.empty());
+  const ActionResult a = drag(t, {0, 0}, 270, 7);
+  EXPECT_TRUE(a.touched);
+  std::vector<ActionResult> in_threads(8);
+  std::vector<std::thread> threads;
+  for (int i = 0; i < 8; ++i)
+    threads.emplace_back([&, i] { in_threads[i] = drag(t, {0, 0}, 270, 7); });
+  for (auto& th : threads) th.join();
+  for (const auto& r : in_threads) EXPECT_TRUE(same(a, r));
 }
 
 TEST(Actions, ObjectStartIsRandomisedWithinTheDocumentedBox) {
