@@ -367,8 +367,11 @@ bool render_object_view(const Box& object, uint64_t seed, const CameraConfig& cf
   return true;
 }
 
-ObjectSighting locate_object(const View& view, double table_z, double min_height) {
-  ObjectSighting s;
+namespace {
+
+/// The view's depth points more than `min_height` above the table plane, in R.
+std::vector<Eigen::Vector3d> points_above_table(const View& view, double table_z,
+                                                double min_height) {
   const CameraIntrinsics& in = view.intrinsics;
   if (view.depth.format != PixelFormat::kDepth32F || view.depth.width != in.width ||
       view.depth.height != in.height)
@@ -386,6 +389,12 @@ ObjectSighting locate_object(const View& view, double table_z, double min_height
       if (p.z() > table_z + min_height) above.push_back(p);
     }
   }
+  return above;
+}
+
+/// The centroid of the points' top layer (within 6 mm of their 95th height percentile).
+ObjectSighting top_layer(const std::vector<Eigen::Vector3d>& above) {
+  ObjectSighting s;
   s.points = static_cast<int>(above.size());
   if (above.size() < 20) return s;
   // The top face: points within a few millimetres of the highest (its 95th percentile, robust
@@ -411,22 +420,17 @@ ObjectSighting locate_object(const View& view, double table_z, double min_height
   return s;
 }
 
+}  // namespace
+
+ObjectSighting locate_object(const View& view, double table_z, double min_height) {
+  return top_layer(points_above_table(view, table_z, min_height));
+}
+
 ObjectSighting locate_box(const View& view, double table_z, const Eigen::Vector3d& half) {
-  ObjectSighting s = locate_object(view, table_z);
+  std::vector<Eigen::Vector3d> pts = points_above_table(view, table_z, 0.01);
+  ObjectSighting s = top_layer(pts);
   if (!s.seen) return s;
-  // The points above the table, at most 400 of them (a fixed stride: deterministic).
-  const CameraIntrinsics& in = view.intrinsics;
-  std::vector<Eigen::Vector3d> pts;
-  for (int v = 0; v < in.height; ++v) {
-    const float* depth = view.depth.row<float>(v);
-    for (int u = 0; u < in.width; ++u) {
-      const double z = depth[u];
-      if (!(z > 0) || !std::isfinite(z)) continue;
-      const Eigen::Vector3d p = view.T_robot_camera * Eigen::Vector3d((u - in.cx) / in.fx * z,
-                                                                      (v - in.cy) / in.fy * z, z);
-      if (p.z() > table_z + 0.01) pts.push_back(p);
-    }
-  }
+  // At most 400 of the points for the fit (a fixed stride: deterministic).
   if (pts.size() > 400) {
     std::vector<Eigen::Vector3d> kept;
     const double stride = static_cast<double>(pts.size()) / 400.0;
