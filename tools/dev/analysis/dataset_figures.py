@@ -1,7 +1,11 @@
 #!/usr/bin/python3
 """The figures docs/experiments.md quotes about a main-experiment run, from its files.
 
-usage: dataset_figures.py RUN_DIR [RUN_DIR ...]
+usage: dataset_figures.py [--effect-noise METRES] RUN_DIR [RUN_DIR ...]
+
+--effect-noise adds Gaussian noise of that standard deviation to every effect (absolute value
+taken, seed 7) before the 1-NN and ceiling figures: a stand-in for a world whose trials repeat
+less well.
 
 For each run directory (written by `affordflow run graphs/experiments/drag_affordances.yaml`):
 - feature spread: per preset, the mean squared distance of a tool-pose's trial vectors from
@@ -15,7 +19,11 @@ For each run directory (written by `affordflow run graphs/experiments/drag_affor
   beside the mean absolute deviation of its own trials from that mean;
 - a memorising regressor: 1-nearest-neighbour in feature space, MAE and PI (against a random
   training trial's effects) for RAND (4 folds x 5 partitions) and 1OUT (every tool out), the
-  gap the features and tools allow whatever the learner.
+  gap the features and tools allow whatever the learner;
+- the ceiling of the world: each test trial predicted by the mean of the training trials of its
+  own tool-pose (RAND: the best any learner can do that knows the tool-pose exactly) or of its
+  family in the same grasp (1OUT: one that knows the family and grasp of the held-out tool), with
+  the same splits and baseline as the 1-NN.
 Needs numpy. Deterministic (seeded).
 """
 import collections
@@ -128,11 +136,50 @@ def nearest_neighbour(rows, eff, presets):
     return "1-NN: " + "; ".join(out)
 
 
+def ceiling(rows, eff):
+    tools = np.array([r["tool"] for r in rows])
+    pose = np.array([f"{r['tool']}|{r['phi']}|{r['delta']}" for r in rows])
+    famgrasp = np.array([f"{r['family']}|{r['phi']}|{r['delta']}" for r in rows])
+    n = len(rows)
+    idx = np.arange(n)
+    rng = np.random.default_rng(1)
+
+    def mae(test, train, key):
+        pred = np.empty((len(test), eff.shape[1]))
+        for j, t in enumerate(test):
+            same = train[key[train] == key[t]]
+            pred[j] = eff[same].mean(0) if len(same) else eff[train].mean(0)
+        return np.abs(eff[test] - pred).mean()
+
+    def baseline(test, train):
+        return np.abs(eff[test] - eff[rng.choice(train, len(test))]).mean()
+
+    rand = []
+    for _ in range(5):
+        for fold in np.array_split(rng.permutation(n), 4):
+            train = np.setdiff1d(idx, fold)
+            rand.append((mae(fold, train, pose), baseline(fold, train)))
+    out_ = []
+    for t in np.unique(tools):
+        test, train = idx[tools == t], idx[tools != t]
+        out_.append((mae(test, train, famgrasp), baseline(test, train)))
+    (rm, rb), (om, ob) = np.mean(rand, 0), np.mean(out_, 0)
+    return (f"ceiling: RAND tool-pose mean {100 * rm:.2f} cm (PI {100 * (rb - rm) / rb:.1f}), "
+            f"1OUT family-and-grasp mean {100 * om:.2f} cm (PI {100 * (ob - om) / ob:.1f})")
+
+
 def main():
-    if len(sys.argv) < 2:
+    args = sys.argv[1:]
+    noise = 0.0
+    if len(args) >= 2 and args[0] == "--effect-noise":
+        noise, args = float(args[1]), args[2:]
+    if not args:
         sys.exit(__doc__)
-    for run in sys.argv[1:]:
+    for run in args:
         rows, eff = load_dataset(run)
+        if noise > 0:
+            eff = np.abs(eff + np.random.default_rng(7).normal(0, noise, eff.shape))
+            print(f"(effects with Gaussian noise of {100 * noise:g} cm)")
         presets = [p for p in ("BALAN", "EGI", "OCCUP") if p + "_0" in rows[0]]
         print(f"## {run}")
         print(feature_spread(rows, presets))
@@ -140,6 +187,7 @@ def main():
             print(line)
         print(siblings(rows, eff))
         print(nearest_neighbour(rows, eff, presets))
+        print(ceiling(rows, eff))
 
 
 if __name__ == "__main__":
