@@ -172,9 +172,10 @@ fi
 
 # From views to the action the robot would choose, with the run's saved BALAN model (trained on
 # perceived models): 5 tools x 3 grasps recognised among the 50 (or reconstructed), their
-# predicted best drags executed. The perceived chain, the robot's own loop, must reach 90 % of
-# the truly best effect; the same model fed the simulator's exact models (features it was not
-# trained on) 80 % (docs/incorporation.md has both over all 150 tool-poses).
+# predicted best drags executed, each prediction the mean over 16 turned copies of the model.
+# Both the perceived chain, the robot's own loop, and the same model fed the simulator's exact
+# models must reach 90 % of the truly best effect (98.3 and 98.5 % when written;
+# docs/incorporation.md has both over all 150 tool-poses).
 PP="$TMP/perceive"
 if "$AF" run graphs/incorporation/perceive_and_predict.yaml --set model="$RUN/models/BALAN" \
     --set 'tools=[rake2, hoe3, hook5, shovel1, stick4]' --out "$PP" --quiet >"$TMP/log" 2>&1; then
@@ -201,7 +202,7 @@ t, p = j["true_model"], j["perceived"]
 print(f"  effect of the truly best: true model {t['effect_of_best_pct']:.1f} %, perceived "
       f"{p['effect_of_best_pct']:.1f} %")
 check("perceived chain reaches >= 90 % of the best effect", p["effect_of_best_pct"] >= 90)
-check("true-model chain reaches >= 80 % of the best effect", t["effect_of_best_pct"] >= 80)
+check("true-model chain reaches >= 90 % of the best effect", t["effect_of_best_pct"] >= 90)
 check("perceived chain over every tool-pose", p["tool_poses"] == 15 and p["predicted"] == 15)
 sys.exit(1 if bad else 0)
 PY

@@ -188,6 +188,48 @@ TEST(LearningNodes, SavedModelsPredictInAGraphNode) {
             std::string::npos)
       << s.message();
 
+  // average N: one record per N vectors of one timestamp, the mean of their predictions, checked
+  // against the model's own predictions of the same float-rounded vectors.
+  NodeHarness averaged("predict_affordance", {{"model", model_dir}, {"average", int64_t{3}}}, penv);
+  ASSERT_TRUE(averaged.open().ok());
+  Eigen::MatrixXd x3 = x.topRows(3).cast<float>().cast<double>();
+  for (Eigen::Index r = 0; r < 3; ++r) {
+    FeatureVector fv;
+    fv.descriptor = "omsegi:BALAN";
+    for (Eigen::Index c = 0; c < x.cols(); ++c) fv.values.push_back(static_cast<float>(x3(r, c)));
+    s = averaged.fire({{"features", make_packet<FeatureVector>(fv, 7)}});
+    ASSERT_TRUE(s.ok()) << s.message();
+    EXPECT_EQ(averaged.outputs("prediction").size(), r == 2 ? 1u : 0u) << r;
+  }
+  const Eigen::MatrixXd y3 = saved.model->predict(x3);
+  const Eigen::RowVectorXd mean3 = (y3.row(0) + y3.row(1) + y3.row(2)) / 3.0;
+  const Record& avg = averaged.outputs("prediction").at(0).get<Record>();
+  EXPECT_EQ(averaged.outputs("prediction").at(0).timestamp_ns, 7);
+  for (Eigen::Index k = 0; k < 8; ++k)
+    EXPECT_NEAR(avg.number("eff_" + std::to_string(k)), mean3(k), 1e-12) << k;
+  Eigen::Index best3 = 0;
+  mean3.maxCoeff(&best3);
+  EXPECT_EQ(avg.number("best_action"), ds.action_values[static_cast<size_t>(best3)]);
+  // A short group is an error naming the node, whether the timestamp changes or the stream ends.
+  FeatureVector one;
+  one.descriptor = "omsegi:BALAN";
+  for (Eigen::Index c = 0; c < x.cols(); ++c) one.values.push_back(static_cast<float>(x3(0, c)));
+  ASSERT_TRUE(averaged.fire({{"features", make_packet<FeatureVector>(one, 8)}}).ok());
+  s = averaged.fire({{"features", make_packet<FeatureVector>(one, 9)}});
+  EXPECT_FALSE(s.ok());
+  EXPECT_NE(s.message().find("node 'predict': average 3 expects that many vectors of one "
+                             "timestamp; timestamp 8 had 1 at timestamp 9"),
+            std::string::npos)
+      << s.message();
+  NodeHarness short_end("predict_affordance", {{"model", model_dir}, {"average", int64_t{2}}},
+                        penv);
+  ASSERT_TRUE(short_end.open().ok());
+  ASSERT_TRUE(short_end.fire({{"features", make_packet<FeatureVector>(one, 4)}}).ok());
+  s = short_end.finish();
+  EXPECT_FALSE(s.ok());
+  EXPECT_NE(s.message().find("timestamp 4 had 1 when the stream ended"), std::string::npos)
+      << s.message();
+
   NodeHarness missing("predict_affordance", {{"model", (run / "nope").string()}}, penv);
   s = missing.open();
   EXPECT_FALSE(s.ok());
