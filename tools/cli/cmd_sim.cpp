@@ -1,5 +1,6 @@
 // `affordflow sim ...`: the simulator from the command line.
 #include <spdlog/spdlog.h>
+#include <cmath>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -7,6 +8,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cmath>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -57,6 +59,13 @@ nlohmann::json result_json(const sim::ActionResult& r) {
   return j;
 }
 
+/// A displacement's direction the way --theta counts it (0 right, 90 away, 270 towards), where
+/// R's x points back from the robot and y to its right.
+double as_theta_deg(double dx, double dy) {
+  const double deg = std::atan2(-dx, dy) * 180.0 / M_PI;
+  return deg < -0.05 ? deg + 360.0 : std::abs(deg);
+}
+
 void print_result(const sim::ActionResult& r, bool json) {
   if (json) {
     std::cout << result_json(r).dump(2) << "\n";
@@ -68,11 +77,13 @@ void print_result(const sim::ActionResult& r, bool json) {
   }
   char line[256];
   std::snprintf(line, sizeof line,
-                "effect %.4f m (dx %.4f, dy %.4f; direction %.1f deg, rotation %.1f deg)%s\n"
+                "effect %.4f m (dx %.4f, dy %.4f; direction %.1f deg in R, %.1f deg as --theta "
+                "counts; rotation %.1f deg)%s\n"
                 "object (%.4f, %.4f) -> (%.4f, %.4f) m; %.2f s simulated in %d steps\n",
-                r.effect_m, r.dx_m, r.dy_m, r.direction_deg, r.rotation_deg,
-                r.touched ? "" : "; the tool never touched the object", r.object_start.x(),
-                r.object_start.y(), r.object_end.x(), r.object_end.y(), r.sim_time_s, r.steps);
+                r.effect_m, r.dx_m, r.dy_m, r.direction_deg, as_theta_deg(r.dx_m, r.dy_m),
+                r.rotation_deg, r.touched ? "" : "; the tool never touched the object",
+                r.object_start.x(), r.object_start.y(), r.object_end.x(), r.object_end.y(),
+                r.sim_time_s, r.steps);
   std::cout << line;
 }
 
