@@ -1,6 +1,5 @@
 // `affordflow sim ...`: the simulator from the command line.
 #include <spdlog/spdlog.h>
-#include <cmath>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
