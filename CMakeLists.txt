@@ -58,11 +58,11 @@ find_package(CLI11 REQUIRED)
 find_package(MPI QUIET COMPONENTS C)
 find_package(PCL 1.13 REQUIRED COMPONENTS common io)
 
-# Build areas: engine <- nodes (core, io, perception; features, learning) <- {sim, dds, mcap} <-
-# tools. Every area but the engine and the core node library can be left out with
-# AFFORDFLOW_SKIP_AREAS (a list: features;learning;sim;dds;mcap); what needs a skipped area is
+# Build areas: engine <- nodes (core, io, perception; features, learning, scene) <- {sim, dds,
+# mcap} <- tools. Every area but the engine and the core node library can be left out with
+# AFFORDFLOW_SKIP_AREAS (a list: features;learning;scene;sim;dds;mcap); what needs a skipped area is
 # left out with it, and `affordflow_area(NAME)` tells whether an area is built.
-set(AFFORDFLOW_AREAS features learning sim dds mcap)
+set(AFFORDFLOW_AREAS features learning scene sim dds mcap)
 foreach(area ${AFFORDFLOW_SKIP_AREAS})
   if(NOT area IN_LIST AFFORDFLOW_AREAS)
     message(FATAL_ERROR "AFFORDFLOW_SKIP_AREAS: unknown area '${area}' (areas: ${AFFORDFLOW_AREAS})")

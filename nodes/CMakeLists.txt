@@ -47,7 +47,7 @@ add_library(affordflow::perception_algorithms ALIAS affordflow_perception_algori
 
 # Further areas: nodes/<area>/CMakeLists.txt defines the area's algorithm library and its node
 # library.
-foreach(area features learning)
+foreach(area features learning scene)
   affordflow_area(${area} with_area)
   if(with_area)
     add_subdirectory(${area})

@@ -61,6 +61,9 @@ endforeach()
 if(TARGET affordflow_sim)
   add_subdirectory(unit/perception)
 endif()
+if(TARGET affordflow_sim AND TARGET affordflow_scene_algorithms)
+  add_subdirectory(unit/scene)  # its test scenes are rendered by the simulator's camera
+endif()
 
 # The thesis's main experiment end to end (about a minute): the README's first command.
 if(TARGET affordflow_learning_nodes AND TARGET affordflow_feature_nodes AND TARGET affordflow_sim_nodes)

@@ -42,7 +42,7 @@ step "ASan + UBSan build (every target of the preset) and the engine, node-libra
 # build honest on its own); the engine (loader, scheduler, registry), io/cloud-op and
 # incorporation/recognition tests (the simulator renders their views) run under the sanitizers.
 if cmake --preset asan >/dev/null && cmake --build --preset asan; then
-  for t in engine_tests node_tests perception_tests; do
+  for t in engine_tests node_tests perception_tests scene_tests; do
     if ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
         build-asan/bin/$t --gtest_brief=1 2>&1 | tee "build-asan/$t.log"; then :; fi
     n=$(grep -oE "\[  PASSED  \] [0-9]+ test" "build-asan/$t.log" | grep -oE "[0-9]+" | tail -n 1)

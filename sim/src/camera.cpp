@@ -294,7 +294,8 @@ void render_scene(const std::vector<SceneMesh>& meshes, const Eigen::Isometry3d&
       static const uint8_t palette[5][3] = {
           {20, 20, 28}, {200, 120, 40}, {225, 185, 160}, {150, 150, 150}, {60, 110, 200}};
       const float s = shade[static_cast<size_t>(v) * W + u];
-      for (int c = 0; c < 3; ++c) rgb[3 * u + c] = static_cast<uint8_t>(palette[label[u]][c] * s);
+      const auto& colour = palette[std::min<int>(label[u], 4)];  // every object's label >= 4
+      for (int c = 0; c < 3; ++c) rgb[3 * u + c] = static_cast<uint8_t>(colour[c] * s);
     }
   }
 }
@@ -365,6 +366,29 @@ bool render_object_view(const Box& object, uint64_t seed, const CameraConfig& cf
   crop.cy = full.cy - cv0;
   render_scene(meshes, T_cam_robot, crop, seed, cfg, view);
   return true;
+}
+
+View render_table_view(const std::vector<TriangleMesh>& objects, const TriangleMesh& body,
+                       const Eigen::Vector3d& gaze, uint64_t seed, const CameraConfig& cfg) {
+  if (objects.size() > 60000)
+    throw std::invalid_argument("render_table_view: more than 60000 objects");
+  View view;
+  view.T_robot_camera = camera_looking_at(cfg.eye, gaze);
+  view.T_robot_hand = Eigen::Isometry3d::Identity();
+  const Eigen::Isometry3d T_cam_robot = view.T_robot_camera.inverse();
+  std::vector<SceneMesh> meshes;
+  auto add = [&](const TriangleMesh& m, unsigned label) {
+    if (m.triangles.empty()) return;
+    SceneMesh sm;
+    for (const auto& v : m.vertices) sm.vertices.push_back((T_cam_robot * v).cast<float>());
+    sm.triangles = &m.triangles;
+    sm.label = label;
+    meshes.push_back(std::move(sm));
+  };
+  add(body, 2);
+  for (size_t i = 0; i < objects.size(); ++i) add(objects[i], table_object_label(i));
+  render_scene(meshes, T_cam_robot, cfg.intrinsics, seed, cfg, view);
+  return view;
 }
 
 namespace {

@@ -133,6 +133,32 @@ void TriangleMesh::append_box(const Box& b) {
   }
 }
 
+void TriangleMesh::append_cylinder(const Eigen::Vector3d& base, double radius, double height,
+                                   int segments) {
+  if (segments < 3 || !(radius > 0) || !(height > 0))
+    throw std::invalid_argument("append_cylinder: needs radius > 0, height > 0, segments >= 3");
+  const int first = static_cast<int>(vertices.size());
+  // Ring vertices: bottom i at first + 2i, top at first + 2i + 1; then the two disc centres.
+  for (int i = 0; i < segments; ++i) {
+    const double a = 2.0 * M_PI * i / segments;
+    const Eigen::Vector3d r(radius * std::cos(a), radius * std::sin(a), 0.0);
+    vertices.push_back(base + r);
+    vertices.push_back(base + r + Eigen::Vector3d(0, 0, height));
+  }
+  const int bottom = static_cast<int>(vertices.size());
+  vertices.push_back(base);
+  vertices.push_back(base + Eigen::Vector3d(0, 0, height));
+  const int top = bottom + 1;
+  for (int i = 0; i < segments; ++i) {
+    const int b0 = first + 2 * i, t0 = b0 + 1;
+    const int b1 = first + 2 * ((i + 1) % segments), t1 = b1 + 1;
+    triangles.emplace_back(b0, b1, t1);
+    triangles.emplace_back(b0, t1, t0);
+    triangles.emplace_back(bottom, b1, b0);
+    triangles.emplace_back(top, t0, t1);
+  }
+}
+
 void TriangleMesh::append(const TriangleMesh& other) {
   const int base = static_cast<int>(vertices.size());
   vertices.insert(vertices.end(), other.vertices.begin(), other.vertices.end());

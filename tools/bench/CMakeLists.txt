@@ -54,3 +54,10 @@ if(TARGET affordflow_dds)
   add_executable(bench_dds bench_dds.cpp)
   target_link_libraries(bench_dds PRIVATE affordflow::dds affordflow::all_nodes affordflow_warnings)
 endif()
+
+# The OctoMap scene map (the frames it fuses are rendered by the simulator's camera).
+if(TARGET affordflow_sim AND TARGET affordflow_scene_algorithms)
+  add_executable(bench_scene bench_scene.cpp)
+  target_link_libraries(bench_scene PRIVATE affordflow::scene_algorithms affordflow::sim
+                                            benchmark::benchmark affordflow_warnings)
+endif()

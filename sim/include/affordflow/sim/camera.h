@@ -72,6 +72,17 @@ void render_view_into(const ToolModel& tool, const Grasp& g, int k, uint64_t see
 /// same noise model. False, and `view` unchanged, when the object's projection leaves the image.
 bool render_object_view(const Box& object, uint64_t seed, const CameraConfig& cfg, View& view,
                         int margin_px = 12);
+/// The head camera's full view of the table from cfg.eye looking at `gaze` (a point in R), with
+/// the table-top objects `objects` (in R; label 4 + i for objects[i]) and the robot's own `body`
+/// in view (in R, e.g. the arm reaching over the table; label 2), with the same noise model.
+/// At most 60000 objects.
+View render_table_view(const std::vector<TriangleMesh>& objects, const TriangleMesh& body,
+                       const Eigen::Vector3d& gaze, uint64_t seed, const CameraConfig& cfg = {});
+/// The label of objects[i] in render_table_view's label image.
+constexpr uint16_t table_object_label(size_t i) {
+  return static_cast<uint16_t>(4 + i);
+}
+
 /// The object in a view: the depth points more than `min_height` above the table plane, and the
 /// centroid of their top layer (within 6 mm of their 95th height percentile).
 ObjectSighting locate_object(const View& view, double table_z, double min_height = 0.01);

@@ -32,6 +32,10 @@ struct TriangleMesh {
   std::vector<Eigen::Vector3i> triangles;  ///< indices into vertices, counter-clockwise outside
 
   void append_box(const Box& b);
+  /// An upright cylinder standing on `base` (the centre of its bottom disc), as a prism of
+  /// `segments` sides wound counter-clockwise outside.
+  void append_cylinder(const Eigen::Vector3d& base, double radius, double height,
+                       int segments = 32);
   void append(const TriangleMesh& other);
   double area() const;
 };
