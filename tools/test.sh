@@ -37,10 +37,11 @@ else
   failed_steps+=("release build"); failed=$((failed + 1))
 fi
 
-step "ASan + UBSan build (every target of the preset) and the engine, node-library and perception tests"
+step "ASan + UBSan build (every target of the preset) and the engine, node-library, perception and scene tests"
 # The sanitizer preset builds everything but the areas in its skip list (which keeps each area's
 # build honest on its own); the engine (loader, scheduler, registry), io/cloud-op and
-# incorporation/recognition tests (the simulator renders their views) run under the sanitizers.
+# incorporation/recognition and scene-map tests (the simulator renders their views) run under the
+# sanitizers.
 if cmake --preset asan >/dev/null && cmake --build --preset asan; then
   for t in engine_tests node_tests perception_tests scene_tests; do
     if ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
