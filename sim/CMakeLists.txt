@@ -8,6 +8,7 @@ find_package(embree 3 REQUIRED)
 add_library(affordflow_sim STATIC
   src/camera.cpp
   src/grasp.cpp
+  src/table_scene.cpp
   src/tool_files.cpp
   src/tool_model.cpp
   src/world.cpp
@@ -24,7 +25,8 @@ find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs)
 affordflow_node_library(affordflow_sim_nodes nodes/sim_nodes.cpp nodes/incorporation_accuracy.cpp
                         nodes/tool_canonical_cloud.cpp nodes/recognition_nodes.cpp
                         nodes/recognition_training.cpp nodes/prediction_report.cpp
-                        nodes/tool_loading.cpp)
+                        nodes/tool_loading.cpp
+                        nodes/table_scene_nodes.cpp)
 target_include_directories(affordflow_sim_nodes PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/nodes>)
 target_include_directories(affordflow_sim_nodes SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 target_link_libraries(affordflow_sim_nodes

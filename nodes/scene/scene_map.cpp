@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <fstream>
 #include <stdexcept>
 #include <unordered_map>
 #include <unordered_set>
@@ -125,9 +126,18 @@ std::vector<SceneObject> SceneMap::objects(const ObjectOptions& options) const {
 }
 
 bool SceneMap::write_binary(const std::string& path) const {
-  // writeBinary prunes its argument; a copy keeps this map as it is.
+  // The .bt layout (a text header, then the tree's binary data) written here rather than by
+  // OcTree::writeBinary, which reports its progress on stderr. Binary files hold maximum-
+  // likelihood occupancy, so a pruned copy keeps this map as it is.
   octomap::OcTree copy(*tree_);
-  return copy.writeBinary(path);
+  copy.toMaxLikelihood();
+  copy.prune();
+  std::ofstream out(path, std::ios::binary | std::ios::trunc);
+  out << "# Octomap OcTree binary file\nid " << copy.getTreeType() << "\nsize " << copy.size()
+      << "\nres " << copy.getResolution() << "\ndata\n";
+  copy.writeBinaryData(out);
+  out.close();
+  return static_cast<bool>(out);
 }
 
 std::vector<SceneObject> cluster_objects(const PointCloud& voxel_centres, double resolution,

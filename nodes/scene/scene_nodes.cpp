@@ -40,6 +40,7 @@ struct FuseParams {
   double prob_hit = 0.7;
   double prob_miss = 0.3;
   std::string save;
+  bool per_group = false;
 
   template <class V>
   void visit(V& v) {
@@ -63,6 +64,9 @@ struct FuseParams {
     v("save", save,
       "write the map at the end as an OctoMap binary tree (.bt, for octovis), relative to the "
       "run directory; empty: none");
+    v("per_group", per_group,
+      "start a new map whenever the frame's group changes (timestamp / 16, CameraView's rule: "
+      "the frames of one scene or tool-pose); `save` then holds the last group's map");
   }
 
   std::string validate() const {
@@ -109,7 +113,7 @@ class OctomapFuse : public Node {
 
   Status open(const NodeEnvironment& env) override {
     name_ = env.name;
-    SceneMapOptions o;
+    SceneMapOptions& o = options_;
     o.resolution = p_.resolution;
     o.pixel_stride = static_cast<int>(p_.pixel_stride);
     o.max_range = p_.max_range;
@@ -120,13 +124,20 @@ class OctomapFuse : public Node {
     for (double l : p_.exclude_labels) o.exclude_labels.push_back(static_cast<uint16_t>(l));
     o.prob_hit = p_.prob_hit;
     o.prob_miss = p_.prob_miss;
-    map_ = std::make_unique<SceneMap>(o);
+    try {
+      map_ = std::make_unique<SceneMap>(o);
+    } catch (const std::invalid_argument& e) {
+      return Status::Error("node '" + name_ + "': " + e.what());
+    }
     if (!p_.save.empty()) save_path_ = env.write_path(p_.save);
     return Status::Ok();
   }
 
   Status process(ProcessContext& ctx) override {
     if (!ctx.has(ports_.view)) return Status::Ok();
+    const int64_t group = tool_pose_of_timestamp(ctx.timestamp());
+    if (p_.per_group && frames_ > 0 && group != group_) map_ = std::make_unique<SceneMap>(options_);
+    group_ = group;
     scene::FuseStats s;
     try {
       s = map_->insert(ctx.get(ports_.view));
@@ -151,9 +162,11 @@ class OctomapFuse : public Node {
   Params p_;
   Ports ports_;
   std::string name_;
+  SceneMapOptions options_;
   std::unique_ptr<SceneMap> map_;
   std::string save_path_;
   int64_t frames_ = 0;
+  int64_t group_ = 0;
 };
 
 struct ObjectParams {

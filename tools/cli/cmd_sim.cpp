@@ -12,12 +12,16 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <string>
+#include <utility>
+#include <vector>
 
 #ifdef AFFORDFLOW_WITH_SIM_SERVICE
 #include "affordflow/sim_service/server.h"
 #endif
 #include "affordflow/engine/stop_signal.h"
 #include "affordflow/sim/camera.h"
+#include "affordflow/sim/table_scene.h"
 #include "affordflow/sim/tool_model.h"
 #include "affordflow/sim/world.h"
 #include "cli/commands.h"
@@ -97,6 +101,60 @@ void guarded(int* exit_code, F&& f) {
   }
 }
 
+/// A top view of the table-cleaning scene: the zones, the drop box, the objects (outlined in
+/// their zone's colour) and the robot, 800 px per metre; far from the robot is up, its right is
+/// right.
+cv::Mat table_top_view(const sim::TableZones& z, const std::vector<sim::TableObject>& objects) {
+  const double s = 800, x_far = -0.75, x_near = 0.02, y_left = -0.68, y_right = 0.42;
+  cv::Mat img((x_near - x_far) * s, (y_right - y_left) * s, CV_8UC3, cv::Scalar(235, 235, 235));
+  auto px = [&](double x, double y) {
+    return cv::Point(static_cast<int>(std::lround((y - y_left) * s)),
+                     static_cast<int>(std::lround((x - x_far) * s)));
+  };
+  const cv::Scalar colour[5] = {{120, 200, 120},
+                                {120, 200, 230},
+                                {230, 170, 120},
+                                {210, 140, 200},
+                                {170, 170, 170}};  // BGR, per Zone
+  auto zone = [&](double x0, double x1, double y0, double y1, sim::Zone zn) {
+    cv::rectangle(img, px(x0, y0), px(x1, y1), colour[static_cast<int>(zn)], cv::FILLED);
+    cv::putText(img, sim::zone_name(zn), px(0.5 * (x0 + x1), y0) + cv::Point(8, 5),
+                cv::FONT_HERSHEY_SIMPLEX, 0.55, cv::Scalar(40, 40, 40), 1, cv::LINE_AA);
+  };
+  zone(z.x_split, z.x_max, z.y_min, z.y_split, sim::Zone::kTake);
+  zone(z.x_split, z.x_max, z.y_split, z.y_max, sim::Zone::kPush);
+  zone(z.x_min, z.x_split, z.y_split, z.y_max, sim::Zone::kToolRight);
+  zone(z.x_min, z.x_split, z.y_min, z.y_split, sim::Zone::kToolLeft);
+  const Eigen::Vector2d b = z.drop_box_xy, h = 0.5 * z.drop_box_size.head<2>();
+  cv::rectangle(img, px(b.x() - h.x(), b.y() - h.y()), px(b.x() + h.x(), b.y() + h.y()),
+                cv::Scalar(60, 90, 140), 3);
+  cv::putText(img, "drop box", px(b.x() + h.x(), b.y() - h.y()) + cv::Point(0, 18),
+              cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(60, 90, 140), 1, cv::LINE_AA);
+  cv::circle(img, px(0, 0), 14, cv::Scalar(80, 80, 80), cv::FILLED);
+  cv::putText(img, "robot", px(0, 0) + cv::Point(20, -4), cv::FONT_HERSHEY_SIMPLEX, 0.5,
+              cv::Scalar(80, 80, 80), 1, cv::LINE_AA);
+  for (size_t i = 0; i < objects.size(); ++i) {
+    const auto& o = objects[i];
+    const cv::Scalar c = colour[static_cast<int>(z.zone_of(o.xy))] * 0.55;
+    if (o.shape == "cylinder") {
+      cv::circle(img, px(o.xy.x(), o.xy.y()), static_cast<int>(0.5 * o.size.x() * s), c, 3,
+                 cv::LINE_AA);
+    } else {
+      const double a = o.yaw_deg * M_PI / 180.0;
+      std::vector<cv::Point> corners;
+      for (const auto& [sx, sy] : {std::pair{1, 1}, {-1, 1}, {-1, -1}, {1, -1}}) {
+        const double lx = 0.5 * sx * o.size.x(), ly = 0.5 * sy * o.size.y();
+        corners.push_back(px(o.xy.x() + std::cos(a) * lx - std::sin(a) * ly,
+                             o.xy.y() + std::sin(a) * lx + std::cos(a) * ly));
+      }
+      cv::polylines(img, corners, true, c, 3, cv::LINE_AA);
+    }
+    cv::putText(img, std::to_string(i), px(o.xy.x(), o.xy.y()) + cv::Point(-5, 5),
+                cv::FONT_HERSHEY_SIMPLEX, 0.5, c, 1, cv::LINE_AA);
+  }
+  return img;
+}
+
 }  // namespace
 
 void add_sim_command(CLI::App& app, int* exit_code) {
@@ -172,6 +230,47 @@ void add_sim_command(CLI::App& app, int* exit_code) {
         print_result(
             is_drag ? sim::drag(tool, g, a->theta, a->seed) : sim::pull(tool, g, a->alpha, a->seed),
             a->json);
+      });
+    });
+  }
+
+  {
+    auto* cmd = sim->add_subcommand(
+        "scene", "a seeded table-cleaning scene: its objects, their zones, and a top view");
+    auto seed = std::make_shared<uint64_t>(1);
+    auto json = std::make_shared<bool>(false);
+    auto picture = std::make_shared<std::string>();
+    cmd->add_option("--seed", *seed, "scene seed");
+    cmd->add_flag("--json", *json, "machine-readable output");
+    cmd->add_option("--picture", *picture, "write the top view (zones, drop box, objects) as PNG");
+    cmd->callback([=]() {
+      guarded(exit_code, [&] {
+        const sim::TableZones zones;
+        const auto objects = sim::random_table_scene(*seed);
+        if (!picture->empty() && !cv::imwrite(*picture, table_top_view(zones, objects)))
+          throw std::runtime_error("cannot write " + *picture);
+        if (*json) {
+          nlohmann::json j = nlohmann::json::array();
+          for (const auto& o : objects)
+            j.push_back({{"shape", o.shape},
+                         {"x_m", o.xy.x()},
+                         {"y_m", o.xy.y()},
+                         {"yaw_deg", o.yaw_deg},
+                         {"size_m", {o.size.x(), o.size.y(), o.size.z()}},
+                         {"zone", sim::zone_name(zones.zone_of(o.xy))}});
+          std::cout << nlohmann::json{{"seed", *seed}, {"objects", j}}.dump(2) << "\n";
+          return;
+        }
+        for (size_t i = 0; i < objects.size(); ++i) {
+          const auto& o = objects[i];
+          char line[200];
+          std::snprintf(line, sizeof line,
+                        "%zu %-8s at (%.3f, %.3f) m, yaw %5.1f deg, %.1f x %.1f x %.1f cm: %s\n", i,
+                        o.shape.c_str(), o.xy.x(), o.xy.y(), o.yaw_deg, 100 * o.size.x(),
+                        100 * o.size.y(), 100 * o.size.z(), sim::zone_name(zones.zone_of(o.xy)));
+          std::cout << line;
+        }
+        if (!picture->empty()) std::cout << "wrote " << *picture << "\n";
       });
     });
   }

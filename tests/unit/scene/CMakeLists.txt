@@ -8,3 +8,9 @@ target_link_libraries(scene_tests PRIVATE affordflow::scene_algorithms affordflo
                                           GTest::gtest_main affordflow_warnings)
 gtest_discover_tests(scene_tests WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
                      PROPERTIES TIMEOUT 300 DISCOVERY_TIMEOUT 60)
+
+# The shipped scene-map graph end to end (10 scenes, a few seconds).
+add_test(NAME scene_map_graph
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/scene_map_graph_test.sh $<TARGET_FILE:affordflow>
+         WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+set_tests_properties(scene_map_graph PROPERTIES TIMEOUT 120)

@@ -12,6 +12,7 @@
 
 #include "affordflow/engine/testing.h"
 #include "affordflow/sim/camera.h"
+#include "affordflow/sim/table_scene.h"
 #include "affordflow/sim/tool_model.h"
 #include "affordflow/sim/world.h"
 #include "affordflow/types/record.h"
@@ -25,55 +26,16 @@ using scene::ObjectOptions;
 using scene::SceneMap;
 using scene::SceneObject;
 
-struct TrueObject {
-  sim::TriangleMesh mesh;
-  Eigen::Vector2d xy;
-  double height = 0;
-  double radius = 0;  ///< of its footprint's enclosing circle
-};
-
 const double kTableZ = sim::WorldConfig{}.table_z;
 
-/// 3-6 boxes (4-8 cm sides, any yaw) and cylinders (radius 2-3.5 cm) 3-8 cm tall, their
-/// footprints at least 5 cm apart, on the part of the table in front of the robot.
-std::vector<TrueObject> random_scene(uint64_t seed) {
-  std::mt19937_64 rng(seed);
-  std::uniform_real_distribution<double> u(0, 1);
-  const int n = 3 + static_cast<int>(rng() % 4);
-  std::vector<TrueObject> out;
-  for (int tries = 0; static_cast<int>(out.size()) < n && tries < 1000; ++tries) {
-    TrueObject o;
-    o.xy = {-0.58 + 0.32 * u(rng), -0.28 + 0.56 * u(rng)};
-    o.height = 0.03 + 0.05 * u(rng);
-    if (rng() % 2) {
-      sim::Box b;
-      b.half = Eigen::Vector3d(0.02 + 0.02 * u(rng), 0.02 + 0.02 * u(rng), 0.5 * o.height);
-      b.center = Eigen::Vector3d(o.xy.x(), o.xy.y(), kTableZ + 0.5 * o.height);
-      b.rotation = Eigen::AngleAxisd(M_PI * u(rng), Eigen::Vector3d::UnitZ()).toRotationMatrix();
-      o.mesh.append_box(b);
-      o.radius = b.half.head<2>().norm();
-    } else {
-      o.radius = 0.02 + 0.015 * u(rng);
-      o.mesh.append_cylinder(Eigen::Vector3d(o.xy.x(), o.xy.y(), kTableZ), o.radius, o.height);
-    }
-    bool clear = true;
-    for (const auto& p : out) clear &= (p.xy - o.xy).norm() > p.radius + o.radius + 0.05;
-    if (clear) out.push_back(std::move(o));
-  }
-  return out;
-}
-
-std::vector<sim::TriangleMesh> meshes_of(const std::vector<TrueObject>& objects) {
+std::vector<sim::TriangleMesh> meshes_of(const std::vector<sim::TableObject>& objects) {
   std::vector<sim::TriangleMesh> m;
-  for (const auto& o : objects) m.push_back(o.mesh);
+  for (const auto& o : objects) m.push_back(o.mesh(kTableZ));
   return m;
 }
 
-/// Where the head looks: the table's left, middle and right in front of the robot.
 const std::vector<Eigen::Vector3d>& gazes() {
-  static const std::vector<Eigen::Vector3d> g = {
-      {-0.42, -0.18, kTableZ}, {-0.42, 0.0, kTableZ}, {-0.42, 0.18, kTableZ}};
-  return g;
+  return sim::table_gazes();
 }
 
 int pixels_of(const CameraView& view, uint16_t label) {
@@ -101,13 +63,14 @@ double percentile(std::vector<double> v, double q) {
   return v[static_cast<size_t>(q * (v.size() - 1))];
 }
 
-// 30 seeded scenes, each fused from 3 noisy head-camera frames: every object is found once,
-// nothing else is, and the positions lie within a centimetre of the simulator's truth (median).
+// 30 seeded table-cleaning scenes (sim::random_table_scene), each fused from 3 noisy head-camera
+// frames: every object is found once, nothing else is, and the positions lie within a centimetre
+// of the simulator's truth (median).
 TEST(SceneMap, ObjectsAreLocatedWithinACentimetreOfTheTruth) {
   std::vector<double> err_xy, err_height;
   int objects = 0, found = 0, spurious = 0;
   for (uint64_t seed = 1; seed <= 30; ++seed) {
-    const auto truth = random_scene(seed);
+    const auto truth = sim::random_table_scene(seed);
     const auto meshes = meshes_of(truth);
     SceneMap map;
     for (size_t k = 0; k < gazes().size(); ++k)
@@ -121,7 +84,7 @@ TEST(SceneMap, ObjectsAreLocatedWithinACentimetreOfTheTruth) {
       ++found;
       used[static_cast<size_t>(f - got.data())] = true;
       err_xy.push_back((f->xy - t.xy).norm());
-      err_height.push_back(std::abs((f->top_z - kTableZ) - t.height));  // top voxel centre
+      err_height.push_back(std::abs((f->top_z - kTableZ) - t.size.z()));  // top voxel centre
     }
     for (size_t i = 0; i < got.size(); ++i)
       if (!used[i]) {
@@ -149,14 +112,14 @@ TEST(SceneMap, ObjectsAreLocatedWithinACentimetreOfTheTruth) {
 // first frame saw it (the rays to the arm end before it), and the arm itself, masked by the
 // self-filter, is not taken for an object.
 TEST(SceneMap, AnObjectHiddenByTheArmStaysInTheMap) {
-  const auto truth = random_scene(7);
+  const auto truth = sim::random_table_scene(7);
   ASSERT_GE(truth.size(), 3u);
   const auto meshes = meshes_of(truth);
   const Eigen::Vector3d gaze = gazes()[1];
   const CameraView clear = sim::render_table_view(meshes, {}, gaze, 1);
   // The arm: a forearm-sized box on the line from the camera to object 0, 12 cm above it.
   const Eigen::Vector3d eye = sim::CameraConfig{}.eye;
-  const Eigen::Vector3d target(truth[0].xy.x(), truth[0].xy.y(), kTableZ + truth[0].height);
+  const Eigen::Vector3d target(truth[0].xy.x(), truth[0].xy.y(), kTableZ + truth[0].size.z());
   const Eigen::Vector3d dir = (target - eye).normalized();
   sim::Box arm;
   arm.center = target - dir * ((0.12) / std::abs(dir.z()));
@@ -198,7 +161,7 @@ TEST(SceneMap, AnObjectHiddenByTheArmStaysInTheMap) {
 // An object taken off the table is cleared by the frames that see the table through where it
 // was; the others stay.
 TEST(SceneMap, AnObjectTakenAwayIsClearedByLaterFrames) {
-  auto truth = random_scene(11);
+  auto truth = sim::random_table_scene(11);
   ASSERT_GE(truth.size(), 3u);
   SceneMap map;
   for (int k = 0; k < 3; ++k)
@@ -258,7 +221,7 @@ TEST(SceneNodes, FuseAndFindObjectsInAGraphNode) {
   env.graph_dir = ".";
   NodeHarness fuse("octomap_fuse", {{"save", std::string("map.bt")}}, env);
   ASSERT_TRUE(fuse.open().ok());
-  const auto truth = random_scene(3);
+  const auto truth = sim::random_table_scene(3);
   SceneMap reference;
   for (size_t k = 0; k < gazes().size(); ++k) {
     const CameraView view = sim::render_table_view(meshes_of(truth), {}, gazes()[k], 5 + k);
@@ -306,6 +269,19 @@ TEST(SceneNodes, FuseAndFindObjectsInAGraphNode) {
       << s.message();
   EXPECT_THROW(NodeHarness("octomap_fuse", {{"save", std::string("map.txt")}}),
                std::invalid_argument);
+
+  // per_group: the frames of another group (timestamp / 16) start a new map.
+  NodeHarness grouped("octomap_fuse", {{"per_group", true}}, env);
+  ASSERT_TRUE(grouped.open().ok());
+  const auto other = sim::random_table_scene(4);
+  const CameraView first = sim::render_table_view(meshes_of(truth), {}, gazes()[1], 1);
+  const CameraView second = sim::render_table_view(meshes_of(other), {}, gazes()[1], 2);
+  ASSERT_TRUE(grouped.fire({{"view", make_packet<CameraView>(first, 0)}}, 0).ok());
+  ASSERT_TRUE(grouped.fire({{"view", make_packet<CameraView>(second, 16)}}, 16).ok());
+  SceneMap alone;
+  alone.insert(second);
+  EXPECT_EQ(grouped.outputs("occupied").back().get<PointCloud>().points.size(),
+            alone.occupied().points.size());
   std::error_code ec;
   fs::remove_all(run, ec);
 }

@@ -2,6 +2,7 @@ add_executable(sim_tests
   test_camera.cpp
   test_tools.cpp
   test_physics.cpp
+  test_table_scene.cpp
   test_thesis_tools.cpp
 )
 # The thesis's tool set is read through the node area's loaders (tool_loading.h).
