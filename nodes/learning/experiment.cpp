@@ -412,7 +412,12 @@ ExperimentResults run_experiment(const AffordanceDataset& ds, const ExperimentOp
   std::vector<JobOutput> outputs(jobs.size());
   std::atomic<size_t> done{0};
   std::mutex progress_mutex;
+  std::atomic<bool> cancelled{false};
   parallel_for(jobs.size(), workers, [&](size_t j) {
+    if (cancelled.load() || (o.cancelled && o.cancelled())) {
+      cancelled.store(true);
+      return;
+    }
     outputs[j] = evaluate(ds, o, jobs[j], som_threads);
     if (o.progress) {
       std::lock_guard<std::mutex> lock(progress_mutex);  // in order: the count never goes back
@@ -422,6 +427,8 @@ ExperimentResults run_experiment(const AffordanceDataset& ds, const ExperimentOp
           finished, jobs.size());
     }
   });
+
+  if (cancelled.load()) throw ExperimentCancelled();
 
   std::map<std::pair<int, std::string>, std::vector<size_t>> by_group;
   for (size_t j = 0; j < jobs.size(); ++j) {
@@ -456,6 +463,7 @@ ExperimentResults run_experiment(const AffordanceDataset& ds, const ExperimentOp
   const bool has_1out =
       std::find(o.splits.begin(), o.splits.end(), SplitKind::kLeaveOneToolOut) != o.splits.end();
   if (o.action_selection && has_1out) {
+    if (o.cancelled && o.cancelled()) throw ExperimentCancelled();
     if (o.progress) o.progress("splits done; action selection", jobs.size(), jobs.size());
     const auto as_start = Clock::now();
     ActionSelectionResults as;

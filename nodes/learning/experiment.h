@@ -9,6 +9,7 @@
 #include <functional>
 #include <map>
 #include <optional>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -46,6 +47,14 @@ struct ExperimentOptions {
   /// After each finished split (`done` of `total`) and once as action selection starts (done ==
   /// total); called from one thread at a time.
   std::function<void(const std::string& what, size_t done, size_t total)> progress;
+  /// Polled before each split and before action selection (from any thread): when it returns
+  /// true, run_experiment skips the rest and throws ExperimentCancelled.
+  std::function<bool()> cancelled;
+};
+
+/// What run_experiment throws when ExperimentOptions::cancelled said so.
+struct ExperimentCancelled : std::runtime_error {
+  ExperimentCancelled() : std::runtime_error("the experiment was cancelled") {}
 };
 
 struct RunMetrics {

@@ -280,10 +280,16 @@ class LearnAffordances : public Node {
     o.progress = [&ctx](const std::string& what, size_t done, size_t total) {
       ctx.report_progress(what, total ? static_cast<double>(done) / total : 1.0);
     };
+    // A stop request (Ctrl-C, SIGTERM) ends the learning between splits, before any result is
+    // written: an interrupted run has no results rather than partial ones (a stop while the
+    // models are saved keeps those saved so far).
+    o.cancelled = [&ctx] { return ctx.stop_requested(); };
     ExperimentResults r;
     try {
       p_.with_executor(ds, o);
       r = run_experiment(ds, o);
+    } catch (const ExperimentCancelled&) {
+      return Status::Ok();
     } catch (const std::exception& e) {
       return Status::Error(e.what());
     }
@@ -300,6 +306,7 @@ class LearnAffordances : public Node {
     }
     if (!models_dir_.empty()) {
       for (size_t i = 0; i < o.features.size(); ++i) {
+        if (ctx.stop_requested()) return Status::Ok();
         const std::string& preset = o.features[i];
         ctx.report_progress("saving the " + preset + " model",
                             static_cast<double>(i) / static_cast<double>(o.features.size()));

@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Core>
+#include <atomic>
 #include <cmath>
 #include <map>
 #include <set>
@@ -124,6 +125,23 @@ TEST(SomGrnnExperiment, SameSeedSameBytesAnyThreadCount) {
   EXPECT_NE(a, results_json(run_experiment(ds, o), false));
   EXPECT_NE(a.find("\"mae_cm\""), std::string::npos);
   EXPECT_EQ(a.find("timing_s"), std::string::npos);
+}
+
+// A cancel request (a stop of the run) skips the splits not yet begun and throws; the splits
+// asked about are each asked once at most, and a run that is never cancelled finishes.
+TEST(SomGrnnExperiment, ACancelledExperimentStopsBetweenSplits) {
+  const AffordanceDataset ds = synthetic(false);
+  ExperimentOptions o = small_experiment(Method::kSomGrnn);
+  o.runs = 4;
+  o.tool_runs = 2;
+  o.threads = 2;
+  std::atomic<int> asked{0}, evaluated{0};
+  o.progress = [&](const std::string&, size_t, size_t) { ++evaluated; };
+  o.cancelled = [&] { return ++asked > 3; };
+  EXPECT_THROW(run_experiment(ds, o), ExperimentCancelled);
+  EXPECT_LE(evaluated.load(), 3);  // no split began after the first "yes"
+  o.cancelled = [] { return false; };
+  EXPECT_NO_THROW(run_experiment(ds, o));
 }
 
 TEST(MultiModelExperiment, OrientedAndCanonicalBeatTheirBaselines) {
