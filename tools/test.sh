@@ -9,6 +9,8 @@ fuzz_seconds="${AFFORDFLOW_FUZZ_SECONDS:-60}"
 failed_steps=()
 passed=0
 failed=0
+skipped=0
+skipped_names=()
 step() { echo; echo "==== $*"; }
 
 count_ctest() {  # adds a ctest log's counts to the totals
@@ -18,8 +20,16 @@ count_ctest() {  # adds a ctest log's counts to the totals
     local f n
     f=$(sed -E 's/.* ([0-9]+) tests failed out of ([0-9]+).*/\1/' <<<"$line")
     n=$(sed -E 's/.* ([0-9]+) tests failed out of ([0-9]+).*/\2/' <<<"$line")
-    passed=$((passed + n - f))
+    # ctest counts a skipped test (GTEST_SKIP, e.g. without ../shared) among those that passed:
+    # it is neither here.
+    local s
+    mapfile -t names < <(grep -E '^[[:space:]]*[0-9]+ - .* \(Skipped\)$' "$1" |
+                         sed -E 's/^[[:space:]]*[0-9]+ - (.*) \(Skipped\)$/\1/')
+    s=${#names[@]}
+    skipped_names+=("${names[@]}")
+    passed=$((passed + n - f - s))
     failed=$((failed + f))
+    skipped=$((skipped + s))
   else
     failed=$((failed + 1))
   fi
@@ -68,5 +78,6 @@ if clang-format --dry-run --Werror "${sources[@]}"; then passed=$((passed + 1));
 
 echo
 if [ ${#failed_steps[@]} -gt 0 ]; then echo "failed steps: ${failed_steps[*]}"; fi
-echo "affordflow: $passed passed, $failed failed"
+if [ "$skipped" -gt 0 ]; then printf 'skipped: %s\n' "${skipped_names[@]}"; fi
+echo "affordflow: $passed passed, $failed failed, $skipped skipped"
 [ ${#failed_steps[@]} -eq 0 ] && [ "$failed" -eq 0 ]

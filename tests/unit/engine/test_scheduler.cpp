@@ -101,8 +101,19 @@ edges:
   EXPECT_EQ(stats(s, "sink").drops(), 0u);
   // The producer could never run ahead of the consumer by more than the queue (+1 in hand).
   EXPECT_LE(Recorder::instance().max_in_flight.load(), 4 + 2);
-  // And the whole run took at least as long as the consumer needs: the producer was held back.
-  EXPECT_GE(s.wall_s, 200 * 300e-6);
+
+  // The same measure without back-pressure (a queue that holds everything): the producer runs
+  // far ahead, so the bound above is what the small queue enforces.
+  s = run(R"(
+nodes:
+  src: {type: test_source, params: {count: 200, count_production: true}}
+  sink: {type: test_sink, params: {sleep_us: 300, count_consumption: true}}
+edges:
+  - {from: src.out, to: sink.in, queue: 1000}
+)");
+  ASSERT_TRUE(s.ok) << s.error;
+  EXPECT_EQ(Recorder::instance().get("sink").size(), 200u);
+  EXPECT_GT(Recorder::instance().max_in_flight.load(), 50);
 }
 
 TEST(Scheduler, DropOldestCountsEveryDrop) {
