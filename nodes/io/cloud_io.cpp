@@ -12,6 +12,7 @@
 #include <fstream>
 #include <limits>
 #include <optional>
+#include <sstream>
 #include <string>
 #include <system_error>
 #include <vector>
@@ -215,6 +216,82 @@ std::optional<long long> pcd_declared_points(const std::string& path) {
   return std::nullopt;
 }
 
+/// Bytes of one value of a PLY scalar type; 0 for an unknown type.
+int ply_type_bytes(const std::string& t) {
+  if (t == "char" || t == "uchar" || t == "int8" || t == "uint8") return 1;
+  if (t == "short" || t == "ushort" || t == "int16" || t == "uint16") return 2;
+  if (t == "int" || t == "uint" || t == "float" || t == "int32" || t == "uint32" || t == "float32")
+    return 4;
+  if (t == "double" || t == "float64") return 8;
+  return 0;
+}
+
+/// A PLY header's promises against the file's size, before PCL allocates what they say: every
+/// element needs at least a byte per property in ASCII (a digit or a separator; two, less the
+/// last) and its properties' sizes in binary (a list at least its count). "" when the file can
+/// hold what the header promises, or when there is no readable header (PCL reports that).
+std::string check_ply_header(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::string line;
+  if (!std::getline(in, line) || line.rfind("ply", 0) != 0) return "";
+  bool ascii = true;
+  struct Element {
+    std::string name;
+    unsigned long long count = 0;
+    unsigned long long min_bytes = 0;  // per element
+  };
+  std::vector<Element> elements;
+  for (int lines = 0; lines < 10000 && std::getline(in, line); ++lines) {
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    std::istringstream words(line);
+    std::string key;
+    words >> key;
+    if (key == "end_header") {
+      std::error_code ec;
+      const uintmax_t size = fs::file_size(path, ec);
+      const auto pos = in.tellg();
+      if (ec || pos < 0) return "";
+      const long double have = static_cast<long double>(size - static_cast<uintmax_t>(pos));
+      long double need = 0;
+      for (const auto& e : elements)
+        need += static_cast<long double>(e.count) * static_cast<long double>(e.min_bytes);
+      if (need > have) {
+        std::string what;
+        for (const auto& e : elements)
+          what += (what.empty() ? "" : ", ") + std::to_string(e.count) + " " + e.name;
+        return "the PLY header promises " + what + " (at least " +
+               std::to_string(static_cast<unsigned long long>(need)) +
+               " bytes of data), the file holds " +
+               std::to_string(static_cast<unsigned long long>(have));
+      }
+      return "";
+    }
+    if (key == "format") {
+      std::string f;
+      words >> f;
+      ascii = f == "ascii";
+    } else if (key == "element") {
+      Element e;
+      words >> e.name >> e.count;
+      if (!words) return "";
+      elements.push_back(e);
+    } else if (key == "property" && !elements.empty()) {
+      std::string type;
+      words >> type;
+      int bytes = 0;
+      if (type == "list") {
+        std::string count_type;
+        words >> count_type;
+        bytes = ply_type_bytes(count_type);
+      } else {
+        bytes = ply_type_bytes(type);
+      }
+      elements.back().min_bytes += ascii ? 1 : static_cast<unsigned long long>(bytes);
+    }
+  }
+  return "";
+}
+
 /// Reads into `blob`; "" or an error without the path prefix. PCL reports failures both by
 /// negative return codes (after printing to stderr) and by exceptions.
 std::string read_blob(const std::string& path, CloudFormat format, pcl::PCLPointCloud2& blob) {
@@ -233,6 +310,28 @@ std::string read_blob(const std::string& path, CloudFormat format, pcl::PCLPoint
                ")";
       }
       if (std::string e = check_layout(blob); !e.empty()) return e;
+      const uintmax_t promised = static_cast<uintmax_t>(blob.width) * blob.height;  // < 2^64
+      if (data_type == 0) {  // ascii: PCL reserves the header's point count before reading
+        std::error_code ec;
+        const uintmax_t size = fs::file_size(path, ec);
+        const uintmax_t fields = blob.fields.empty() ? 1 : blob.fields.size();
+        // At least a digit and a separator per value.
+        if (!ec && promised > 0 &&
+            (size - std::min<uintmax_t>(size, data_idx)) / (2 * fields) < promised)
+          return "the PCD header promises " + std::to_string(promised) + " points of " +
+                 std::to_string(fields) + " fields, more than the file's " + std::to_string(size) +
+                 " bytes can hold";
+      }
+      if (data_type == 2) {  // binary_compressed: LZF expands at most about 100 times
+        std::error_code ec;
+        const uintmax_t size = fs::file_size(path, ec);
+        if (!ec && static_cast<long double>(promised) * blob.point_step > 100.0L * size)
+          return "the PCD header promises " + std::to_string(promised) + " points (" +
+                 std::to_string(static_cast<unsigned long long>(static_cast<long double>(promised) *
+                                                                blob.point_step)) +
+                 " bytes), more than the file's compressed " + std::to_string(size) +
+                 " bytes can expand to";
+      }
       if (data_type == 1) {  // binary: PCL maps the file and trusts the header's point count
         std::error_code ec;
         const uintmax_t size = fs::file_size(path, ec);
@@ -246,6 +345,7 @@ std::string read_blob(const std::string& path, CloudFormat format, pcl::PCLPoint
       rc = reader.read(path, blob);
       if (rc < 0) return "corrupt PCD data (PCL error " + std::to_string(rc) + ")";
     } else {
+      if (std::string e = check_ply_header(path); !e.empty()) return e;
       pcl::PLYReader reader;
       const int rc = reader.read(path, blob);
       if (rc < 0) return "not a valid PLY file (PCL error " + std::to_string(rc) + ")";

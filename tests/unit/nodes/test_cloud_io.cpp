@@ -184,6 +184,47 @@ TEST(CloudIo, TruncatedBinaryPcdIsAnError) {
   EXPECT_NE(read.error.find("truncated"), std::string::npos) << read.error;
 }
 
+// A header that promises more than the file holds is an error before anything is allocated
+// for it (PCL reserves what the header says: 10^9 vertices took 5 GB and kept growing).
+TEST(CloudIo, AHeaderPromisingMoreThanTheFileHoldsIsAnError) {
+  TempDir dir;
+  const std::string ply = dir.file("bomb.ply");
+  write_bytes(ply,
+              "ply\nformat binary_little_endian 1.0\nelement vertex 1000000000\n"
+              "property float x\nproperty float y\nproperty float z\nend_header\n0123456789");
+  CloudReadResult read = read_cloud_file(ply, true);
+  EXPECT_NE(read.error.find(ply + ": the PLY header promises 1000000000 vertex (at least "
+                                  "12000000000 bytes of data), the file holds 10"),
+            std::string::npos)
+      << read.error;
+  const std::string ascii_ply = dir.file("bomb_ascii.ply");
+  write_bytes(ascii_ply,
+              "ply\nformat ascii 1.0\nelement vertex 400\nproperty float x\nproperty float y\n"
+              "property float z\nelement face 0\nproperty list uchar int vertex_indices\n"
+              "end_header\n0 0 0\n");
+  read = read_cloud_file(ascii_ply, true);
+  EXPECT_NE(read.error.find("promises 400 vertex, 0 face"), std::string::npos) << read.error;
+  const std::string pcd = dir.file("bomb.pcd");
+  write_bytes(pcd,
+              "# .PCD v0.7\nVERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\n"
+              "WIDTH 1000000000\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS 1000000000\n"
+              "DATA ascii\n0 0 0\n");
+  read = read_cloud_file(pcd, true);
+  EXPECT_NE(read.error.find(pcd + ": the PCD header promises 1000000000 points of 3 fields"),
+            std::string::npos)
+      << read.error;
+  // Files that hold what they promise still read, in every layout PCL writes.
+  for (const char* name : {"ok.ply", "ok.pcd"}) {
+    for (bool binary : {false, true}) {
+      const std::string path = dir.file(std::string(binary ? "b_" : "a_") + name);
+      ASSERT_EQ(write_cloud_file(sample_cloud(true), path, binary), "");
+      read = read_cloud_file(path, true);
+      EXPECT_EQ(read.error, "") << path;
+      EXPECT_EQ(read.cloud.size(), 25u) << path;
+    }
+  }
+}
+
 TEST(CloudIo, ZeroPointFileIsAnError) {
   TempDir dir;
   const std::string path = dir.file("zero.pcd");
