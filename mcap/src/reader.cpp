@@ -57,6 +57,7 @@ struct Reader::Impl {
   Summary summary;
   bool from_scan = false;
   std::vector<std::string> warnings;
+  std::vector<std::string> notes;
 
   ~Impl() {
     if (map) ::munmap(const_cast<uint8_t*>(map), size);
@@ -149,6 +150,25 @@ struct Reader::Impl {
       pos += kRecordPrefix + len;
     }
     return Result::Ok();
+  }
+
+  /// What a summary section that was read leaves out, as a note ("" when it is complete): the
+  /// MCAP writer options that omit statistics, the repeated channels and schemas, or the
+  /// attachment and metadata indexes give valid files whose summary alone would miscount.
+  std::string incomplete_summary() const {
+    const Statistics& st = summary.statistics;
+    std::string what;
+    if (!summary.has_statistics) {
+      what = "no Statistics record";
+    } else if (st.channel_count > summary.channels.size() ||
+               st.schema_count > summary.schemas.size()) {
+      what = "not every channel and schema";
+    } else if (st.attachment_count > summary.attachments.size() ||
+               st.metadata_count > summary.metadata.size()) {
+      what = "not every attachment and metadata index";
+    }
+    if (what.empty()) return "";
+    return path + ": the summary section holds " + what + "; counted by scanning the data section";
   }
 
   /// Builds the summary from the data section (files without a usable summary section).
@@ -253,7 +273,7 @@ Result Reader::open(const std::string& path) {
   if (!hin.ok()) return Result::Error(m.at(hpos) + ": Header record is malformed");
 
   // Footer + trailing magic.
-  std::string problem;
+  std::string problem, note;
   const uint64_t data_start = hpos + kRecordPrefix + hlen;
   if (m.size < data_start + kFooterRecord + sizeof kMagic ||
       std::memcmp(m.map + m.size - sizeof kMagic, kMagic, sizeof kMagic) != 0) {
@@ -273,7 +293,8 @@ Result Reader::open(const std::string& path) {
       const uint32_t summary_crc = fin.u32();
       (void)summary_offset_start;
       if (summary_start == 0) {
-        problem = path + ": the file has no summary section; scanning the data section";
+        // Valid: the summary section is optional (writers that stream, or were told not to).
+        note = path + ": the file has no summary section; read by scanning the data section";
       } else if (summary_start < data_start || summary_start > fpos) {
         problem = m.at(fpos) + ": Footer: summary_start " + std::to_string(summary_start) +
                   " is outside the file; scanning";
@@ -285,7 +306,10 @@ Result Reader::open(const std::string& path) {
                     hex32(summary_crc) + ", computed " + hex32(crc) + "); scanning";
         } else {
           Result r = m.read_summary(summary_start, fpos);
-          if (!r.ok()) problem = r.message() + "; scanning";
+          if (!r.ok())
+            problem = r.message() + "; scanning";
+          else
+            note = m.incomplete_summary();
         }
       }
     }
@@ -294,6 +318,16 @@ Result Reader::open(const std::string& path) {
     m.warnings.push_back(problem);
     m.from_scan = true;
     return m.scan(*this);
+  }
+  if (!note.empty()) {
+    // A valid file whose summary leaves something out: the counts, channels, schemas,
+    // attachments and metadata come from a scan; the summary's chunk indexes stay for reading.
+    m.notes.push_back(note);
+    m.from_scan = true;
+    std::vector<ChunkIndex> chunks = std::move(m.summary.chunks);
+    Result r = m.scan(*this);
+    if (m.summary.chunks.empty()) m.summary.chunks = std::move(chunks);
+    return r;
   }
   return Result::Ok();
 }
@@ -309,6 +343,9 @@ bool Reader::summary_from_scan() const {
 }
 const std::vector<std::string>& Reader::warnings() const {
   return impl_->warnings;
+}
+const std::vector<std::string>& Reader::notes() const {
+  return impl_->notes;
 }
 const uint8_t* Reader::data() const {
   return impl_->map;

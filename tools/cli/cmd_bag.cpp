@@ -26,8 +26,11 @@ nlohmann::json info_json(const mcap::Reader& r) {
   j["size_bytes"] = r.size();
   j["profile"] = s.profile;
   j["library"] = s.library;
-  j["summary"] = r.summary_from_scan() ? "scanned (no usable summary section)" : "indexed";
+  j["summary"] = !r.summary_from_scan() ? "indexed"
+                 : r.warnings().empty() ? "scanned (the summary section is absent or incomplete)"
+                                        : "scanned (no usable summary section)";
   j["warnings"] = r.warnings();
+  j["notes"] = r.notes();
   const mcap::Statistics& st = s.statistics;
   j["messages"] = st.message_count;
   j["chunks"] = s.chunks.empty() ? uint64_t{st.chunk_count} : uint64_t{s.chunks.size()};
@@ -115,6 +118,7 @@ void print_info(const nlohmann::json& j) {
         std::cout << "    " << it.key() << ": " << it->get<std::string>() << "\n";
   }
   for (const auto& w : j["warnings"]) std::cout << "warning: " << w.get<std::string>() << "\n";
+  for (const auto& n : j["notes"]) std::cout << "note: " << n.get<std::string>() << "\n";
 }
 
 }  // namespace
@@ -160,7 +164,9 @@ void add_bag_command(CLI::App& app, int* exit_code) {
       return;
     }
     std::cout << *vfile << ": ok (" << r.summary().statistics.message_count << " messages, "
-              << r.summary().chunks.size() << " chunks, every CRC checked)\n";
+              << (r.summary().chunks.empty() ? uint64_t{r.summary().statistics.chunk_count}
+                                             : uint64_t{r.summary().chunks.size()})
+              << " chunks, every CRC checked)\n";
     *exit_code = 0;
   });
 

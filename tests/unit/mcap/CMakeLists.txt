@@ -42,4 +42,9 @@ if(NOT AFFORDFLOW_SKIP_AREAS)
            COMMAND bash ${PROJECT_SOURCE_DIR}/tests/mcap_js/run_check.sh $<TARGET_FILE:affordflow>
            WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
   set_tests_properties(mcap_js_crosscheck PROPERTIES TIMEOUT 300 SKIP_RETURN_CODE 77)
+  # Files other tools write, in every layout the reference writer offers, read by affordflow.
+  add_test(NAME mcap_foreign_files
+           COMMAND bash ${PROJECT_SOURCE_DIR}/tests/mcap_js/foreign_files.sh $<TARGET_FILE:affordflow>
+           WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+  set_tests_properties(mcap_foreign_files PROPERTIES TIMEOUT 120 SKIP_RETURN_CODE 77)
 endif()

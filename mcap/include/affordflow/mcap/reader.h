@@ -32,6 +32,9 @@ class Reader {
   const Summary& summary() const;
   bool summary_from_scan() const;
   const std::vector<std::string>& warnings() const;
+  /// How a valid file was read when its summary section is absent or leaves something out
+  /// (counted by a scan instead); unlike warnings, not a sign of damage.
+  const std::vector<std::string>& notes() const;
   const uint8_t* data() const;
   uint64_t size() const;
 
