@@ -292,11 +292,63 @@ std::string check_ply_header(const std::string& path) {
   return "";
 }
 
+/// A PCD header's point count against the file's size, before PCL allocates it (its readHeader
+/// sizes the cloud by WIDTH x HEIGHT x the point's bytes): ASCII data needs at least a digit per
+/// value and a separator between two; binary the points' bytes; compressed data expands at most
+/// about 100 times (LZF). "" when the file can hold them, or when the header cannot be read
+/// (PCL reports that).
+std::string check_pcd_header(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::string line;
+  long double width = -1, height = 1, points = -1, values = 0, bytes = 0;
+  std::vector<long double> sizes, counts;
+  for (int lines = 0; lines < 64 && std::getline(in, line); ++lines) {
+    std::istringstream words(line);
+    std::string key;
+    words >> key;
+    if (key == "WIDTH") words >> width;
+    if (key == "HEIGHT") words >> height;
+    if (key == "POINTS") words >> points;
+    if (key == "SIZE")
+      for (long double v; words >> v;) sizes.push_back(v);
+    if (key == "COUNT")
+      for (long double v; words >> v;) counts.push_back(v);
+    if (key != "DATA") continue;
+    std::string type;
+    words >> type;
+    const long double n = points >= 0 ? points : width * height;
+    if (!(n > 0)) return "";
+    for (size_t i = 0; i < sizes.size(); ++i) {
+      const long double c = i < counts.size() ? counts[i] : 1;
+      values += c;
+      bytes += c * sizes[i];
+    }
+    if (!(values > 0)) return "";
+    std::error_code ec;
+    const uintmax_t size = fs::file_size(path, ec);
+    const auto pos = in.tellg();
+    if (ec || pos < 0) return "";
+    const long double have = static_cast<long double>(size - static_cast<uintmax_t>(pos));
+    long double need = 0;
+    if (type == "ascii") need = 2 * n * values - 1;
+    if (type == "binary") need = n * bytes;
+    if (type == "binary_compressed") need = n * bytes / 100;
+    if (need <= have) return "";
+    return "the PCD header promises " + std::to_string(static_cast<unsigned long long>(n)) +
+           " points of " + std::to_string(static_cast<unsigned long long>(values)) + " values (" +
+           type + "), more than the file's " + std::to_string(size) +
+           " bytes can hold: it is truncated or its header is wrong";
+  }
+  return "";
+}
+
 /// Reads into `blob`; "" or an error without the path prefix. PCL reports failures both by
 /// negative return codes (after printing to stderr) and by exceptions.
 std::string read_blob(const std::string& path, CloudFormat format, pcl::PCLPointCloud2& blob) {
   try {
     if (format == CloudFormat::kPcd) {
+      // PCL's readHeader already sizes the cloud by the header's point count.
+      if (std::string e = check_pcd_header(path); !e.empty()) return e;
       pcl::PCDReader reader;
       Eigen::Vector4f origin;
       Eigen::Quaternionf orientation;
@@ -310,28 +362,6 @@ std::string read_blob(const std::string& path, CloudFormat format, pcl::PCLPoint
                ")";
       }
       if (std::string e = check_layout(blob); !e.empty()) return e;
-      const uintmax_t promised = static_cast<uintmax_t>(blob.width) * blob.height;  // < 2^64
-      if (data_type == 0) {  // ascii: PCL reserves the header's point count before reading
-        std::error_code ec;
-        const uintmax_t size = fs::file_size(path, ec);
-        const uintmax_t fields = blob.fields.empty() ? 1 : blob.fields.size();
-        // At least a digit and a separator per value.
-        if (!ec && promised > 0 &&
-            (size - std::min<uintmax_t>(size, data_idx)) / (2 * fields) < promised)
-          return "the PCD header promises " + std::to_string(promised) + " points of " +
-                 std::to_string(fields) + " fields, more than the file's " + std::to_string(size) +
-                 " bytes can hold";
-      }
-      if (data_type == 2) {  // binary_compressed: LZF expands at most about 100 times
-        std::error_code ec;
-        const uintmax_t size = fs::file_size(path, ec);
-        if (!ec && static_cast<long double>(promised) * blob.point_step > 100.0L * size)
-          return "the PCD header promises " + std::to_string(promised) + " points (" +
-                 std::to_string(static_cast<unsigned long long>(static_cast<long double>(promised) *
-                                                                blob.point_step)) +
-                 " bytes), more than the file's compressed " + std::to_string(size) +
-                 " bytes can expand to";
-      }
       if (data_type == 1) {  // binary: PCL maps the file and trusts the header's point count
         std::error_code ec;
         const uintmax_t size = fs::file_size(path, ec);

@@ -181,7 +181,11 @@ TEST(CloudIo, TruncatedBinaryPcdIsAnError) {
   ASSERT_NE(data_start, std::string::npos + 12);
   fs::resize_file(path, data_start + 25 * 28 / 2);
   const CloudReadResult read = read_cloud_file(path, true);
-  EXPECT_NE(read.error.find("truncated"), std::string::npos) << read.error;
+  // (The file's own name holds "truncated": look for the message after it.)
+  EXPECT_NE(read.error.find(path + ": the PCD header promises 25 points of 7 values (binary)"),
+            std::string::npos)
+      << read.error;
+  EXPECT_NE(read.error.find("bytes can hold: it is truncated"), std::string::npos) << read.error;
 }
 
 // A header that promises more than the file holds is an error before anything is allocated
@@ -210,9 +214,18 @@ TEST(CloudIo, AHeaderPromisingMoreThanTheFileHoldsIsAnError) {
               "WIDTH 1000000000\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS 1000000000\n"
               "DATA ascii\n0 0 0\n");
   read = read_cloud_file(pcd, true);
-  EXPECT_NE(read.error.find(pcd + ": the PCD header promises 1000000000 points of 3 fields"),
-            std::string::npos)
+  EXPECT_NE(
+      read.error.find(pcd + ": the PCD header promises 1000000000 points of 3 values (ascii)"),
+      std::string::npos)
       << read.error;
+  // The tightest ASCII file that holds what it promises: one point, no final newline.
+  const std::string tight = dir.file("tight.pcd");
+  write_bytes(tight,
+              "# .PCD v0.7\nVERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\n"
+              "WIDTH 1\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS 1\nDATA ascii\n1 2 3");
+  read = read_cloud_file(tight, true);
+  EXPECT_EQ(read.error, "");
+  EXPECT_EQ(read.cloud.size(), 1u);
   // Files that hold what they promise still read, in every layout PCL writes.
   for (const char* name : {"ok.ply", "ok.pcd"}) {
     for (bool binary : {false, true}) {
