@@ -15,6 +15,7 @@
 #include <sstream>
 #include <string>
 #include <system_error>
+#include <utility>
 #include <vector>
 
 // PCL's headers trip -Wshadow; they are not ours to fix.
@@ -216,6 +217,17 @@ std::optional<long long> pcd_declared_points(const std::string& path) {
   return std::nullopt;
 }
 
+/// The file's size and the bytes that follow a header read up to `in`'s position; nullopt when
+/// either cannot be told (the header checks then leave the file to PCL).
+std::optional<std::pair<uintmax_t, long double>> size_after_header(std::ifstream& in,
+                                                                   const std::string& path) {
+  std::error_code ec;
+  const uintmax_t size = fs::file_size(path, ec);
+  const auto pos = in.tellg();
+  if (ec || pos < 0 || static_cast<uintmax_t>(pos) > size) return std::nullopt;
+  return std::make_pair(size, static_cast<long double>(size - static_cast<uintmax_t>(pos)));
+}
+
 /// Bytes of one value of a PLY scalar type; 0 for an unknown type.
 int ply_type_bytes(const std::string& t) {
   if (t == "char" || t == "uchar" || t == "int8" || t == "uint8") return 1;
@@ -247,11 +259,9 @@ std::string check_ply_header(const std::string& path) {
     std::string key;
     words >> key;
     if (key == "end_header") {
-      std::error_code ec;
-      const uintmax_t size = fs::file_size(path, ec);
-      const auto pos = in.tellg();
-      if (ec || pos < 0) return "";
-      const long double have = static_cast<long double>(size - static_cast<uintmax_t>(pos));
+      const auto left = size_after_header(in, path);
+      if (!left) return "";
+      const long double have = left->second;
       long double need = 0;
       for (const auto& e : elements)
         need += static_cast<long double>(e.count) * static_cast<long double>(e.min_bytes);
@@ -324,11 +334,9 @@ std::string check_pcd_header(const std::string& path) {
       bytes += c * sizes[i];
     }
     if (!(values > 0)) return "";
-    std::error_code ec;
-    const uintmax_t size = fs::file_size(path, ec);
-    const auto pos = in.tellg();
-    if (ec || pos < 0) return "";
-    const long double have = static_cast<long double>(size - static_cast<uintmax_t>(pos));
+    const auto left = size_after_header(in, path);
+    if (!left) return "";
+    const auto [size, have] = *left;
     long double need = 0;
     if (type == "ascii") need = 2 * n * values - 1;
     if (type == "binary") need = n * bytes;

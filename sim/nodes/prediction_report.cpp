@@ -42,12 +42,6 @@ struct ReportParams {
   }
 };
 
-std::string fixed(double v, int decimals) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.*f", decimals, v);
-  return buf;
-}
-
 std::string key_of(const std::string& tool, double phi, double delta) {
   return tool + "/" + fixed(phi, 6) + "/" + fixed(delta, 6);
 }

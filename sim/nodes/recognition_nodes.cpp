@@ -32,12 +32,6 @@ std::shared_ptr<const std::vector<std::string>> columns(std::vector<std::string>
   return std::make_shared<const std::vector<std::string>>(std::move(c));
 }
 
-std::string fixed(double v, int decimals) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.*f", decimals, v);
-  return buf;
-}
-
 struct RecognizeParams {
   std::vector<std::string> known;
   std::vector<std::string> known_files;

@@ -4,6 +4,7 @@
 // pictures or tables into the run directory.
 #pragma once
 
+#include <cstdio>
 #include <fstream>
 #include <map>
 #include <string>
@@ -43,6 +44,13 @@ class ReportNode : public Node {
     }
   }
 };
+
+/// `v` with `decimals` digits after the point, for the reports' tables and keys.
+inline std::string fixed(double v, int decimals) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.*f", decimals, v);
+  return buf;
+}
 
 /// The packets a collect input gathered, by timestamp (the port's type says what they hold).
 template <class T>

@@ -7,7 +7,6 @@
 #include <cstdint>
 #include <map>
 #include <memory>
-#include <sstream>
 #include <string>
 #include <tuple>
 #include <vector>
@@ -135,14 +134,6 @@ struct SceneReportParams {
     v("table", table, "Markdown table in the run directory (\"\" = none)");
   }
 };
-
-std::string fixed(double v, int decimals) {
-  std::ostringstream s;
-  s.setf(std::ios::fixed);
-  s.precision(decimals);
-  s << v;
-  return s.str();
-}
 
 double quantile(std::vector<double> v, double q) {
   if (v.empty()) return 0;

@@ -6,15 +6,7 @@
 # accepts each. Exit 77 (ctest SKIP) when Node.js is absent. Usage: foreign_files.sh AFFORDFLOW
 set -u
 AF="$1"
-HERE="$(cd "$(dirname "$0")" && pwd)"
-if ! command -v node >/dev/null 2>&1; then
-  echo "SKIP: Node.js is not installed (apt-get install nodejs), so @mcap/core cannot be run"
-  exit 77
-fi
-if [ ! -d "$HERE/node_modules/@mcap/core" ]; then
-  echo "FAIL: $HERE/node_modules is missing: run tools/install_deps.sh (it runs npm ci there)"
-  exit 1
-fi
+source "$(dirname "$0")/require_node.sh"
 TMP=$(mktemp -d)
 trap 'rm -rf "$TMP"' EXIT
 (cd "$HERE" && node write_variants.mjs "$TMP") >"$TMP/files" || { echo "FAIL: write_variants.mjs"; exit 1; }

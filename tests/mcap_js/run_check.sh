@@ -4,15 +4,7 @@
 # Exit 77 (ctest SKIP) when Node.js is absent. Usage: run_check.sh PATH/TO/affordflow
 set -u
 AF="$1"
-HERE="$(cd "$(dirname "$0")" && pwd)"
-if ! command -v node >/dev/null 2>&1; then
-  echo "SKIP: Node.js is not installed (apt-get install nodejs), so @mcap/core cannot be run"
-  exit 77
-fi
-if [ ! -d "$HERE/node_modules/@mcap/core" ]; then
-  echo "FAIL: $HERE/node_modules is missing: run tools/install_deps.sh (it runs npm ci there)"
-  exit 1
-fi
+source "$(dirname "$0")/require_node.sh"
 TMP=$(mktemp -d)
 trap 'rm -rf "$TMP"' EXIT
 "$AF" run graphs/examples/record_views.yaml --out "$TMP/run" --quiet || exit 1

@@ -105,67 +105,59 @@ def siblings(rows, eff):
             f"{100 * trial:.2f} cm from their mean")
 
 
-def nearest_neighbour(rows, eff, presets):
+def splits_mae(rows, eff, rand_predict, out_predict):
+    """MAE and PI of a predictor over RAND (4 folds x 5 partitions) and 1OUT (every tool out),
+    against a random training trial's effects; each predict(test, train) gives the test rows'
+    predicted effects. Returns ((RAND MAE, PI), (1OUT MAE, PI)) in cm and %."""
     tools = np.array([r["tool"] for r in rows])
-    n = len(rows)
-    idx = np.arange(n)
-    out = []
-    for preset in presets:
-        rng = np.random.default_rng(1)
-        x = preset_matrix(rows, preset)
-        sq = (x ** 2).sum(1)
-        dist = sq[:, None] + sq[None, :] - 2 * x @ x.T
-
-        def mae(test, train):
-            nn = train[dist[np.ix_(test, train)].argmin(1)]
-            return np.abs(eff[test] - eff[nn]).mean()
-
-        def baseline(test, train):
-            return np.abs(eff[test] - eff[rng.choice(train, len(test))]).mean()
-
-        rand = []
-        for _ in range(5):
-            for fold in np.array_split(rng.permutation(n), 4):
-                train = np.setdiff1d(idx, fold)
-                rand.append((mae(fold, train), baseline(fold, train)))
-        out_ = [(mae(idx[tools == t], idx[tools != t]), baseline(idx[tools == t], idx[tools != t]))
-                for t in np.unique(tools)]
-        (rm, rb), (om, ob) = np.mean(rand, 0), np.mean(out_, 0)
-        out.append(f"{preset} RAND {100 * rm:.2f} cm (PI {100 * (rb - rm) / rb:.1f}), 1OUT "
-                   f"{100 * om:.2f} cm (PI {100 * (ob - om) / ob:.1f})")
-    return "1-NN: " + "; ".join(out)
-
-
-def ceiling(rows, eff):
-    tools = np.array([r["tool"] for r in rows])
-    pose = np.array([f"{r['tool']}|{r['phi']}|{r['delta']}" for r in rows])
-    famgrasp = np.array([f"{r['family']}|{r['phi']}|{r['delta']}" for r in rows])
     n = len(rows)
     idx = np.arange(n)
     rng = np.random.default_rng(1)
 
-    def mae(test, train, key):
-        pred = np.empty((len(test), eff.shape[1]))
-        for j, t in enumerate(test):
-            same = train[key[train] == key[t]]
-            pred[j] = eff[same].mean(0) if len(same) else eff[train].mean(0)
-        return np.abs(eff[test] - pred).mean()
-
-    def baseline(test, train):
-        return np.abs(eff[test] - eff[rng.choice(train, len(test))]).mean()
+    def score(test, train, predict):
+        mae = np.abs(eff[test] - predict(test, train)).mean()
+        return mae, np.abs(eff[test] - eff[rng.choice(train, len(test))]).mean()
 
     rand = []
     for _ in range(5):
         for fold in np.array_split(rng.permutation(n), 4):
-            train = np.setdiff1d(idx, fold)
-            rand.append((mae(fold, train, pose), baseline(fold, train)))
-    out_ = []
-    for t in np.unique(tools):
-        test, train = idx[tools == t], idx[tools != t]
-        out_.append((mae(test, train, famgrasp), baseline(test, train)))
+            rand.append(score(fold, np.setdiff1d(idx, fold), rand_predict))
+    out_ = [score(idx[tools == t], idx[tools != t], out_predict) for t in np.unique(tools)]
     (rm, rb), (om, ob) = np.mean(rand, 0), np.mean(out_, 0)
-    return (f"ceiling: RAND tool-pose mean {100 * rm:.2f} cm (PI {100 * (rb - rm) / rb:.1f}), "
-            f"1OUT family-and-grasp mean {100 * om:.2f} cm (PI {100 * (ob - om) / ob:.1f})")
+    return (100 * rm, 100 * (rb - rm) / rb), (100 * om, 100 * (ob - om) / ob)
+
+
+def nearest_neighbour(rows, eff, presets):
+    out = []
+    for preset in presets:
+        x = preset_matrix(rows, preset)
+        sq = (x ** 2).sum(1)
+        dist = sq[:, None] + sq[None, :] - 2 * x @ x.T
+
+        def predict(test, train):
+            return eff[train[dist[np.ix_(test, train)].argmin(1)]]
+
+        (rm, rp), (om, op) = splits_mae(rows, eff, predict, predict)
+        out.append(f"{preset} RAND {rm:.2f} cm (PI {rp:.1f}), 1OUT {om:.2f} cm (PI {op:.1f})")
+    return "1-NN: " + "; ".join(out)
+
+
+def ceiling(rows, eff):
+    pose = np.array([f"{r['tool']}|{r['phi']}|{r['delta']}" for r in rows])
+    famgrasp = np.array([f"{r['family']}|{r['phi']}|{r['delta']}" for r in rows])
+
+    def mean_of(key):
+        def predict(test, train):
+            pred = np.empty((len(test), eff.shape[1]))
+            for j, t in enumerate(test):
+                same = train[key[train] == key[t]]
+                pred[j] = eff[same].mean(0) if len(same) else eff[train].mean(0)
+            return pred
+        return predict
+
+    (rm, rp), (om, op) = splits_mae(rows, eff, mean_of(pose), mean_of(famgrasp))
+    return (f"ceiling: RAND tool-pose mean {rm:.2f} cm (PI {rp:.1f}), "
+            f"1OUT family-and-grasp mean {om:.2f} cm (PI {op:.1f})")
 
 
 def main():
