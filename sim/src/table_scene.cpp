@@ -37,8 +37,30 @@ double TableObject::footprint_radius() const {
   return shape == "cylinder" ? 0.5 * size.x() : 0.5 * size.head<2>().norm();
 }
 
+Eigen::Matrix3d TableObject::rotation() const {
+  return Eigen::AngleAxisd(yaw_deg * M_PI / 180.0, Eigen::Vector3d::UnitZ()).toRotationMatrix() *
+         tilt;
+}
+
+Eigen::Vector3d TableObject::centre(double table_z) const {
+  return {xy.x(), xy.y(), std::isnan(centre_z) ? table_z + 0.5 * size.z() : centre_z};
+}
+
 TriangleMesh TableObject::mesh(double table_z) const {
   TriangleMesh m;
+  if (!std::isnan(centre_z) || !tilt.isIdentity(0.0)) {
+    // Moved by an action: built at the origin, then placed as the physics left it.
+    TableObject at_origin = *this;
+    at_origin.xy.setZero();
+    at_origin.yaw_deg = 0;
+    at_origin.tilt.setIdentity();
+    at_origin.centre_z = std::numeric_limits<double>::quiet_NaN();
+    m = at_origin.mesh(-0.5 * size.z());
+    const Eigen::Matrix3d r = rotation();
+    const Eigen::Vector3d c = centre(table_z);
+    for (auto& v : m.vertices) v = r * v + c;
+    return m;
+  }
   if (shape == "cylinder") {
     m.append_cylinder(Eigen::Vector3d(xy.x(), xy.y(), table_z), 0.5 * size.x(), size.z());
     return m;

@@ -18,6 +18,7 @@
 #include <stdexcept>
 #include <thread>
 
+#include "affordflow/sim/table_actions.h"
 #include "affordflow/sim/world.h"
 
 namespace affordflow::sim {
@@ -68,10 +69,31 @@ struct Phase {
   bool guarded;  // stop as soon as the tool touches the cube
 };
 
+/// One dynamic object of a world: an upright box or Z-aligned cylinder (size: sides or
+/// diameter, diameter, height) at `centre` turned by `rotation`.
+struct BodySpec {
+  std::string shape = "box";
+  Eigen::Vector3d size = Eigen::Vector3d::Constant(0.05);
+  Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d rotation = Eigen::Matrix3d::Identity();
+  double mass = 0.1;
+};
+
+BodySpec cube_body(const WorldConfig& cfg, const Eigen::Vector2d& xy) {
+  BodySpec b;
+  b.size = Eigen::Vector3d::Constant(cfg.cube_size);
+  b.centre = {xy.x(), xy.y(), cfg.table_z + cfg.cube_size / 2};
+  b.mass = cfg.cube_mass;
+  return b;
+}
+
 class Simulation {
  public:
+  /// `bodies` are the dynamic objects (created in order, so a one-cube world is the same world
+  /// as before multi-object scenes existed); `target` is the one the action is about.
   Simulation(const WorldConfig& cfg, const ToolModel* tool, const Eigen::Matrix3d& tool_rotation,
-             const Eigen::Vector3d& hand_start, const Eigen::Vector2d& cube_xy)
+             const Eigen::Vector3d& hand_start, const std::vector<BodySpec>& bodies,
+             size_t target = 0)
       : cfg_(cfg) {
     ensure_ode();
     world_ = dWorldCreate();
@@ -94,15 +116,8 @@ class Simulation {
     dGeomSetCategoryBits(table_, kTableBits);
     dGeomSetCollideBits(table_, kCubeBits);
 
-    cube_ = dBodyCreate(world_);
-    dMass m;
-    dMassSetBoxTotal(&m, cfg.cube_mass, cfg.cube_size, cfg.cube_size, cfg.cube_size);
-    dBodySetMass(cube_, &m);
-    dBodySetPosition(cube_, cube_xy.x(), cube_xy.y(), cfg.table_z + cfg.cube_size / 2);
-    cube_geom_ = dCreateBox(space_, cfg.cube_size, cfg.cube_size, cfg.cube_size);
-    dGeomSetBody(cube_geom_, cube_);
-    dGeomSetCategoryBits(cube_geom_, kCubeBits);
-    dGeomSetCollideBits(cube_geom_, kToolBits | kTableBits);
+    for (const BodySpec& spec : bodies) add_body(spec);
+    cube_ = bodies_.at(target);
 
     if (tool) {
       tool_ = dBodyCreate(world_);
@@ -114,6 +129,10 @@ class Simulation {
       add_tool_geometry(*tool);
     }
   }
+
+  Simulation(const WorldConfig& cfg, const ToolModel* tool, const Eigen::Matrix3d& tool_rotation,
+             const Eigen::Vector3d& hand_start, const Eigen::Vector2d& cube_xy)
+      : Simulation(cfg, tool, tool_rotation, hand_start, {cube_body(cfg, cube_xy)}) {}
 
   ~Simulation() {
     if (mesh_data_) dGeomTriMeshDataDestroy(mesh_data_);
@@ -136,9 +155,28 @@ class Simulation {
     const dReal* v = dBodyGetLinearVel(cube_);
     return std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
   }
-  double cube_spin() const {
-    const dReal* w = dBodyGetAngularVel(cube_);
-    return std::sqrt(w[0] * w[0] + w[1] * w[1] + w[2] * w[2]);
+  size_t bodies() const { return bodies_.size(); }
+  Eigen::Vector3d body_position(size_t i) const {
+    const dReal* p = dBodyGetPosition(bodies_[i]);
+    return {p[0], p[1], p[2]};
+  }
+  Eigen::Matrix3d body_rotation(size_t i) const {
+    const dReal* r = dBodyGetRotation(bodies_[i]);
+    Eigen::Matrix3d m;
+    for (int a = 0; a < 3; ++a)
+      for (int b = 0; b < 3; ++b) m(a, b) = r[a * 4 + b];
+    return m;
+  }
+  /// Every object at rest (slower than the thresholds).
+  bool calm() const {
+    for (dBodyID b : bodies_) {
+      const dReal* v = dBodyGetLinearVel(b);
+      const dReal* w = dBodyGetAngularVel(b);
+      if (std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]) >= 0.002 ||
+          std::sqrt(w[0] * w[0] + w[1] * w[1] + w[2] * w[2]) >= 0.02)
+        return false;
+    }
+    return true;
   }
   Eigen::Vector3d hand_position() const {
     const dReal* p = dBodyGetPosition(tool_);
@@ -185,6 +223,31 @@ class Simulation {
       for (int j = 0; j < 3; ++j) r[i * 4 + j] = m(i, j);
       r[i * 4 + 3] = 0;
     }
+  }
+
+  void add_body(const BodySpec& spec) {
+    dBodyID body = dBodyCreate(world_);
+    dMass m;
+    dGeomID g;
+    if (spec.shape == "cylinder") {
+      const double radius = 0.5 * spec.size.x();
+      dMassSetCylinderTotal(&m, spec.mass, 3, radius, spec.size.z());
+      g = dCreateCylinder(space_, radius, spec.size.z());  // ODE's cylinders lie along local Z
+    } else {
+      dMassSetBoxTotal(&m, spec.mass, spec.size.x(), spec.size.y(), spec.size.z());
+      g = dCreateBox(space_, spec.size.x(), spec.size.y(), spec.size.z());
+    }
+    dBodySetMass(body, &m);
+    dBodySetPosition(body, spec.centre.x(), spec.centre.y(), spec.centre.z());
+    if (!spec.rotation.isIdentity(0.0)) {
+      dMatrix3 r;
+      to_ode(spec.rotation, r);
+      dBodySetRotation(body, r);
+    }
+    dGeomSetBody(g, body);
+    dGeomSetCategoryBits(g, kCubeBits);
+    dGeomSetCollideBits(g, kToolBits | kTableBits | kCubeBits);
+    bodies_.push_back(body);
   }
 
   void add_tool_geometry(const ToolModel& tool) {
@@ -239,7 +302,8 @@ class Simulation {
   dWorldID world_;
   dSpaceID space_;
   dJointGroupID contacts_;
-  dGeomID table_, cube_geom_;
+  dGeomID table_;
+  std::vector<dBodyID> bodies_;
   dBodyID cube_ = nullptr, tool_ = nullptr;
   dTriMeshDataID mesh_data_ = nullptr;
   std::vector<double> vertices_;
@@ -297,12 +361,35 @@ ToolPlacement place(const ToolModel& tool, const Grasp& g, const WorldConfig& cf
   return p;
 }
 
+/// "" when the hand can go from `hand_low` along `motion`, else why not.
+std::string reach_problem(const Eigen::Vector3d& hand_low, const Eigen::Vector3d& motion,
+                          const WorldConfig& cfg) {
+  for (const Eigen::Vector3d& h : {hand_low, Eigen::Vector3d(hand_low + motion)}) {
+    if (h.head<2>().norm() > cfg.reach || h.x() > -0.05)
+      return "out of reach: the hand would go to (" + std::to_string(h.x()).substr(0, 6) + ", " +
+             std::to_string(h.y()).substr(0, 6) + ") m";
+  }
+  return "";
+}
+
+/// The height a body spans: its vertical extent as it lies.
+double vertical_extent(const BodySpec& b) {
+  const Eigen::Vector3d up = b.rotation.row(2).transpose().cwiseAbs();  // body axes' |z|
+  if (b.shape == "cylinder")
+    return up.z() * b.size.z() + std::sqrt(std::max(0.0, 1.0 - up.z() * up.z())) * b.size.x();
+  return up.dot(b.size);
+}
+
 /// Runs: hand starts `lift` above the lowered start pose, descends (guarded), follows `path`,
-/// lifts, then waits for the cube to settle. `tip_start` is where the tooltip goes down.
+/// lifts, then waits for every object to settle. `tip_start` is where the tooltip goes down;
+/// `bodies[target]` is the object the action is about (the result's object); `after`, when
+/// given, receives every body as it rests afterwards (unchanged when infeasible).
 ActionResult act(const ToolModel& tool, const Grasp& g, const Eigen::Vector2d& tip_start,
-                 const Eigen::Vector3d& motion, double motion_s, const Eigen::Vector2d& cube_xy,
-                 const WorldConfig& cfg) {
+                 const Eigen::Vector3d& motion, double motion_s,
+                 const std::vector<BodySpec>& bodies, size_t target, const WorldConfig& cfg,
+                 std::vector<BodySpec>* after = nullptr) {
   ActionResult r;
+  if (after) *after = bodies;
   const ToolPlacement pl = place(tool, g, cfg);
   const double hand_z_low = cfg.table_z + cfg.clearance - pl.lowest;
   const Eigen::Vector3d hand_low(tip_start.x() - pl.tip.x(), tip_start.y() - pl.tip.y(),
@@ -311,10 +398,10 @@ ActionResult act(const ToolModel& tool, const Grasp& g, const Eigen::Vector2d& t
   // what lies under the tooltip; when all of that stays above most of the object's height, the
   // action would pass over it.
   const double reach_height = hand_z_low + pl.lowest_near_tip - cfg.table_z;
-  r.object_start = {cube_xy.x(), cube_xy.y(), cfg.table_z + cfg.cube_size / 2};
+  r.object_start = bodies.at(target).centre;
   r.object_end = r.object_start;
   r.min_object_z = r.object_start.z();
-  if (reach_height > 0.8 * cfg.cube_size) {
+  if (reach_height > 0.8 * vertical_extent(bodies[target])) {
     r.feasible = false;
     r.reason = "with this grasp the tool under the tooltip stays " +
                std::to_string(reach_height * 100).substr(0, 4) +
@@ -322,41 +409,43 @@ ActionResult act(const ToolModel& tool, const Grasp& g, const Eigen::Vector2d& t
                "object";
     return r;
   }
-  for (const Eigen::Vector3d& h : {hand_low, Eigen::Vector3d(hand_low + motion)}) {
-    if (h.head<2>().norm() > cfg.reach || h.x() > -0.05) {
-      r.feasible = false;
-      r.reason = "out of reach: the hand would go to (" + std::to_string(h.x()).substr(0, 6) +
-                 ", " + std::to_string(h.y()).substr(0, 6) + ") m";
-      return r;
-    }
+  if (std::string why = reach_problem(hand_low, motion, cfg); !why.empty()) {
+    r.feasible = false;
+    r.reason = why;
+    return r;
   }
   const Eigen::Vector3d up(0, 0, cfg.lift);
-  Simulation sim(cfg, &tool, pl.rotation, hand_low + up, cube_xy);
+  Simulation sim(cfg, &tool, pl.rotation, hand_low + up, bodies, target);
   const std::vector<Phase> phases = {{-up, 0.4, true}, {motion, motion_s, false}, {up, 0.3, false}};
-  // The hand is compliant upwards: when the tool presses the cube into the table (its centre
-  // sinks below its resting height while touched), the hand yields by that much, as an
-  // impedance-controlled arm would, instead of squeezing the cube through the table.
-  const double rest_z = cfg.table_z + cfg.cube_size / 2;
+  // The hand is compliant upwards: when the tool presses an object into the table (its centre
+  // sinks below where it rested while touched), the hand yields by that much, as an
+  // impedance-controlled arm would, instead of squeezing the object through the table.
+  auto sink = [&] {
+    double s = -1e9;
+    for (size_t i = 0; i < bodies.size(); ++i)
+      s = std::max(s, bodies[i].centre.z() - sim.body_position(i).z());
+    return s;
+  };
   double yield_z = 0;
   for (const Phase& ph : phases) {
     const Eigen::Vector3d from = sim.hand_position();
     const double yield_at_start = yield_z;
     const int n = std::max(1, static_cast<int>(std::lround(ph.duration / cfg.dt)));
     for (int i = 1; i <= n; ++i) {
-      Eigen::Vector3d target = from + ph.delta * min_jerk(static_cast<double>(i) / n);
-      target.z() += yield_z - yield_at_start;
-      sim.step(&target, r);
-      const double sink = rest_z - sim.cube_position().z();
-      if (sim.tool_contacts() > 0 && sink > 0.0003) yield_z += sink;
+      Eigen::Vector3d target_pos = from + ph.delta * min_jerk(static_cast<double>(i) / n);
+      target_pos.z() += yield_z - yield_at_start;
+      sim.step(&target_pos, r);
+      const double s = sink();
+      if (sim.tool_contacts() > 0 && s > 0.0003) yield_z += s;
       if (ph.guarded && sim.tool_contacts() > 0) break;
     }
   }
-  // Settle: the hand holds still until the cube rests (or 1.5 s).
+  // Settle: the hand holds still until every object rests (or 1.5 s).
   int calm = 0;
   const Eigen::Vector3d hold = sim.hand_position();
   for (int i = 0; i < static_cast<int>(1.5 / cfg.dt) && calm < 25; ++i) {
     sim.step(&hold, r);
-    calm = (sim.cube_speed() < 0.002 && sim.cube_spin() < 0.02) ? calm + 1 : 0;
+    calm = sim.calm() ? calm + 1 : 0;
   }
   r.object_end = sim.cube_position();
   r.dx_m = r.object_end.x() - r.object_start.x();
@@ -365,7 +454,19 @@ ActionResult act(const ToolModel& tool, const Grasp& g, const Eigen::Vector2d& t
   r.direction_deg = std::atan2(r.dy_m, r.dx_m) * 180.0 / kPi;
   double yaw = sim.cube_yaw() * 180.0 / kPi;
   r.rotation_deg = std::remainder(yaw, 360.0);
+  if (after) {
+    for (size_t i = 0; i < bodies.size(); ++i) {
+      (*after)[i].centre = sim.body_position(i);
+      (*after)[i].rotation = sim.body_rotation(i);
+    }
+  }
   return r;
+}
+
+ActionResult act(const ToolModel& tool, const Grasp& g, const Eigen::Vector2d& tip_start,
+                 const Eigen::Vector3d& motion, double motion_s, const Eigen::Vector2d& cube_xy,
+                 const WorldConfig& cfg) {
+  return act(tool, g, tip_start, motion, motion_s, {cube_body(cfg, cube_xy)}, 0, cfg);
 }
 
 Eigen::Vector2d planar(double theta_deg) {
@@ -474,6 +575,85 @@ ActionResult idle(double seconds, uint64_t seed, const WorldConfig& cfg) {
   r.dy_m = r.object_end.y() - r.object_start.y();
   r.effect_m = (r.object_end - r.object_start).norm();
   return r;
+}
+
+namespace {
+
+BodySpec body_of(const TableObject& o, double table_z) {
+  BodySpec b;
+  b.shape = o.shape == "cylinder" ? "cylinder" : "box";
+  b.size = o.size;
+  b.centre = o.centre(table_z);
+  b.rotation = o.rotation();
+  const double volume =
+      o.shape == "cylinder" ? kPi * 0.25 * o.size.x() * o.size.x() * o.size.z() : o.size.prod();
+  b.mass = kObjectDensity * volume;
+  return b;
+}
+
+}  // namespace
+
+TableActionResult drag_on_table(const ToolModel& tool, const Grasp& g,
+                                const std::vector<TableObject>& objects, size_t target,
+                                const Eigen::Vector2d& tip_start, double theta_deg, double length_m,
+                                uint64_t seed, const WorldConfig& cfg) {
+  if (target >= objects.size())
+    throw std::invalid_argument("drag_on_table: target " + std::to_string(target) + " of " +
+                                std::to_string(objects.size()) + " objects");
+  if (!tip_start.allFinite() || !std::isfinite(theta_deg) || !(length_m > 0 && length_m < 1))
+    throw std::invalid_argument(
+        "drag_on_table: non-finite start or direction, or a length "
+        "outside (0, 1) m");
+  std::vector<BodySpec> bodies;
+  for (const TableObject& o : objects) bodies.push_back(body_of(o, cfg.table_z));
+  const Eigen::Vector3d noise = actuation_noise_for_seed(cfg, seed);
+  const Eigen::Vector2d d = planar(theta_deg);
+  TableActionResult out;
+  std::vector<BodySpec> after;
+  out.target = act(tool, g, tip_start + noise.head<2>(), noisy_motion(d, length_m, noise.z()),
+                   8.0 * length_m, bodies, target, cfg, &after);
+  out.after = objects;
+  for (size_t i = 0; i < objects.size(); ++i) {
+    const Eigen::Matrix3d& r = after[i].rotation;
+    const double yaw = std::atan2(r(1, 0), r(0, 0));
+    TableObject& o = out.after[i];
+    o.xy = after[i].centre.head<2>();
+    o.yaw_deg = yaw * 180.0 / kPi;
+    o.tilt = Eigen::AngleAxisd(-yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix() * r;
+    o.centre_z = after[i].centre.z();
+  }
+  return out;
+}
+
+std::string drag_reach_problem(const Grasp& g, const Eigen::Vector3d& tooltip_hand,
+                               const Eigen::Vector2d& tip_start, double theta_deg, double length_m,
+                               const WorldConfig& cfg) {
+  const Eigen::Matrix3d untilt =
+      Eigen::AngleAxisd(-g.tilt_deg * kPi / 180.0, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  const Eigen::Vector3d tip = hand_orientation_for_actions() * (untilt * tooltip_hand);
+  const Eigen::Vector3d hand_low(tip_start.x() - tip.x(), tip_start.y() - tip.y(), 0.0);
+  const Eigen::Vector2d d = planar(theta_deg);
+  return reach_problem(hand_low, Eigen::Vector3d(d.x(), d.y(), 0.0) * length_m, cfg);
+}
+
+const ToolModel& hand_pusher() {
+  static const ToolModel hand = [] {
+    ToolModel t;
+    t.name = "hand";
+    t.family = "hand";
+    t.source = "procedural";
+    // The open hand held upright as a paddle: 8 cm along the robot's X, 6 cm tall, 2 cm thick
+    // in the direction it pushes (canonical frame: the handle axis is -Y, the hand's fingers).
+    Box palm;
+    palm.center = Eigen::Vector3d(0.0, -0.05, 0.0);
+    palm.half = Eigen::Vector3d(0.04, 0.03, 0.01);
+    t.boxes = {palm};
+    t.mesh.append_box(palm);
+    t.tooltip = Eigen::Vector3d(0.0, -0.08, 0.0);
+    resample_cloud(t, 400, 1);
+    return t;
+  }();
+  return hand;
 }
 
 }  // namespace affordflow::sim

@@ -5,6 +5,7 @@
 
 #include <Eigen/Core>
 #include <cstdint>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -37,13 +38,25 @@ struct TableZones {
   Zone zone_of(const Eigen::Vector2d& xy) const;
 };
 
-/// One object on the table: an upright box or cube (size = its sides, yaw about Z) or cylinder
-/// (size = diameter, diameter, height), standing on the table.
+/// One object on the table: a box or cube (size = its sides, yaw about Z) or cylinder (size =
+/// diameter, diameter, height), standing on the table, or, after an action knocked it over,
+/// lying as `tilt` and `centre_z` say.
 struct TableObject {
   std::string shape;  ///< "cube", "box" or "cylinder"
   Eigen::Vector2d xy = Eigen::Vector2d::Zero();
   double yaw_deg = 0;
   Eigen::Vector3d size = Eigen::Vector3d::Constant(0.05);
+  /// Its rotation after the yaw's (identity: upright) and its centre's height in R (NaN:
+  /// standing on the table, half its height above it).
+  Eigen::Matrix3d tilt = Eigen::Matrix3d::Identity();
+  double centre_z = std::numeric_limits<double>::quiet_NaN();
+
+  /// Rz(yaw) * tilt.
+  Eigen::Matrix3d rotation() const;
+  /// Its centre in R.
+  Eigen::Vector3d centre(double table_z) const;
+  /// Whether it stands upright (its own Z within 20 deg of R's).
+  bool upright() const { return tilt(2, 2) > 0.94; }
 
   /// Radius of the circle around xy that holds its footprint.
   double footprint_radius() const;
