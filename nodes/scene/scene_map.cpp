@@ -22,6 +22,10 @@ void check_options(const SceneMapOptions& o) {
   if (o.workspace.isEmpty()) throw std::invalid_argument("scene map: the workspace box is empty");
   if (!(o.prob_hit > 0.5 && o.prob_hit < 1) || !(o.prob_miss > 0 && o.prob_miss < 0.5))
     throw std::invalid_argument("scene map: needs 0.5 < prob_hit < 1 and 0 < prob_miss < 0.5");
+  if ((o.clamping_max && !(*o.clamping_max > 0.5 && *o.clamping_max < 1)) ||
+      (o.clamping_min && !(*o.clamping_min > 0 && *o.clamping_min < 0.5)))
+    throw std::invalid_argument(
+        "scene map: needs 0.5 < clamping_max < 1 and 0 < clamping_min < 0.5");
 }
 
 }  // namespace
@@ -31,6 +35,8 @@ SceneMap::SceneMap(const SceneMapOptions& options) : options_(options) {
   tree_ = std::make_unique<octomap::OcTree>(options_.resolution);
   tree_->setProbHit(options_.prob_hit);
   tree_->setProbMiss(options_.prob_miss);
+  if (options_.clamping_max) tree_->setClampingThresMax(*options_.clamping_max);
+  if (options_.clamping_min) tree_->setClampingThresMin(*options_.clamping_min);
 }
 
 SceneMap::~SceneMap() = default;
@@ -99,6 +105,21 @@ FuseStats SceneMap::insert(const CameraView& view) {
   for (auto it = tree_->begin_leafs(), end = tree_->end_leafs(); it != end; ++it)
     if (tree_->isNodeOccupied(*it)) ++stats.occupied;
   return stats;
+}
+
+int64_t SceneMap::clear(const Eigen::AlignedBox3d& box) {
+  if (box.isEmpty() || !box.min().allFinite() || !box.max().allFinite()) return 0;
+  const octomap::point3d lo(static_cast<float>(box.min().x()), static_cast<float>(box.min().y()),
+                            static_cast<float>(box.min().z()));
+  const octomap::point3d hi(static_cast<float>(box.max().x()), static_cast<float>(box.max().y()),
+                            static_cast<float>(box.max().z()));
+  // Keys first: setting values while iterating would change the tree under the iterator.
+  std::vector<octomap::OcTreeKey> keys;
+  for (auto it = tree_->begin_leafs_bbx(lo, hi), end = tree_->end_leafs_bbx(); it != end; ++it)
+    if (tree_->isNodeOccupied(*it)) keys.push_back(it.getKey());
+  for (const auto& k : keys) tree_->setNodeValue(k, tree_->getClampingThresMinLog());
+  tree_->updateInnerOccupancy();
+  return static_cast<int64_t>(keys.size());
 }
 
 PointCloud SceneMap::occupied() const {

@@ -7,6 +7,7 @@
 #include <Eigen/Geometry>
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -33,6 +34,12 @@ struct SceneMapOptions {
   double prob_hit = 0.7;  ///< OctoMap's sensor model (its defaults)
   double prob_miss =
       0.3;  ///< a voxel seen occupied in three frames is cleared by three that see through it
+  /// No voxel's occupancy grows beyond this (OctoMap's clamping; unset: its default, 0.971):
+  /// how many frames that see through a voxel clear it however often it was seen (0.8: two).
+  std::optional<double> clamping_max;
+  /// ... nor falls below this (unset: 0.1192): how many frames that see something new where
+  /// there was free space put it in the map (0.2: two).
+  std::optional<double> clamping_min;
 };
 
 struct FuseStats {
@@ -67,6 +74,10 @@ class SceneMap {
   /// needed only when exclude_labels is not empty). Throws std::invalid_argument naming what is
   /// wrong with the frame.
   FuseStats insert(const CameraView& view);
+
+  /// Marks every occupied voxel within `box` (R) free, as a robot does with what it knows is
+  /// gone (an object it took away): returns how many leaves it cleared.
+  int64_t clear(const Eigen::AlignedBox3d& box);
 
   /// The centres of the occupied leaves at the finest resolution, frame "robot".
   PointCloud occupied() const;
