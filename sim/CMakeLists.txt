@@ -26,7 +26,7 @@ affordflow_node_library(affordflow_sim_nodes nodes/sim_nodes.cpp nodes/incorpora
                         nodes/tool_canonical_cloud.cpp nodes/recognition_nodes.cpp
                         nodes/recognition_training.cpp nodes/prediction_report.cpp
                         nodes/tool_loading.cpp
-                        nodes/table_scene_nodes.cpp)
+                        nodes/table_scene_nodes.cpp nodes/table_picture.cpp)
 target_include_directories(affordflow_sim_nodes PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/nodes>)
 target_include_directories(affordflow_sim_nodes SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 target_link_libraries(affordflow_sim_nodes
@@ -36,4 +36,11 @@ if(TARGET affordflow_learning_algorithms)
   # The dataset assembly node and the simulator's action executor need the learning area.
   target_sources(affordflow_sim_nodes PRIVATE nodes/sim_learning_nodes.cpp)
   target_link_libraries(affordflow_sim_nodes PUBLIC affordflow::learning_algorithms)
+endif()
+if(TARGET affordflow_learning_algorithms AND TARGET affordflow_scene_algorithms)
+  # The table-cleaning behaviour needs the saved models (learning) and the scene map (scene).
+  target_sources(affordflow_sim_nodes PRIVATE nodes/table_cleaning.cpp
+                                              nodes/table_cleaning_nodes.cpp)
+  target_link_libraries(affordflow_sim_nodes PUBLIC affordflow::scene_algorithms
+                                             affordflow::features_algorithms)
 endif()

@@ -4,6 +4,8 @@
 // pictures or tables into the run directory.
 #pragma once
 
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <map>
@@ -50,6 +52,13 @@ inline std::string fixed(double v, int decimals) {
   char buf[64];
   std::snprintf(buf, sizeof buf, "%.*f", decimals, v);
   return buf;
+}
+
+/// The q-quantile of `v` (nearest rank), 0 for an empty `v`.
+inline double quantile(std::vector<double> v, double q) {
+  if (v.empty()) return 0;
+  std::sort(v.begin(), v.end());
+  return v[static_cast<size_t>(std::lround(q * static_cast<double>(v.size() - 1)))];
 }
 
 /// The packets a collect input gathered, by timestamp (the port's type says what they hold).

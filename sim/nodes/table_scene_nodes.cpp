@@ -135,11 +135,6 @@ struct SceneReportParams {
   }
 };
 
-double quantile(std::vector<double> v, double q) {
-  if (v.empty()) return 0;
-  std::sort(v.begin(), v.end());
-  return v[static_cast<size_t>(std::lround(q * static_cast<double>(v.size() - 1)))];
-}
 
 class SceneMapReport : public ReportNode {
  public:

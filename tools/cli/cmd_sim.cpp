@@ -26,6 +26,7 @@
 #include "affordflow/sim/world.h"
 #include "cli/commands.h"
 #include "cli/supervisor.h"
+#include "table_picture.h"
 #include "tool_loading.h"
 
 namespace affordflow::cli {
@@ -99,60 +100,6 @@ void guarded(int* exit_code, F&& f) {
     std::cerr << "error: " << e.what() << "\n";
     *exit_code = 1;
   }
-}
-
-/// A top view of the table-cleaning scene: the zones, the drop box, the objects (outlined in
-/// their zone's colour) and the robot, 800 px per metre; far from the robot is up, its right is
-/// right.
-cv::Mat table_top_view(const sim::TableZones& z, const std::vector<sim::TableObject>& objects) {
-  const double s = 800, x_far = -0.75, x_near = 0.02, y_left = -0.68, y_right = 0.42;
-  cv::Mat img((x_near - x_far) * s, (y_right - y_left) * s, CV_8UC3, cv::Scalar(235, 235, 235));
-  auto px = [&](double x, double y) {
-    return cv::Point(static_cast<int>(std::lround((y - y_left) * s)),
-                     static_cast<int>(std::lround((x - x_far) * s)));
-  };
-  const cv::Scalar colour[5] = {{120, 200, 120},
-                                {120, 200, 230},
-                                {230, 170, 120},
-                                {210, 140, 200},
-                                {170, 170, 170}};  // BGR, per Zone
-  auto zone = [&](double x0, double x1, double y0, double y1, sim::Zone zn) {
-    cv::rectangle(img, px(x0, y0), px(x1, y1), colour[static_cast<int>(zn)], cv::FILLED);
-    cv::putText(img, sim::zone_name(zn), px(0.5 * (x0 + x1), y0) + cv::Point(8, 5),
-                cv::FONT_HERSHEY_SIMPLEX, 0.55, cv::Scalar(40, 40, 40), 1, cv::LINE_AA);
-  };
-  zone(z.x_split, z.x_max, z.y_min, z.y_split, sim::Zone::kTake);
-  zone(z.x_split, z.x_max, z.y_split, z.y_max, sim::Zone::kPush);
-  zone(z.x_min, z.x_split, z.y_split, z.y_max, sim::Zone::kToolRight);
-  zone(z.x_min, z.x_split, z.y_min, z.y_split, sim::Zone::kToolLeft);
-  const Eigen::Vector2d b = z.drop_box_xy, h = 0.5 * z.drop_box_size.head<2>();
-  cv::rectangle(img, px(b.x() - h.x(), b.y() - h.y()), px(b.x() + h.x(), b.y() + h.y()),
-                cv::Scalar(60, 90, 140), 3);
-  cv::putText(img, "drop box", px(b.x() + h.x(), b.y() - h.y()) + cv::Point(0, 18),
-              cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(60, 90, 140), 1, cv::LINE_AA);
-  cv::circle(img, px(0, 0), 14, cv::Scalar(80, 80, 80), cv::FILLED);
-  cv::putText(img, "robot", px(0, 0) + cv::Point(20, -4), cv::FONT_HERSHEY_SIMPLEX, 0.5,
-              cv::Scalar(80, 80, 80), 1, cv::LINE_AA);
-  for (size_t i = 0; i < objects.size(); ++i) {
-    const auto& o = objects[i];
-    const cv::Scalar c = colour[static_cast<int>(z.zone_of(o.xy))] * 0.55;
-    if (o.shape == "cylinder") {
-      cv::circle(img, px(o.xy.x(), o.xy.y()), static_cast<int>(0.5 * o.size.x() * s), c, 3,
-                 cv::LINE_AA);
-    } else {
-      const double a = o.yaw_deg * M_PI / 180.0;
-      std::vector<cv::Point> corners;
-      for (const auto& [sx, sy] : {std::pair{1, 1}, {-1, 1}, {-1, -1}, {1, -1}}) {
-        const double lx = 0.5 * sx * o.size.x(), ly = 0.5 * sy * o.size.y();
-        corners.push_back(px(o.xy.x() + std::cos(a) * lx - std::sin(a) * ly,
-                             o.xy.y() + std::sin(a) * lx + std::cos(a) * ly));
-      }
-      cv::polylines(img, corners, true, c, 3, cv::LINE_AA);
-    }
-    cv::putText(img, std::to_string(i), px(o.xy.x(), o.xy.y()) + cv::Point(-5, 5),
-                cv::FONT_HERSHEY_SIMPLEX, 0.5, c, 1, cv::LINE_AA);
-  }
-  return img;
 }
 
 }  // namespace
@@ -247,7 +194,7 @@ void add_sim_command(CLI::App& app, int* exit_code) {
       guarded(exit_code, [&] {
         const sim::TableZones zones;
         const auto objects = sim::random_table_scene(*seed);
-        if (!picture->empty() && !cv::imwrite(*picture, table_top_view(zones, objects)))
+        if (!picture->empty() && !cv::imwrite(*picture, sim::table_top_view(zones, objects)))
           throw std::runtime_error("cannot write " + *picture);
         if (*json) {
           nlohmann::json j = nlohmann::json::array();
