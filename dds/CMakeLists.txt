@@ -11,7 +11,8 @@ find_program(FASTDDSGEN fastddsgen REQUIRED)
 # `transform` of type Transform); -typeros2: ROS 2 DDS type names (sensor_msgs::msg::dds_::PointCloud2_).
 set(AFFORDFLOW_SCHEMA_DIR ${PROJECT_SOURCE_DIR}/schemas)
 set(AFFORDFLOW_DDS_GENERATED ${CMAKE_CURRENT_BINARY_DIR}/generated)
-set(schema_stems builtin_interfaces std_msgs sensor_msgs geometry_msgs affordflow_msgs)
+set(schema_stems builtin_interfaces std_msgs sensor_msgs geometry_msgs visualization_msgs
+                 affordflow_msgs)
 set(schema_files)
 set(generated_sources)
 set(generated_outputs)
@@ -57,6 +58,7 @@ target_link_libraries(affordflow_dds_nodes PUBLIC affordflow::dds PRIVATE spdlog
 
 install(FILES ${AFFORDFLOW_SCHEMA_DIR}/builtin_interfaces.idl ${AFFORDFLOW_SCHEMA_DIR}/std_msgs.idl
               ${AFFORDFLOW_SCHEMA_DIR}/sensor_msgs.idl ${AFFORDFLOW_SCHEMA_DIR}/geometry_msgs.idl
+              ${AFFORDFLOW_SCHEMA_DIR}/visualization_msgs.idl
               ${AFFORDFLOW_SCHEMA_DIR}/affordflow_msgs.idl
         DESTINATION share/affordflow/schemas)
 install(FILES profiles/local_only.xml profiles/discovery_client.xml DESTINATION share/affordflow/dds)

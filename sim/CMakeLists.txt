@@ -40,7 +40,7 @@ endif()
 if(TARGET affordflow_learning_algorithms AND TARGET affordflow_scene_algorithms)
   # The table-cleaning behaviour needs the saved models (learning) and the scene map (scene).
   target_sources(affordflow_sim_nodes PRIVATE nodes/table_cleaning.cpp
-                                              nodes/table_cleaning_nodes.cpp)
+                                              nodes/table_cleaning_nodes.cpp nodes/table_markers.cpp)
   target_link_libraries(affordflow_sim_nodes PUBLIC affordflow::scene_algorithms
                                              affordflow::features_algorithms)
 endif()

@@ -27,6 +27,7 @@
 #include "affordflow/engine/registry.h"
 #include "affordflow/types/camera_view.h"
 #include "affordflow/types/image.h"
+#include "affordflow/types/markers.h"
 #include "affordflow/types/point_cloud.h"
 #include "affordflow/types/record.h"
 #include "typed_emitter.h"
@@ -104,7 +105,8 @@ struct PublishParams : EndpointParams {
   void visit(V& v) {
     visit_endpoint(v);
     v("type", type,
-      "port type expected on the input (PointCloud, Image, Record, FeatureVector, CameraView); "
+      "port type expected on the input (PointCloud, Image, Record, FeatureVector, CameraView, "
+      "MarkerArray); "
       "empty = the type of the first packet");
     v("wait_for_subscribers", wait_for_subscribers,
       "before the first message, wait until this many subscribers have matched", range(0, 1000));
@@ -139,7 +141,8 @@ class DdsPublish : public Node {
         "Publishes every input packet on a DDS topic (ROS 2 naming: /a/b is DDS topic rt/a/b) with "
         "the QoS given; header.stamp is the packet timestamp. Types with a codec: PointCloud "
         "(sensor_msgs/PointCloud2), Image (sensor_msgs/Image), Record (affordflow_msgs/Record), "
-        "FeatureVector (affordflow_msgs/FeatureVector).");
+        "FeatureVector (affordflow_msgs/FeatureVector), CameraView (affordflow_msgs/CameraView), "
+        "MarkerArray (visualization_msgs/MarkerArray).");
     return {d.input<AnyValue>("in", "packets to publish (a type with a DDS codec)").queue(16)};
   }
   DdsPublish(const Params& p, Ports ports) : p_(p), ports_(ports) {}
@@ -265,7 +268,7 @@ struct SubscribeParams : EndpointParams {
     v("type", type,
       "port type of the topic's messages; packets leave on the output of that type (cloud, "
       "image, record, features, view)",
-      one_of({"PointCloud", "Image", "Record", "FeatureVector", "CameraView"}));
+      one_of({"PointCloud", "Image", "Record", "FeatureVector", "CameraView", "MarkerArray"}));
     v("count", count, "stop after this many messages; 0 = no limit", at_least(0));
     v("idle_timeout_s", idle_timeout_s,
       "stop when no message came for this long (from the start, then from the last message); "
@@ -291,6 +294,7 @@ class DdsSubscribe : public Node {
     OutputPort<Record> record;
     OutputPort<FeatureVector> features;
     OutputPort<CameraView> view;
+    OutputPort<MarkerArray> markers;
   };
   static Ports declare(NodeDecl& d, const Params&) {
     d.category("dds").doc(
@@ -308,12 +312,15 @@ class DdsSubscribe : public Node {
                                     "type FeatureVector: affordflow_msgs/FeatureVector messages"),
             d.output<CameraView>("view",
                                  "type CameraView: affordflow_msgs/CameraView messages (depth, "
-                                 "labels, colour, intrinsics, poses)")};
+                                 "labels, colour, intrinsics, poses)"),
+            d.output<MarkerArray>("markers",
+                                  "type MarkerArray: visualization_msgs/MarkerArray messages")
+                .frame_from_param("frame")};
   }
   DdsSubscribe(const Params& p, Ports ports) : p_(p) {
     // The output of the declared `type` (one_of() admits only the codecs' types).
-    emit_ =
-        emitter_for(p_.type, ports.cloud, ports.image, ports.record, ports.features, ports.view);
+    emit_ = emitter_for(p_.type, ports.cloud, ports.image, ports.record, ports.features, ports.view,
+                        ports.markers);
   }
   ~DdsSubscribe() override { close(); }
 

@@ -32,6 +32,7 @@
 #include "affordflow/engine/graph.h"
 #include "affordflow/engine/registry.h"
 #include "affordflow/types/camera_view.h"
+#include "affordflow/types/markers.h"
 #include "affordflow/types/record.h"
 #include "typed_emitter.h"
 
@@ -298,6 +299,7 @@ class ProcessEdgeReceive : public Node {
     OutputPort<CameraView> view;
     OutputPort<FeatureVector> features;
     OutputPort<Image> image;
+    OutputPort<MarkerArray> markers;
     OutputPort<PointCloud> cloud;
     OutputPort<Record> record;
   };
@@ -306,12 +308,12 @@ class ProcessEdgeReceive : public Node {
         "The other end of an edge between processes, inserted by process placement (`process:`): "
         "emits the edge's packets (timestamps kept, in order) and ends at the sender's end "
         "marker.");
-    return {typed_output<CameraView>(d), typed_output<FeatureVector>(d), typed_output<Image>(d),
-            typed_output<PointCloud>(d), typed_output<Record>(d)};
+    return {typed_output<CameraView>(d),  typed_output<FeatureVector>(d), typed_output<Image>(d),
+            typed_output<MarkerArray>(d), typed_output<PointCloud>(d),    typed_output<Record>(d)};
   }
   ProcessEdgeReceive(const Params& p, Ports ports) : p_(p) {
-    emit_ =
-        emitter_for(p_.type, ports.view, ports.features, ports.image, ports.cloud, ports.record);
+    emit_ = emitter_for(p_.type, ports.view, ports.features, ports.image, ports.markers,
+                        ports.cloud, ports.record);
   }
   ~ProcessEdgeReceive() override { close(); }
 

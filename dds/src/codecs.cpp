@@ -12,6 +12,7 @@
 #include "affordflow/types/camera_view.h"
 #include "affordflow_msgsPubSubTypes.h"
 #include "sensor_msgsPubSubTypes.h"
+#include "visualization_msgsPubSubTypes.h"
 
 namespace affordflow::dds {
 
@@ -99,6 +100,26 @@ bool scan_feature_vector(CdrScan& s) {
 
 bool scan_camera_view(CdrScan& s) {
   return scan_header(s);
+}
+
+/// Every marker's sequences and strings, so no count outgrows the payload.
+bool scan_marker_array(CdrScan& s) {
+  uint32_t n = 0;
+  if (!s.count(&n)) return false;
+  for (uint32_t i = 0; i < n; ++i) {
+    uint32_t k = 0;
+    // header, ns, id type action, pose (7 doubles), scale (3), color (4 floats), lifetime,
+    // frame_locked, points, colors, texture_resource, texture (header, format, data),
+    // uv_coordinates, text, mesh_resource, mesh_file (filename, data), embedded materials.
+    if (!scan_header(s) || !s.string() || !s.skip(12, 4) || !s.skip(80, 8) || !s.skip(16, 4) ||
+        !s.skip(8, 4) || !s.skip(1, 1) || !s.count(&k) || !s.skip(uint64_t{k} * 24, 8) ||
+        !s.count(&k) || !s.skip(uint64_t{k} * 16, 4) || !s.string() || !scan_header(s) ||
+        !s.string() || !s.count(&k) || !s.skip(k, 1) || !s.count(&k) ||
+        !s.skip(uint64_t{k} * 8, 4) || !s.string() || !s.string() || !s.string() || !s.count(&k) ||
+        !s.skip(k, 1) || !s.skip(1, 1))
+      return false;
+  }
+  return true;
 }
 
 /// The scan as a payload precheck of GuardedPubSubType.
@@ -265,6 +286,30 @@ TypedCodec<CameraView, affordflow_msgs::msg::CameraView, affordflow_msgs::msg::C
           {"color", image(m.color())}};
 }
 
+template <>
+nlohmann::json TypedCodec<MarkerArray, visualization_msgs::msg::MarkerArray,
+                          visualization_msgs::msg::MarkerArrayPubSubType,
+                          scan_marker_array>::describe(const void* sample, size_t max_items) const {
+  const auto& m = *static_cast<const visualization_msgs::msg::MarkerArray*>(sample);
+  nlohmann::json first = nlohmann::json::array();
+  for (size_t i = 0; i < std::min(max_items, m.markers().size()); ++i) {
+    const auto& k = m.markers()[i];
+    first.push_back(
+        {{"ns", k.ns()},
+         {"id", k.id()},
+         {"type", k.type()},
+         {"action", k.action()},
+         {"position",
+          {k.pose().position().x(), k.pose().position().y(), k.pose().position().z()}}});
+  }
+  nlohmann::json j = {{"type", dds_type()}, {"markers", m.markers().size()}, {"first", first}};
+  if (!m.markers().empty()) {
+    j["stamp"] = stamp_json(m.markers()[0].header().stamp());
+    j["frame"] = m.markers()[0].header().frame_id();
+  }
+  return j;
+}
+
 using CloudCodec = TypedCodec<PointCloud, sensor_msgs::msg::PointCloud2,
                               sensor_msgs::msg::PointCloud2PubSubType, scan_point_cloud2>;
 using ImageCodec =
@@ -276,6 +321,8 @@ using FeatureCodec = TypedCodec<FeatureVector, affordflow_msgs::msg::FeatureVect
 
 using ViewCodec = TypedCodec<CameraView, affordflow_msgs::msg::CameraView,
                              affordflow_msgs::msg::CameraViewPubSubType, scan_camera_view>;
+using MarkerCodec = TypedCodec<MarkerArray, visualization_msgs::msg::MarkerArray,
+                               visualization_msgs::msg::MarkerArrayPubSubType, scan_marker_array>;
 
 struct CodecEntry {
   const char* port_type;
@@ -296,6 +343,8 @@ const std::vector<CodecEntry>& codec_table() {
       {"FeatureVector", "affordflow_msgs/msg/FeatureVector",
        "affordflow_msgs::msg::dds_::FeatureVector_", make<FeatureCodec>},
       {"Image", "sensor_msgs/msg/Image", "sensor_msgs::msg::dds_::Image_", make<ImageCodec>},
+      {"MarkerArray", "visualization_msgs/msg/MarkerArray",
+       "visualization_msgs::msg::dds_::MarkerArray_", make<MarkerCodec>},
       {"PointCloud", "sensor_msgs/msg/PointCloud2", "sensor_msgs::msg::dds_::PointCloud2_",
        make<CloudCodec>},
       {"Record", "affordflow_msgs/msg/Record", "affordflow_msgs::msg::dds_::Record_",

@@ -467,4 +467,87 @@ Status from_msg(const affordflow_msgs::msg::CameraView& msg, CameraView& v, int6
   return Status::Ok();
 }
 
+// --- MarkerArray ----------------------------------------------------------------------------
+
+void to_msg(const MarkerArray& markers, int64_t stamp_ns,
+            visualization_msgs::msg::MarkerArray& msg) {
+  msg.markers().resize(markers.markers.size());
+  for (size_t i = 0; i < markers.markers.size(); ++i) {
+    const Marker& m = markers.markers[i];
+    visualization_msgs::msg::Marker& o = msg.markers()[i];
+    set_header(o.header(), stamp_ns, markers.frame);
+    o.ns(m.ns);
+    o.id(m.id);
+    o.type(m.type);
+    o.action(m.action);
+    o.pose().position().x(m.position.x());
+    o.pose().position().y(m.position.y());
+    o.pose().position().z(m.position.z());
+    o.pose().orientation().x(m.orientation.x());
+    o.pose().orientation().y(m.orientation.y());
+    o.pose().orientation().z(m.orientation.z());
+    o.pose().orientation().w(m.orientation.w());
+    o.scale().x(m.scale.x());
+    o.scale().y(m.scale.y());
+    o.scale().z(m.scale.z());
+    o.color().r(m.color[0]);
+    o.color().g(m.color[1]);
+    o.color().b(m.color[2]);
+    o.color().a(m.color[3]);
+    builtin_interfaces::msg::Time life;
+    to_time(m.lifetime_ns, life);
+    o.lifetime().sec(life.sec());
+    o.lifetime().nanosec(life.nanosec());
+    o.frame_locked(m.frame_locked);
+    o.points().resize(m.points.size());
+    for (size_t k = 0; k < m.points.size(); ++k) {
+      o.points()[k].x(m.points[k].x());
+      o.points()[k].y(m.points[k].y());
+      o.points()[k].z(m.points[k].z());
+    }
+    o.text(m.text);
+  }
+}
+
+Status from_msg(const visualization_msgs::msg::MarkerArray& msg, MarkerArray& markers,
+                int64_t* stamp_ns) {
+  markers.markers.clear();
+  markers.markers.reserve(msg.markers().size());
+  if (stamp_ns) *stamp_ns = 0;
+  for (size_t i = 0; i < msg.markers().size(); ++i) {
+    const visualization_msgs::msg::Marker& o = msg.markers()[i];
+    if (i == 0) {
+      markers.frame = o.header().frame_id();
+      if (stamp_ns) *stamp_ns = from_time(o.header().stamp());
+    } else if (o.header().frame_id() != markers.frame) {
+      return Status::Error("marker " + std::to_string(i) + " is in frame '" +
+                           o.header().frame_id() + "', the first in '" + markers.frame +
+                           "': one array, one frame");
+    }
+    Marker m;
+    m.ns = o.ns();
+    m.id = o.id();
+    m.type = o.type();
+    m.action = o.action();
+    m.position = {o.pose().position().x(), o.pose().position().y(), o.pose().position().z()};
+    m.orientation = Eigen::Quaterniond(o.pose().orientation().w(), o.pose().orientation().x(),
+                                       o.pose().orientation().y(), o.pose().orientation().z());
+    m.scale = {o.scale().x(), o.scale().y(), o.scale().z()};
+    m.color = {o.color().r(), o.color().g(), o.color().b(), o.color().a()};
+    builtin_interfaces::msg::Time life;
+    life.sec(o.lifetime().sec());
+    life.nanosec(o.lifetime().nanosec());
+    m.lifetime_ns = from_time(life);
+    m.frame_locked = o.frame_locked();
+    m.points.reserve(o.points().size());
+    for (const auto& p : o.points()) m.points.emplace_back(p.x(), p.y(), p.z());
+    m.text = o.text();
+    if (!m.position.allFinite() || !m.scale.allFinite() || !m.orientation.coeffs().allFinite())
+      return Status::Error("marker " + std::to_string(i) + " ('" + m.ns + "' " +
+                           std::to_string(m.id) + "): non-finite pose or scale");
+    markers.markers.push_back(std::move(m));
+  }
+  return Status::Ok();
+}
+
 }  // namespace affordflow::dds

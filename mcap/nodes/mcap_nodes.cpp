@@ -69,7 +69,7 @@ class McapRecord : public Node {
         "order across the inputs (a deterministic merge: the same run gives the same file); the "
         "packet timestamp is the message's log and publish time. The file carries the resolved "
         "graph as an attachment and the command line, version, parameters and seeds as "
-        "metadata. Port types: PointCloud, Image, Record, FeatureVector, CameraView.");
+        "metadata. Port types: PointCloud, Image, Record, FeatureVector, CameraView, MarkerArray.");
     Ports ports;
     for (size_t i = 0; i < p.topics.size(); ++i)
       ports.in.push_back(d.input<AnyValue>("in" + std::to_string(i),

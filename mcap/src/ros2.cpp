@@ -22,6 +22,32 @@ const std::map<std::string, Definition>& definitions() {
       {"geometry_msgs/msg/Vector3", {"float64 x\nfloat64 y\nfloat64 z\n", {}}},
       {"geometry_msgs/msg/Quaternion",
        {"float64 x 0\nfloat64 y 0\nfloat64 z 0\nfloat64 w 1\n", {}}},
+      {"geometry_msgs/msg/Point", {"float64 x\nfloat64 y\nfloat64 z\n", {}}},
+      {"geometry_msgs/msg/Pose",
+       {"Point position\nQuaternion orientation\n",
+        {"geometry_msgs/msg/Point", "geometry_msgs/msg/Quaternion"}}},
+      {"std_msgs/msg/ColorRGBA", {"float32 r\nfloat32 g\nfloat32 b\nfloat32 a\n", {}}},
+      {"sensor_msgs/msg/CompressedImage",
+       {"std_msgs/Header header\nstring format\nuint8[] data\n", {"std_msgs/msg/Header"}}},
+      {"visualization_msgs/msg/UVCoordinate", {"float32 u\nfloat32 v\n", {}}},
+      {"visualization_msgs/msg/MeshFile", {"string filename\nuint8[] data\n", {}}},
+      {"visualization_msgs/msg/Marker",
+       {"int32 ARROW=0\nint32 CUBE=1\nint32 SPHERE=2\nint32 CYLINDER=3\nint32 LINE_STRIP=4\n"
+        "int32 LINE_LIST=5\nint32 CUBE_LIST=6\nint32 SPHERE_LIST=7\nint32 POINTS=8\n"
+        "int32 TEXT_VIEW_FACING=9\nint32 MESH_RESOURCE=10\nint32 TRIANGLE_LIST=11\n"
+        "int32 ADD=0\nint32 MODIFY=0\nint32 DELETE=2\nint32 DELETEALL=3\n"
+        "std_msgs/Header header\nstring ns\nint32 id\nint32 type\nint32 action\n"
+        "geometry_msgs/Pose pose\ngeometry_msgs/Vector3 scale\nstd_msgs/ColorRGBA color\n"
+        "builtin_interfaces/Duration lifetime\nbool frame_locked\ngeometry_msgs/Point[] points\n"
+        "std_msgs/ColorRGBA[] colors\nstring texture_resource\n"
+        "sensor_msgs/CompressedImage texture\nUVCoordinate[] uv_coordinates\nstring text\n"
+        "string mesh_resource\nMeshFile mesh_file\nbool mesh_use_embedded_materials\n",
+        {"std_msgs/msg/Header", "geometry_msgs/msg/Pose", "geometry_msgs/msg/Vector3",
+         "std_msgs/msg/ColorRGBA", "builtin_interfaces/msg/Duration", "geometry_msgs/msg/Point",
+         "sensor_msgs/msg/CompressedImage", "visualization_msgs/msg/UVCoordinate",
+         "visualization_msgs/msg/MeshFile"}}},
+      {"visualization_msgs/msg/MarkerArray",
+       {"Marker[] markers\n", {"visualization_msgs/msg/Marker"}}},
       {"geometry_msgs/msg/Transform",
        {"Vector3 translation\nQuaternion rotation\n",
         {"geometry_msgs/msg/Vector3", "geometry_msgs/msg/Quaternion"}}},

@@ -5,6 +5,7 @@
 #include "affordflow/types/camera_view.h"
 #include "affordflow/types/feature_vector.h"
 #include "affordflow/types/image.h"
+#include "affordflow/types/markers.h"
 #include "affordflow/types/point_cloud.h"
 #include "affordflow/types/record.h"
 
@@ -22,5 +23,7 @@ AFFORDFLOW_REGISTER_PORT_TYPE(AffordanceDataset, "Dataset",
                               "trials of a tool-use experiment: tool-pose, effects (m), features");
 AFFORDFLOW_REGISTER_PORT_TYPE(CameraView, "CameraView",
                               "a depth/label/colour frame with intrinsics, camera and hand poses");
+AFFORDFLOW_REGISTER_PORT_TYPE(MarkerArray, "MarkerArray",
+                              "shapes for a viewer (ROS 2 visualization_msgs/MarkerArray)");
 
 }  // namespace affordflow

@@ -428,6 +428,7 @@ class Episode {
   void log(CleaningStep st) {
     for (size_t i = 0; i < objects_.size(); ++i)
       st.positions.push_back(on_table_[i] ? objects_[i].xy : Eigen::Vector2d(kNaN, kNaN));
+    st.objects = objects_;
     const int step = st.step;
     r_.steps.push_back(std::move(st));
     if (pending_help_) {  // the step's failure made the robot give up on that spot
@@ -435,6 +436,7 @@ class Episode {
       pending_help_.reset();
       h.step = step;
       h.positions = r_.steps.back().positions;
+      h.objects = r_.steps.back().objects;
       r_.steps.push_back(std::move(h));
     }
   }
@@ -469,6 +471,7 @@ class Episode {
   void take(int step, const scene::SceneObject& s) {
     CleaningStep st = new_step(step, s, "take");
     st.tool = "hand";
+    st.path_from = st.path_to = s.xy;
     ++r_.actions;
     arm_ = arm_mesh(Eigen::Vector3d(s.xy.x(), s.xy.y(), o_.world.table_z + 0.10));
     const int i = object_at(s);
@@ -598,9 +601,11 @@ class Episode {
     WorldConfig cfg = o_.world;
     if (r_.policy != CleaningPolicy::kOracle) cfg.aim_tooltip_hand = held_pred_->tooltip;
     const double theta = o_.directions[d.direction];
-    if (d.have_result)
+    if (d.have_result) {
+      st.path_from = tip_start(s, theta);
+      st.path_to = st.path_from + o_.drag_length * planar_direction(theta);
       record(st, s, d.result);
-    else
+    } else
       execute(st, s, k_.tool(d.tool), d.grasp, tip_start(s, theta), theta, o_.drag_length, cfg);
     if (st.failed) exclusions_.push_back({s.xy, d.tool, d.grasp.phi_deg, d.direction});
     log(std::move(st));

@@ -13,6 +13,7 @@
 
 #include <Eigen/Core>
 #include <cstdint>
+#include <limits>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -121,6 +122,11 @@ struct CleaningStep {
   std::string reason;         ///< why this decision
   /// Every object's (x, y) after the step, NaN once it is in the box.
   std::vector<Eigen::Vector2d> positions;
+  /// Every object's pose after the step (those in the box as they were taken).
+  std::vector<TableObject> objects;
+  /// Where the tooltip (or hand) went down and where the motion took it; NaN without one.
+  Eigen::Vector2d path_from = Eigen::Vector2d::Constant(std::numeric_limits<double>::quiet_NaN());
+  Eigen::Vector2d path_to = Eigen::Vector2d::Constant(std::numeric_limits<double>::quiet_NaN());
 };
 
 struct EpisodeResult {

@@ -4,7 +4,6 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include <algorithm>
-#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstdint>
@@ -20,9 +19,11 @@
 #include "affordflow/engine/registry.h"
 #include "affordflow/sim/table_scene.h"
 #include "affordflow/sim/world.h"
+#include "affordflow/types/markers.h"
 #include "affordflow/types/record.h"
 #include "report_node.h"
 #include "table_cleaning.h"
+#include "table_markers.h"
 #include "table_picture.h"
 
 namespace affordflow::sim {
@@ -45,6 +46,7 @@ struct CleaningParams {
   int64_t tool_requests = 3;
   double min_gain = 0.25;
   std::vector<double> scene = {};
+  int64_t stream_episodes = 3;
 
   template <class V>
   void visit(V& v) {
@@ -81,6 +83,8 @@ struct CleaningParams {
     v("scene", scene,
       "a fixed scene instead of random ones: [shape, x, y, yaw_deg, sx, sy, sz] per object with "
       "shape 0 cube, 1 box, 2 cylinder (metres, R); every episode uses it");
+    v("stream_episodes", stream_episodes,
+      "episodes of each policy sent on `scene` as markers (from the first)", range(0, 100000));
   }
   std::string validate() const {
     for (const auto& p : policies) {
@@ -123,7 +127,7 @@ nlohmann::json xy_json(const Eigen::Vector2d& p) {
 
 /// The episode as JSON for the report's pictures and tables.
 std::string trace_of(const EpisodeResult& r, const TableZones& zones) {
-  nlohmann::json j;
+  nlohmann::json j{{"objects", nlohmann::json::array()}, {"steps", nlohmann::json::array()}};
   for (size_t i = 0; i < r.start.size(); ++i) {
     const TableObject& o = r.start[i];
     j["objects"].push_back({{"shape", o.shape},
@@ -172,6 +176,7 @@ class TableCleaning : public Node {
   struct Ports {
     OutputPort<Record> steps;
     OutputPort<Record> episodes;
+    OutputPort<MarkerArray> scene;
   };
   static Ports declare(NodeDecl& d, const Params&) {
     d.category("sim").doc(
@@ -190,7 +195,13 @@ class TableCleaning : public Node {
                              "phi_deg, theta_deg, predicted_gain, effect_m, failed, reason"),
             d.output<Record>("episodes",
                              "one per policy and episode: the counts, seconds, and trace (the "
-                             "scene and every step's object positions, JSON)")};
+                             "scene and every step's object positions, JSON)"),
+            d.output<MarkerArray>("scene",
+                                  "the first `stream_episodes` episodes of every policy as "
+                                  "markers (zones, drop box, objects, the action, a status "
+                                  "line; frame robot), as each starts and after every step, "
+                                  "timestamps 2 s of simulated time apart")
+                .frame("robot")};
   }
   TableCleaning(const Params& p, Ports ports) : p_(p), ports_(ports) {}
 
@@ -224,37 +235,42 @@ class TableCleaning : public Node {
   }
 
   Status process(ProcessContext& ctx) override {
-    if (done_ || ctx.stop_requested()) {
+    if (ctx.stop_requested() || (started_ && next_ >= jobs_)) {
       ctx.end_of_stream();
       return Status::Ok();
     }
-    done_ = true;
-    const size_t episodes = static_cast<size_t>(p_.episodes);
-    std::vector<std::vector<TableObject>> scenes(episodes);
-    TableSceneOptions so;
-    so.min_objects = static_cast<int>(p_.min_objects);
-    so.max_objects = static_cast<int>(p_.max_objects);
-    for (size_t i = 0; i < episodes; ++i)
-      scenes[i] = p_.scene.empty()
-                      ? random_table_scene(derive_seed(static_cast<uint64_t>(p_.seed),
-                                                       "table_scene/" + std::to_string(i)),
-                                           so)
-                      : fixed_scene(p_.scene);
-    const size_t jobs = policies_.size() * episodes;
-    std::vector<EpisodeResult> results(jobs);
-    std::vector<double> seconds(jobs);
-    std::atomic<size_t> finished{0};
+    if (!started_) {
+      started_ = true;
+      const size_t episodes = static_cast<size_t>(p_.episodes);
+      scenes_.resize(episodes);
+      TableSceneOptions so;
+      so.min_objects = static_cast<int>(p_.min_objects);
+      so.max_objects = static_cast<int>(p_.max_objects);
+      for (size_t i = 0; i < episodes; ++i)
+        scenes_[i] = p_.scene.empty()
+                         ? random_table_scene(derive_seed(static_cast<uint64_t>(p_.seed),
+                                                          "table_scene/" + std::to_string(i)),
+                                              so)
+                         : fixed_scene(p_.scene);
+      jobs_ = policies_.size() * episodes;
+    }
+    // A batch of episodes per call, so their steps, records and markers leave while the next
+    // batch runs; the batches do not change what any episode does.
+    const size_t episodes = scenes_.size();
+    const size_t first = next_, count = std::min(jobs_ - next_, 2 * static_cast<size_t>(threads_));
+    next_ += count;
+    std::vector<EpisodeResult> results(count);
+    std::vector<double> seconds(count);
     try {
-      parallel_for(jobs, threads_, [&](size_t j) {
+      parallel_for(count, threads_, [&](size_t b) {
         if (ctx.stop_requested()) throw std::runtime_error("stopped");
-        const size_t e = j % episodes;
+        const size_t j = first + b, e = j % episodes;
         const auto t0 = std::chrono::steady_clock::now();
-        results[j] = run_cleaning_episode(
-            scenes[e], policies_[j / episodes], static_cast<int>(e),
+        results[b] = run_cleaning_episode(
+            scenes_[e], policies_[j / episodes], static_cast<int>(e),
             derive_seed(static_cast<uint64_t>(p_.seed), "episode/" + std::to_string(e)),
             *knowledge_, options_);
-        seconds[j] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-        ctx.report_progress("table cleaning", static_cast<double>(++finished) / jobs);
+        seconds[b] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       });
     } catch (const std::exception& e) {
       if (ctx.stop_requested()) {
@@ -263,9 +279,19 @@ class TableCleaning : public Node {
       }
       return Status::Error("node '" + name_ + "': " + e.what());
     }
+    ctx.report_progress("table cleaning", static_cast<double>(next_) / static_cast<double>(jobs_));
+    emit(ctx, first, results, seconds);
+    return Status::Ok();
+  }
+
+ private:
+  void emit(ProcessContext& ctx, size_t first, const std::vector<EpisodeResult>& results,
+            const std::vector<double>& seconds) {
     const TableZones zones = options_.zones;
-    for (size_t j = 0; j < jobs; ++j) {
-      const EpisodeResult& r = results[j];
+    for (size_t b = 0; b < results.size(); ++b) {
+      const size_t j = first + b;
+      const EpisodeResult& r = results[b];
+      if (r.episode < p_.stream_episodes) emit_markers(ctx, r);
       const std::string policy = policy_name(r.policy);
       for (const CleaningStep& s : r.steps) {
         auto rec = std::make_shared<Record>();
@@ -310,15 +336,27 @@ class TableCleaning : public Node {
                      static_cast<int64_t>(r.help_requests),
                      static_cast<int64_t>(r.observations),
                      static_cast<int64_t>(r.budget_exhausted ? 1 : 0),
-                     seconds[j],
+                     seconds[b],
                      trace_of(r, zones)};
       ctx.emit(ports_.episodes, std::shared_ptr<const Record>(std::move(rec)),
                static_cast<int64_t>(j));
     }
-    return Status::Ok();
   }
 
- private:
+  /// The episode's scene, as it starts and after every step, on `scene`: a simulated clock of
+  /// 2 s per step (and 2 s between episodes), so a recording plays like the episode.
+  void emit_markers(ProcessContext& ctx, const EpisodeResult& r) {
+    const double table_z = options_.world.table_z;
+    for (int k = -1; k < static_cast<int>(r.steps.size()); ++k) {
+      ctx.emit(
+          ports_.scene,
+          std::make_shared<const MarkerArray>(table_scene_markers(r, k, options_.zones, table_z)),
+          clock_ns_);
+      clock_ns_ += 2'000'000'000;
+    }
+    clock_ns_ += 2'000'000'000;
+  }
+
   Params p_;
   Ports ports_;
   std::string name_;
@@ -326,7 +364,10 @@ class TableCleaning : public Node {
   CleaningOptions options_;
   std::unique_ptr<ToolKnowledge> knowledge_;
   std::vector<CleaningPolicy> policies_;
-  bool done_ = false;
+  std::vector<std::vector<TableObject>> scenes_;
+  bool started_ = false;
+  size_t jobs_ = 0, next_ = 0;
+  int64_t clock_ns_ = 0;
 };
 
 // ---------------------------------------------------------------------------------------------

@@ -7,7 +7,8 @@
 # normals-only histograms vary more between the trials of a tool-pose than between tool-poses on
 # perceived models (docs/experiments.md), RAND PI > 25 %, 1OUT PI > 20 %; LOFO reported for every
 # preset; action selection S > 81 %, G > 57 %. `affordflow learn` on an exported dataset
-# reproduces every metric; a dataset without a column is a clear error.
+# reproduces every metric; a dataset without a column is a clear error. The run's model then
+# drives perceive_and_predict and the table-cleaning demo.
 # Usage: main_experiment_test.sh path/to/affordflow   (run from the project root)
 set -u
 AF="$1"
@@ -206,5 +207,106 @@ check("true-model chain reaches >= 90 % of the best effect", t["effect_of_best_p
 check("perceived chain over every tool-pose", p["tool_poses"] == 15 and p["predicted"] == 15)
 sys.exit(1 if bad else 0)
 PY
+
+# The table-cleaning behaviour (thesis ch. 7) with the run's BALAN model, 50 seeded scenes,
+# every policy (docs/table_cleaning.md): selection clears >= 95 % of the objects a hand or tool
+# reaches, within 1.25 x the oracle's actions per object, with >= 30 % fewer tool requests than
+# handover; random_action is reported beside them.
+TC="$TMP/table_cleaning"
+if "$AF" run graphs/demo/table_cleaning.yaml --set model="$RUN/models/BALAN" --out "$TC" \
+    --quiet >"$TMP/log" 2>&1; then
+  ok "table_cleaning runs"
+else
+  bad "table_cleaning runs"; cat "$TMP/log"
+fi
+for f in results.json report.md timings.json steps.csv pictures/selection_episode0.png \
+    pictures/oracle_episode2.png; do
+  if [ -s "$TC/$f" ]; then ok "table_cleaning writes $f"; else bad "table_cleaning writes $f"; fi
+done
+python3 - "$TC/results.json" <<'PY' || fail=1
+import json, sys
+r = json.load(open(sys.argv[1]))
+bad = 0
+def check(name, cond):
+    global bad
+    print(("ok   " if cond else "FAIL ") + name)
+    bad += not cond
+keys = {"cleared_pct", "reachable_cleared_pct", "actions_per_object", "tool_requests_per_episode",
+        "help_requests", "failed_actions"}
+check("results.json: 50 episodes and their objects", r["episodes"] == 50 and r["objects"] > 150)
+for p in ("selection", "handover", "random_action", "oracle"):
+    check(f"results.json: {p} with every figure", keys <= set(r["policies"][p]))
+s, h, o = r["policies"]["selection"], r["policies"]["handover"], r["policies"]["oracle"]
+print(f"  selection: reachable cleared {s['reachable_cleared_pct']} %, actions/object "
+      f"{s['actions_per_object']} (oracle {o['actions_per_object']}), tool requests/episode "
+      f"{s['tool_requests_per_episode']} (handover {h['tool_requests_per_episode']}); "
+      f"random_action reachable cleared {r['policies']['random_action']['reachable_cleared_pct']} %")
+check("selection clears >= 95 % of the reachable objects", s["reachable_cleared_pct"] >= 95)
+check("selection's actions per object within 1.25 x the oracle's",
+      s["actions_per_object"] <= 1.25 * o["actions_per_object"])
+check("selection asks for >= 30 % fewer tools than handover",
+      s["tool_requests_per_episode"] <= 0.7 * h["tool_requests_per_episode"])
+check("the scene map's median position error <= 1 cm",
+      all(v["map_position_error_median_mm"] <= 10 for v in r["policies"].values()))
+sys.exit(1 if bad else 0)
+PY
+# The same seed gives the same results.json on 1 and 2 threads; tables without objects, and
+# objects nothing reaches, end with no action and an outcome per object.
+for t in 1 2; do
+  "$AF" run graphs/demo/table_cleaning.yaml --set model="$RUN/models/BALAN" --set episodes=6 \
+      --threads $t --out "$TMP/tc_threads$t" --quiet >"$TMP/log" 2>&1 || { bad "table_cleaning --threads $t"; cat "$TMP/log"; }
+done
+if cmp -s "$TMP/tc_threads1/results.json" "$TMP/tc_threads2/results.json" &&
+   cmp -s "$TMP/tc_threads1/steps.csv" "$TMP/tc_threads2/steps.csv"; then
+  ok "table_cleaning: the same bytes on 1 and 2 threads"
+else
+  bad "table_cleaning: the same bytes on 1 and 2 threads"
+fi
+"$AF" run graphs/demo/table_cleaning.yaml --set model="$RUN/models/BALAN" --set episodes=2 \
+    --set min_objects=0 --set max_objects=0 --out "$TMP/tc_empty" --quiet >"$TMP/log" 2>&1 || cat "$TMP/log"
+"$AF" run graphs/demo/table_cleaning.yaml --set model="$RUN/models/BALAN" --set episodes=2 \
+    --set 'scene=[0, -0.72, 0.0, 0, 0.05, 0.05, 0.05, 2, -0.30, 0.36, 0, 0.05, 0.05, 0.06]' \
+    --out "$TMP/tc_far" --quiet >"$TMP/log" 2>&1 || cat "$TMP/log"
+python3 - "$TMP/tc_empty/results.json" "$TMP/tc_far/results.json" <<'PY' || fail=1
+import json, sys
+e, f = json.load(open(sys.argv[1])), json.load(open(sys.argv[2]))
+ok = (e["objects"] == 0 and all(p["actions_per_object"] == 0 and p["help_requests"] == 0
+                                for p in e["policies"].values()))
+print(("ok   " if ok else "FAIL ") + "table_cleaning: an empty table ends with nothing done")
+ok2 = (f["objects"] == 4 and all(p["help_requests"] == 4 and p["actions"] == 0 and
+                                 p["outcomes"] == {"help": 4} for p in f["policies"].values()))
+print(("ok   " if ok2 else "FAIL ") + "table_cleaning: objects out of range get help, no action")
+sys.exit(0 if ok and ok2 else 1)
+PY
+
+# The scene streamed as it runs (table_cleaning_live.yaml): a plain ROS 2 subscriber, built only
+# from ROS 2's own MarkerArray definitions, receives the first episode's arrays on domain 71, and
+# the same arrays are recorded into table_scene.mcap.
+SUB="$(dirname "$AF")/ros2_marker_subscriber"
+if [ -x "$SUB" ]; then
+  TL="$TMP/tc_live"
+  "$SUB" 71 rt/affordflow/table_scene 4 120 >"$TMP/sub.log" 2>&1 &
+  SP=$!
+  AFFORDFLOW_DDS_DOMAIN=71 "$AF" run graphs/demo/table_cleaning_live.yaml \
+      --set model="$RUN/models/BALAN" --set episodes=1 --set 'policies=[selection]' \
+      --set stream_episodes=1 --set subscribers=1 --out "$TL" --quiet >"$TMP/log" 2>&1 || cat "$TMP/log"
+  wait $SP; SR=$?
+  if [ $SR = 0 ] && grep -q "^type visualization_msgs::msg::dds_::MarkerArray_" "$TMP/sub.log" &&
+     grep -q "^array 1 .*frame=robot .*delete_all=1 objects=[1-9].*text=\[selection, episode 0\]" "$TMP/sub.log" &&
+     grep -q "^array 4 .*text=\[selection, episode 0, step" "$TMP/sub.log"; then
+    ok "table_cleaning_live: a ROS 2 subscriber receives the scene as MarkerArray"
+  else
+    bad "table_cleaning_live: a ROS 2 subscriber receives the scene as MarkerArray"; cat "$TMP/sub.log" "$TMP/log"
+  fi
+  steps=$(python3 -c "import csv,sys; print(sum(1 for r in csv.DictReader(open(sys.argv[1]))))" "$TL/steps.csv")
+  if "$AF" bag info "$TL/table_scene.mcap" | grep -qE "/affordflow/table_scene +visualization_msgs/msg/MarkerArray \[cdr\] +$((steps + 1)) msgs" &&
+     "$AF" bag verify "$TL/table_scene.mcap" >/dev/null 2>&1; then
+    ok "table_cleaning_live: table_scene.mcap holds the episode's $((steps + 1)) arrays"
+  else
+    bad "table_cleaning_live: table_scene.mcap holds the episode's arrays"; "$AF" bag info "$TL/table_scene.mcap"
+  fi
+else
+  bad "ros2_marker_subscriber is built next to affordflow"
+fi
 
 exit $fail

@@ -27,6 +27,37 @@ set_source_files_properties(${ros2_sources} PROPERTIES COMPILE_OPTIONS "-w")
 target_include_directories(ros2_pointcloud2_subscriber SYSTEM PRIVATE ${ros2_gen_dir})
 target_link_libraries(ros2_pointcloud2_subscriber PRIVATE fastrtps fastcdr affordflow_warnings)
 
+# The same for visualization_msgs/MarkerArray, in its own directory, every type it needs
+# generated in ROS 2's package layout, dependencies first.
+set(ros2_marker_dir ${CMAKE_CURRENT_BINARY_DIR}/ros2_generated_markers)
+set(ros2_marker_msgs builtin_interfaces/msg/Time builtin_interfaces/msg/Duration
+                     std_msgs/msg/Header std_msgs/msg/ColorRGBA geometry_msgs/msg/Point
+                     geometry_msgs/msg/Quaternion geometry_msgs/msg/Vector3 geometry_msgs/msg/Pose
+                     sensor_msgs/msg/CompressedImage visualization_msgs/msg/UVCoordinate
+                     visualization_msgs/msg/MeshFile visualization_msgs/msg/Marker
+                     visualization_msgs/msg/MarkerArray)
+set(ros2_marker_commands)
+set(ros2_marker_sources)
+set(ros2_marker_idls)
+foreach(msg ${ros2_marker_msgs})
+  get_filename_component(pkg_dir ${msg} DIRECTORY)
+  list(APPEND ros2_marker_idls ${ros2_idl_dir}/${msg}.idl)
+  list(APPEND ros2_marker_sources ${ros2_marker_dir}/${msg}.cxx
+                                  ${ros2_marker_dir}/${msg}PubSubTypes.cxx)
+  list(APPEND ros2_marker_commands
+       COMMAND ${CMAKE_COMMAND} -E make_directory ${ros2_marker_dir}/${pkg_dir}
+       COMMAND ${FASTDDSGEN} -cs -replace -typeros2 -I ${ros2_idl_dir} -d ${ros2_marker_dir}/${pkg_dir}
+               ${ros2_idl_dir}/${msg}.idl)
+endforeach()
+add_custom_command(OUTPUT ${ros2_marker_sources} ${ros2_marker_commands}
+                   DEPENDS ${ros2_marker_idls}
+                   COMMENT "fastddsgen ROS 2 MarkerArray (test copy)" VERBATIM)
+add_executable(ros2_marker_subscriber ros2_marker_subscriber.cpp ${ros2_marker_sources})
+set_source_files_properties(${ros2_marker_sources} PROPERTIES COMPILE_OPTIONS "-w")
+target_include_directories(ros2_marker_subscriber SYSTEM PRIVATE ${ros2_marker_dir}
+                                                                   ${ros2_marker_dir}/visualization_msgs/msg)
+target_link_libraries(ros2_marker_subscriber PRIVATE fastrtps fastcdr affordflow_warnings)
+
 add_executable(dds_tests test_codecs.cpp test_pubsub.cpp test_processes.cpp)
 if(TARGET affordflow_sim_service)
   target_sources(dds_tests PRIVATE test_sim_service.cpp)
@@ -34,7 +65,7 @@ if(TARGET affordflow_sim_service)
 endif()
 target_link_libraries(dds_tests PRIVATE affordflow::dds affordflow::all_nodes GTest::gtest_main
                                         affordflow_warnings)
-add_dependencies(dds_tests ros2_pointcloud2_subscriber)
+add_dependencies(dds_tests ros2_pointcloud2_subscriber ros2_marker_subscriber)
 if(TARGET affordflow_learning_algorithms)
   # The simulator service's action-selection executor (sim_dds) against the in-process one.
   target_link_libraries(dds_tests PRIVATE affordflow::learning_algorithms)

@@ -14,6 +14,7 @@
 #include "affordflow/dds/topic_names.h"
 #include "affordflow/engine/registry.h"
 #include "affordflow/types/camera_view.h"
+#include "affordflow/types/markers.h"
 
 namespace affordflow::dds {
 namespace {
@@ -314,6 +315,57 @@ TEST(DdsCodecs, CameraViewRoundTripIsExact) {
   ASSERT_TRUE(codec);
   EXPECT_EQ(codec->port_type(), "CameraView");
   EXPECT_EQ(codec->dds_type(), "affordflow_msgs::msg::dds_::CameraView_");
+}
+
+TEST(DdsCodecs, MarkerArrayRoundTripIsExact) {
+  MarkerArray a;
+  a.frame = "robot";
+  Marker cube;
+  cube.ns = "objects";
+  cube.id = 3;
+  cube.position = {-0.4, 0.1, -0.13};
+  cube.orientation = Eigen::Quaterniond(Eigen::AngleAxisd(0.7, Eigen::Vector3d::UnitZ()));
+  cube.scale = {0.05, 0.06, 0.07};
+  cube.color = {0.1f, 0.2f, 0.3f, 0.4f};
+  cube.lifetime_ns = 1'500'000'000;
+  Marker arrow;
+  arrow.ns = "action";
+  arrow.type = Marker::kArrow;
+  arrow.points = {{-0.5, 0.1, -0.1}, {-0.35, 0.1, -0.1}};
+  Marker text;
+  text.type = Marker::kText;
+  text.action = Marker::kDelete;
+  text.text = "selection, episode 0";
+  a.markers = {cube, arrow, text};
+  Packet p = through_cdr<MarkerArray>("MarkerArray", a, 2'000'000'000);
+  const MarkerArray& b = p.get<MarkerArray>();
+  EXPECT_EQ(p.timestamp_ns, 2'000'000'000);
+  EXPECT_EQ(b.frame, "robot");
+  ASSERT_EQ(b.markers.size(), 3u);
+  EXPECT_EQ(b.markers[0].ns, "objects");
+  EXPECT_EQ(b.markers[0].id, 3);
+  EXPECT_EQ(b.markers[0].position, cube.position);
+  EXPECT_EQ(b.markers[0].orientation.coeffs(), cube.orientation.coeffs());
+  EXPECT_EQ(b.markers[0].scale, cube.scale);
+  EXPECT_EQ(b.markers[0].color, cube.color);
+  EXPECT_EQ(b.markers[0].lifetime_ns, 1'500'000'000);
+  EXPECT_EQ(b.markers[1].type, Marker::kArrow);
+  EXPECT_EQ(b.markers[1].points, arrow.points);
+  EXPECT_EQ(b.markers[2].action, Marker::kDelete);
+  EXPECT_EQ(b.markers[2].text, "selection, episode 0");
+  auto codec = make_codec_for_ros_type("visualization_msgs/msg/MarkerArray");
+  ASSERT_TRUE(codec);
+  EXPECT_EQ(codec->dds_type(), "visualization_msgs::msg::dds_::MarkerArray_");
+  // The bytes cut anywhere, or with a huge marker count, are an error, never an allocation.
+  std::vector<uint8_t> bytes;
+  ASSERT_TRUE(codec->encode_cdr(make_packet<MarkerArray>(a, 1), bytes).ok());
+  Packet out;
+  for (size_t cut = 0; cut < bytes.size(); cut += 7)
+    EXPECT_FALSE(codec->decode_cdr(bytes.data(), cut, &out).ok()) << cut;
+  std::vector<uint8_t> huge = bytes;
+  huge[4] = huge[5] = huge[6] = 0xff;
+  huge[7] = 0x7f;
+  EXPECT_FALSE(codec->decode_cdr(huge.data(), huge.size(), &out).ok());
 }
 
 /// The byte API (what MCAP files hold) gives the same bytes as a DDS sample serialised by the

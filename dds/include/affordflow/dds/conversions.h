@@ -7,6 +7,7 @@
 //   Record        <-> affordflow_msgs/Record (columns + typed values)
 //   FeatureVector <-> affordflow_msgs/FeatureVector
 //   CameraView    <-> affordflow_msgs/CameraView (depth, label, colour, intrinsics, poses)
+//   MarkerArray   <-> visualization_msgs/MarkerArray (every marker in the array's frame)
 //
 // The packet timestamp (ns) travels as header.stamp. Decoding never trusts the message: sizes,
 // offsets and encodings are checked and a bad message gives an error Status, never a crash.
@@ -18,11 +19,13 @@
 #include "affordflow/types/camera_view.h"
 #include "affordflow/types/feature_vector.h"
 #include "affordflow/types/image.h"
+#include "affordflow/types/markers.h"
 #include "affordflow/types/point_cloud.h"
 #include "affordflow/types/record.h"
 #include "affordflow_msgs.h"
 #include "builtin_interfaces.h"
 #include "sensor_msgs.h"
+#include "visualization_msgs.h"
 
 namespace affordflow::dds {
 
@@ -49,6 +52,12 @@ Status from_msg(const affordflow_msgs::msg::FeatureVector& msg, FeatureVector& f
 /// prefers (a quaternion round trip is not bit exact).
 void to_msg(const CameraView& view, int64_t stamp_ns, affordflow_msgs::msg::CameraView& msg);
 Status from_msg(const affordflow_msgs::msg::CameraView& msg, CameraView& view, int64_t* stamp_ns);
+
+void to_msg(const MarkerArray& markers, int64_t stamp_ns,
+            visualization_msgs::msg::MarkerArray& msg);
+/// The first marker's frame and stamp stand for the array's (an empty array has neither).
+Status from_msg(const visualization_msgs::msg::MarkerArray& msg, MarkerArray& markers,
+                int64_t* stamp_ns);
 
 /// Image encodings of sensor_msgs/image_encodings.hpp used here.
 const char* ros_encoding(PixelFormat format);

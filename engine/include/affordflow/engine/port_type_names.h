@@ -28,11 +28,13 @@ struct Image;
 struct FeatureVector;
 struct AffordanceDataset;
 struct CameraView;
+struct MarkerArray;
 AFFORDFLOW_PORT_TYPE_NAME(PointCloud, "PointCloud");
 AFFORDFLOW_PORT_TYPE_NAME(Record, "Record");
 AFFORDFLOW_PORT_TYPE_NAME(Image, "Image");
 AFFORDFLOW_PORT_TYPE_NAME(FeatureVector, "FeatureVector");
 AFFORDFLOW_PORT_TYPE_NAME(AffordanceDataset, "Dataset");
 AFFORDFLOW_PORT_TYPE_NAME(CameraView, "CameraView");
+AFFORDFLOW_PORT_TYPE_NAME(MarkerArray, "MarkerArray");
 
 }  // namespace affordflow
