@@ -18,13 +18,14 @@ params:
   max_objects: {default: 6, doc: most objects per scene}
   rack: {default: [rake0, hoe0, hook0, shovel0, stick0], doc: "the tools on the rack"}
   stream_episodes: {default: 3, doc: "episodes of each policy sent as markers on the `scene` output"}
+  executor: {default: local, doc: "where pushes and drags run: local, or dds (simulator servers: affordflow sim serve; the same results)"}
   scene: {default: [], doc: "a fixed scene for every episode: [shape (0 cube, 1 box, 2 cylinder), x, y, yaw_deg, sx, sy, sz] per object, metres in the robot frame"}
 outputs:
   scene: {type: MarkerArray, frame: robot, from: clean.scene, doc: "the first episodes of each policy as markers (table_cleaning_live.yaml streams them on DDS and records them)"}
 nodes:
   clean:
     type: table_cleaning
-    params: {model: "${model}", policies: "${policies}", episodes: "${episodes}", seed: "${seed}", min_objects: "${min_objects}", max_objects: "${max_objects}", rack: "${rack}", scene: "${scene}", stream_episodes: "${stream_episodes}"}
+    params: {model: "${model}", policies: "${policies}", episodes: "${episodes}", seed: "${seed}", min_objects: "${min_objects}", max_objects: "${max_objects}", rack: "${rack}", scene: "${scene}", stream_episodes: "${stream_episodes}", executor: "${executor}"}
   report: {type: table_cleaning_report}
   steps: {type: csv_sink, params: {path: steps.csv}}
 edges:

@@ -11,12 +11,13 @@ params:
   episodes: {default: 50, doc: scenes}
   seed: {default: 1, doc: "seed of the scenes, perception noise, handovers and actuation"}
   stream_episodes: {default: 3, doc: "episodes of each policy streamed"}
+  executor: {default: local, doc: "local, or dds (simulator servers)"}
   topic: {default: /affordflow/table_scene, doc: "ROS 2 topic of the markers"}
   subscribers: {default: 0, doc: "wait for this many subscribers before the first message (a viewer that must see the first episode from its start)"}
 include:
   - file: table_cleaning.yaml
     as: demo
-    params: {model: "${model}", policies: "${policies}", episodes: "${episodes}", seed: "${seed}", stream_episodes: "${stream_episodes}"}
+    params: {model: "${model}", policies: "${policies}", episodes: "${episodes}", seed: "${seed}", stream_episodes: "${stream_episodes}", executor: "${executor}"}
 nodes:
   publish: {type: dds_publish, params: {topic: "${topic}", type: MarkerArray, history: keep_all, wait_for_subscribers: "${subscribers}", wait_timeout_s: 60}}
   record: {type: mcap_record, params: {path: table_scene.mcap, topics: ["${topic}"]}}

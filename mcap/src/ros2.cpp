@@ -100,13 +100,14 @@ const std::map<std::string, Definition>& definitions() {
       {"affordflow_msgs/msg/ActionRequest",
        {"string correlation_id\nstring server\nstring tool\nfloat64 phi_deg\nfloat64 delta_cm\n"
         "float64 tilt_deg\nstring action\nfloat64 param\nuint64 seed\nbool aim\n"
-        "float64 aim_x_m\nfloat64 aim_y_m\nfloat64 aim_z_m\nstd_msgs/Header header\n",
+        "float64 aim_x_m\nfloat64 aim_y_m\nfloat64 aim_z_m\nfloat64[] scene\nuint32 target\n"
+        "float64 start_x_m\nfloat64 start_y_m\nfloat64 length_m\nstd_msgs/Header header\n",
         {"std_msgs/msg/Header"}}},
       {"affordflow_msgs/msg/ActionResult",
        {"string correlation_id\nstring server\nbool feasible\nstring reason\nfloat64 effect_m\n"
         "float64 dx_m\nfloat64 dy_m\nfloat64 direction_deg\nfloat64 rotation_deg\nbool touched\n"
         "float64 object_x_m\nfloat64 object_y_m\nfloat64 object_z_m\nstring error\n"
-        "std_msgs/Header header\n",
+        "float64[] scene_after\nstd_msgs/Header header\n",
         {"std_msgs/msg/Header"}}},
       {"affordflow_msgs/msg/SimServerStatus",
        {"string server\nuint32 workers\nuint64 served\nuint64 dropped\nbool stopping\n"

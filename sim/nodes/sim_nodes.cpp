@@ -360,9 +360,9 @@ class ActionTrials : public Node {
       // the same files execute them, others refuse them with an error naming the tool.
       InFlight f{ctx.packet(ports_.pose), ctx.timestamp(), std::move(seeds), {}, aim_error_mm};
       for (size_t i = 0; i < n; ++i)
-        f.tickets.push_back(remote_->submit(RemoteAction{tp.tool->name, tp.grasp, p_.action,
-                                                         p_.values[i % p_.values.size()],
-                                                         f.seeds[i], cfg.aim_tooltip_hand}));
+        f.tickets.push_back(remote_->submit(remote_action(tp.tool->name, tp.grasp, p_.action,
+                                                          p_.values[i % p_.values.size()],
+                                                          f.seeds[i], cfg.aim_tooltip_hand)));
       queued_ += n;
       in_flight_.push_back(std::move(f));
       while (!in_flight_.empty() && queued_ - in_flight_.front().tickets.size() >= kMaxQueued) {

@@ -749,30 +749,45 @@ class Episode {
     const uint64_t seed = action_seed(step);
     const double here =
         cleaning_cost(o_.zones, objects_[static_cast<size_t>(i)].xy, o_.drag_length);
-    auto simulate = [&](size_t tool, double phi, Decision& best) {
+    // Every candidate drag of the held tool-pose and of the rack's, simulated at once (on
+    // simulator servers, in parallel), then scored in that order.
+    struct Candidate {
+      size_t tool;
+      double phi;
+      size_t direction;
+      bool held;
+    };
+    std::vector<Candidate> candidates;
+    std::vector<TableDrag> drags;
+    auto add = [&](size_t tool, double phi, bool held) {
       for (size_t j = 0; j < o_.directions.size(); ++j) {
-        TableActionResult r = drag_on_table(k_.tool(tool), Grasp{phi, 0, 0}, on, target,
-                                            tip_start(s, o_.directions[j]), o_.directions[j],
-                                            o_.drag_length, seed, o_.world);
-        if (!r.target.feasible) continue;
-        const double gain =
-            here - cleaning_cost(o_.zones, r.target.object_end.head<2>(), o_.drag_length);
-        if (!best.act || gain > best.gain) {
-          best.act = true;
-          best.tool = tool;
-          best.grasp = Grasp{phi, 0, 0};
-          best.direction = j;
-          best.gain = gain;
-          best.have_result = true;
-          best.result = std::move(r);
-        }
+        candidates.push_back({tool, phi, j, held});
+        drags.push_back({&k_.tool(tool), k_.tool(tool).name, Grasp{phi, 0, 0}, on, target,
+                         tip_start(s, o_.directions[j]), o_.directions[j], o_.drag_length, seed,
+                         o_.world});
       }
     };
-    Decision held;
-    if (held_) simulate(held_tool_, held_grasp_.phi_deg, held);
-    Decision rack;
+    if (held_) add(held_tool_, held_grasp_.phi_deg, true);
     for (size_t t = 0; t < k_.size(); ++t)
-      for (double phi : o_.phis) simulate(t, phi, rack);
+      for (double phi : o_.phis) add(t, phi, false);
+    std::vector<TableActionResult> results = run(drags);
+    Decision held, rack;
+    for (size_t c = 0; c < candidates.size(); ++c) {
+      TableActionResult& r = results[c];
+      if (!r.target.feasible) continue;
+      const double gain =
+          here - cleaning_cost(o_.zones, r.target.object_end.head<2>(), o_.drag_length);
+      Decision& best = candidates[c].held ? held : rack;
+      if (!best.act || gain > best.gain) {
+        best.act = true;
+        best.tool = candidates[c].tool;
+        best.grasp = Grasp{candidates[c].phi, 0, 0};
+        best.direction = candidates[c].direction;
+        best.gain = gain;
+        best.have_result = true;
+        best.result = std::move(r);
+      }
+    }
     if (held.act && held.gain >= o_.min_gain && held.gain + o_.switch_margin >= rack.gain) {
       held.reason =
           "the held tool will do: simulated gain " + std::to_string(held.gain).substr(0, 4);
@@ -788,6 +803,17 @@ class Episode {
   }
 
   // -- executing ---------------------------------------------------------------------------
+  /// The drags in this process, or by the options' runner (simulator servers).
+  std::vector<TableActionResult> run(const std::vector<TableDrag>& drags) const {
+    if (o_.run_drags) return o_.run_drags(drags);
+    std::vector<TableActionResult> out;
+    out.reserve(drags.size());
+    for (const TableDrag& d : drags)
+      out.push_back(drag_on_table(*d.tool, d.grasp, d.objects, d.target, d.start, d.theta_deg,
+                                  d.length_m, d.seed, d.cfg));
+    return out;
+  }
+
   uint64_t action_seed(int step) const {
     return derive_seed(seed_, "action/" + std::to_string(step));
   }
@@ -810,7 +836,8 @@ class Episode {
       on.push_back(objects_[j]);
     }
     record(st, s,
-           drag_on_table(tool, g, on, target, start, theta, length, action_seed(st.step), cfg));
+           run({{&tool, tool.name, g, on, target, start, theta, length, action_seed(st.step), cfg}})
+               .front());
   }
 
   /// Applies an action's result to the scene and the step.

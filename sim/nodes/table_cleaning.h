@@ -13,6 +13,7 @@
 
 #include <Eigen/Core>
 #include <cstdint>
+#include <functional>
 #include <limits>
 #include <map>
 #include <memory>
@@ -21,6 +22,7 @@
 #include <vector>
 
 #include "affordflow/sim/grasp.h"
+#include "affordflow/sim/table_actions.h"
 #include "affordflow/sim/table_scene.h"
 #include "affordflow/sim/tool_model.h"
 #include "affordflow/sim/world.h"
@@ -38,6 +40,25 @@ enum class CleaningPolicy {
 const char* policy_name(CleaningPolicy p);
 /// False for a name that is none of selection, handover, random_action, oracle.
 bool parse_policy(const std::string& name, CleaningPolicy* out);
+
+/// One drag on a table scene, as drag_on_table takes it (`tool_name`: a built-in tool's name or
+/// "hand", for a simulator server that knows its tools by name).
+struct TableDrag {
+  const ToolModel* tool = nullptr;
+  std::string tool_name;
+  Grasp grasp;
+  std::vector<TableObject> objects;
+  size_t target = 0;
+  Eigen::Vector2d start = Eigen::Vector2d::Zero();
+  double theta_deg = 0;
+  double length_m = 0.15;
+  uint64_t seed = 0;
+  WorldConfig cfg;
+};
+/// Runs drags (many at once where it can) and returns their results in order; each result must
+/// be drag_on_table's for the same drag.
+using TableDragRunner =
+    std::function<std::vector<TableActionResult>(const std::vector<TableDrag>&)>;
 
 struct CleaningOptions {
   TableZones zones;
@@ -59,6 +80,8 @@ struct CleaningOptions {
   uint64_t seed = 1;  ///< of perception noise, handovers and actuation
   /// Where the head looks to observe the table (R): table_gazes() and the near left, where
   /// objects dragged towards the robot end up and the other gazes see little.
+  /// Where pushes and drags run: empty = in this process (drag_on_table).
+  TableDragRunner run_drags;
   std::vector<Eigen::Vector3d> gazes = [] {
     std::vector<Eigen::Vector3d> g = table_gazes();
     g.emplace_back(-0.30, -0.28, WorldConfig{}.table_z);

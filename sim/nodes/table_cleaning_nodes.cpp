@@ -17,6 +17,7 @@
 #include "affordflow/engine/node.h"
 #include "affordflow/engine/params.h"
 #include "affordflow/engine/registry.h"
+#include "affordflow/sim/remote.h"
 #include "affordflow/sim/table_scene.h"
 #include "affordflow/sim/world.h"
 #include "affordflow/types/markers.h"
@@ -47,6 +48,9 @@ struct CleaningParams {
   double min_gain = 0.25;
   std::vector<double> scene = {};
   int64_t stream_episodes = 3;
+  std::string executor = "local";
+  int64_t domain = -1;
+  double wait_servers_s = 60.0;
 
   template <class V>
   void visit(V& v) {
@@ -85,6 +89,14 @@ struct CleaningParams {
       "shape 0 cube, 1 box, 2 cylinder (metres, R); every episode uses it");
     v("stream_episodes", stream_episodes,
       "episodes of each policy sent on `scene` as markers (from the first)", range(0, 100000));
+    v("executor", executor,
+      "where pushes and drags run: local (the simulator in this process) or dds (simulator "
+      "servers, affordflow sim serve; the same results)",
+      one_of({"local", "dds"}));
+    v("domain", domain, "executor dds: DDS domain id; -1 = AFFORDFLOW_DDS_DOMAIN or 0",
+      range(-1, 232));
+    v("wait_servers_s", wait_servers_s, "executor dds: fail when no server is alive for this long",
+      range(0.0, 86400.0));
   }
   std::string validate() const {
     for (const auto& p : policies) {
@@ -231,6 +243,39 @@ class TableCleaning : public Node {
       parse_policy(p, &x);
       policies_.push_back(x);
     }
+    if (p_.executor == "dds") {
+      RemoteOptions o;
+      o.domain = static_cast<int>(p_.domain);
+      o.wait_servers_s = p_.wait_servers_s;
+      try {
+        remote_ = make_remote_executor("dds", o);
+      } catch (const std::exception& e) {
+        return Status::Error("node '" + name_ + "': executor dds: " + e.what());
+      }
+      // Every drag goes to the servers at once, then every result is awaited: the oracle's
+      // candidates run in parallel on as many servers as there are.
+      RemoteExecutor* remote = remote_.get();
+      options_.run_drags = [remote](const std::vector<TableDrag>& drags) {
+        std::vector<uint64_t> tickets;
+        for (const TableDrag& d : drags) {
+          RemoteAction a;
+          a.tool = d.tool_name;
+          a.grasp = d.grasp;
+          a.action = "table_drag";
+          a.value = d.theta_deg;
+          a.seed = d.seed;
+          a.aim_tooltip_hand = d.cfg.aim_tooltip_hand;
+          a.scene = d.objects;
+          a.target = d.target;
+          a.tip_start = d.start;
+          a.length_m = d.length_m;
+          tickets.push_back(remote->submit(a));
+        }
+        std::vector<TableActionResult> out;
+        for (uint64_t t : tickets) out.push_back(remote->wait_table(t));
+        return out;
+      };
+    }
     return Status::Ok();
   }
 
@@ -363,6 +408,7 @@ class TableCleaning : public Node {
   int threads_ = 1;
   CleaningOptions options_;
   std::unique_ptr<ToolKnowledge> knowledge_;
+  std::unique_ptr<RemoteExecutor> remote_;
   std::vector<CleaningPolicy> policies_;
   std::vector<std::vector<TableObject>> scenes_;
   bool started_ = false;

@@ -636,6 +636,35 @@ std::string drag_reach_problem(const Grasp& g, const Eigen::Vector3d& tooltip_ha
   return reach_problem(hand_low, Eigen::Vector3d(d.x(), d.y(), 0.0) * length_m, cfg);
 }
 
+void append_table_object(const TableObject& o, std::vector<double>& out) {
+  out.push_back(o.shape == "cube" ? 0 : o.shape == "box" ? 1 : 2);
+  out.insert(out.end(), {o.size.x(), o.size.y(), o.size.z(), o.xy.x(), o.xy.y(), o.yaw_deg});
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) out.push_back(o.tilt(r, c));
+  out.push_back(o.centre_z);
+}
+
+TableObject table_object_from(const double* v) {
+  TableObject o;
+  if (v[0] != 0 && v[0] != 1 && v[0] != 2)
+    throw std::invalid_argument(
+        "table object: shape code must be 0 (cube), 1 (box) or 2 (cylinder)");
+  o.shape = v[0] == 0 ? "cube" : v[0] == 1 ? "box" : "cylinder";
+  o.size = {v[1], v[2], v[3]};
+  o.xy = {v[4], v[5]};
+  o.yaw_deg = v[6];
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) o.tilt(r, c) = v[7 + 3 * r + c];
+  o.centre_z = v[16];
+  if (!(o.size.array() > 0).all() || !(o.size.array() < 1).all())
+    throw std::invalid_argument("table object: sizes must be within (0, 1) m");
+  if (!o.xy.allFinite() || o.xy.cwiseAbs().maxCoeff() > 10 || !std::isfinite(o.yaw_deg) ||
+      !o.tilt.allFinite() || o.tilt.cwiseAbs().maxCoeff() > 1.0 + 1e-9 ||
+      (!std::isnan(o.centre_z) && (!std::isfinite(o.centre_z) || std::abs(o.centre_z) > 10)))
+    throw std::invalid_argument("table object: non-finite or implausible pose");
+  return o;
+}
+
 const ToolModel& hand_pusher() {
   static const ToolModel hand = [] {
     ToolModel t;

@@ -262,6 +262,19 @@ if cmp -s "$TMP/tc_threads1/results.json" "$TMP/tc_threads2/results.json" &&
 else
   bad "table_cleaning: the same bytes on 1 and 2 threads"
 fi
+# ... and with every push and drag executed by two simulator servers over DDS (domain 73).
+"$AF" sim serve --workers 2 --domain 73 >"$TMP/serve.log" 2>&1 &
+SERVE=$!
+AFFORDFLOW_DDS_DOMAIN=73 "$AF" run graphs/demo/table_cleaning.yaml --set model="$RUN/models/BALAN" \
+    --set episodes=6 --set executor=dds --out "$TMP/tc_dds" --quiet >"$TMP/log" 2>&1 || cat "$TMP/log"
+kill -INT $SERVE; wait $SERVE
+if cmp -s "$TMP/tc_threads2/results.json" "$TMP/tc_dds/results.json" &&
+   cmp -s "$TMP/tc_threads2/steps.csv" "$TMP/tc_dds/steps.csv" &&
+   [ "$(grep -c 'served (0 errors)' "$TMP/serve.log")" = 2 ]; then
+  ok "table_cleaning: the same bytes with 2 simulator servers over DDS ($(grep -o '[0-9]* served' "$TMP/serve.log" | tr '\n' ' '))"
+else
+  bad "table_cleaning: the same bytes with 2 simulator servers over DDS"; cat "$TMP/serve.log"
+fi
 "$AF" run graphs/demo/table_cleaning.yaml --set model="$RUN/models/BALAN" --set episodes=2 \
     --set min_objects=0 --set max_objects=0 --out "$TMP/tc_empty" --quiet >"$TMP/log" 2>&1 || cat "$TMP/log"
 "$AF" run graphs/demo/table_cleaning.yaml --set model="$RUN/models/BALAN" --set episodes=2 \

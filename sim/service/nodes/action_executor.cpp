@@ -26,13 +26,9 @@ learning::ActionExecutor dds_executor(const AffordanceDataset& ds) {
     std::optional<Eigen::Vector3d> aim;
     auto a = aims.find({req.pose.tool, req.pose.phi_deg, req.pose.delta_cm});
     if (a != aims.end()) aim = a->second;
-    const sim::ActionResult r =
-        client->wait(client->submit(sim::RemoteAction{req.pose.tool,
-                                                      {req.pose.phi_deg, req.pose.delta_cm},
-                                                      action,
-                                                      req.action_value,
-                                                      req.seed,
-                                                      aim}));
+    const sim::ActionResult r = client->wait(
+        client->submit(sim::remote_action(req.pose.tool, {req.pose.phi_deg, req.pose.delta_cm},
+                                          action, req.action_value, req.seed, aim)));
     return r.feasible ? r.effect_m : 0.0;
   };
 }

@@ -32,6 +32,7 @@ struct SimClient::Impl {
     int sends = 0;
     bool done = false;
     sim::ActionResult result;
+    std::vector<double> scene_after;  // table_drag
     std::string error;
   };
   struct Server {
@@ -128,6 +129,7 @@ struct SimClient::Impl {
       r.rotation_deg = m.rotation_deg();
       r.touched = m.touched();
       r.object_start = Eigen::Vector3d(m.object_x_m(), m.object_y_m(), m.object_z_m());
+      p.scene_after = m.scene_after();
     }
     done_cv.notify_all();
     work_cv.notify_one();
@@ -185,6 +187,15 @@ struct SimClient::Impl {
       r.aim_x_m(p.action.aim_tooltip_hand->x());
       r.aim_y_m(p.action.aim_tooltip_hand->y());
       r.aim_z_m(p.action.aim_tooltip_hand->z());
+    }
+    if (p.action.action == "table_drag") {
+      std::vector<double> scene;
+      for (const sim::TableObject& o : p.action.scene) sim::append_table_object(o, scene);
+      r.scene(std::move(scene));
+      r.target(static_cast<uint32_t>(p.action.target));
+      r.start_x_m(p.action.tip_start.x());
+      r.start_y_m(p.action.tip_start.y());
+      r.length_m(p.action.length_m);
     }
     return r;
   }
@@ -356,6 +367,38 @@ sim::ActionResult SimClient::wait(uint64_t ticket) {
   impl_->pending.erase(it);
   if (!p.error.empty()) throw std::runtime_error(p.error);
   return std::move(p.result);
+}
+
+sim::TableActionResult SimClient::wait_table(uint64_t ticket) {
+  std::vector<double> after;
+  size_t objects = 0;
+  {
+    std::lock_guard lock(impl_->mu);
+    auto it = impl_->pending.find(ticket);
+    if (it == impl_->pending.end())
+      throw std::runtime_error("sim client: unknown ticket " + std::to_string(ticket));
+    if (it->second.action.action != "table_drag")
+      throw std::runtime_error("sim client: ticket " + std::to_string(ticket) +
+                               " is not a table_drag");
+    objects = it->second.action.scene.size();
+  }
+  std::unique_lock lock(impl_->mu);
+  auto it = impl_->pending.find(ticket);
+  impl_->done_cv.wait(lock, [&] { return it->second.done; });
+  Impl::Pending p = std::move(it->second);
+  impl_->pending.erase(it);
+  if (!p.error.empty()) throw std::runtime_error(p.error);
+  if (p.scene_after.size() != objects * sim::kTableObjectValues)
+    throw std::runtime_error("simulator server: a table_drag result of " +
+                             std::to_string(p.scene_after.size()) + " values for " +
+                             std::to_string(objects) + " objects");
+  sim::TableActionResult r;
+  r.target = std::move(p.result);
+  for (size_t i = 0; i < objects; ++i)
+    r.after.push_back(sim::table_object_from(p.scene_after.data() + i * sim::kTableObjectValues));
+  const Eigen::Vector3d end = r.after[p.action.target].centre(sim::WorldConfig{}.table_z);
+  r.target.object_end = end;
+  return r;
 }
 
 SimClientStats SimClient::stats() const {

@@ -35,6 +35,7 @@
 #include "affordflow/dds/participant.h"
 #include "affordflow/dds/type_support.h"
 #include "affordflow/engine/stop_signal.h"
+#include "affordflow/sim/table_actions.h"
 #include "affordflow/sim_service/topics.h"
 #include "affordflow_msgsPubSubTypes.h"
 
@@ -117,8 +118,18 @@ inline std::string default_server_name() {
 
 /// Empty when the request can be executed, else why not.
 inline std::string check_request(const msg::ActionRequest& r) {
-  if (r.action() != "drag" && r.action() != "pull")
-    return "action '" + r.action() + "' is not drag or pull";
+  if (r.action() != "drag" && r.action() != "pull" && r.action() != "table_drag")
+    return "action '" + r.action() + "' is not drag, pull or table_drag";
+  if (r.action() == "table_drag") {
+    const size_t n = r.scene().size() / sim::kTableObjectValues;
+    if (r.scene().size() % sim::kTableObjectValues != 0 || n == 0 || n > 1000)
+      return "table_drag: the scene must hold 1 .. 1000 objects of 17 values";
+    if (r.target() >= n) return "table_drag: target beyond the scene's objects";
+    if (!std::isfinite(r.start_x_m()) || !std::isfinite(r.start_y_m()) ||
+        std::abs(r.start_x_m()) > 10 || std::abs(r.start_y_m()) > 10)
+      return "table_drag: the tooltip's start is not finite or more than 10 m away";
+    if (!(r.length_m() > 0 && r.length_m() < 1)) return "table_drag: length outside (0, 1) m";
+  }
   if (!std::isfinite(r.phi_deg()) || std::abs(r.phi_deg()) > 180)
     return "phi_deg outside -180..180";
   if (!std::isfinite(r.delta_cm()) || std::abs(r.delta_cm()) > 10)

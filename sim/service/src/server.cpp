@@ -1,6 +1,7 @@
 // One simulator server: executes the action requests addressed to it and publishes its heartbeat.
 #include <spdlog/spdlog.h>
 
+#include "affordflow/sim/table_actions.h"
 #include "affordflow/sim/tool_model.h"
 #include "affordflow/sim/world.h"
 #include "affordflow/sim_service/server.h"
@@ -58,6 +59,10 @@ struct SimServer::Impl {
         const std::string& spec = req.tool();
         const size_t hash = spec.find('#');
         const std::string tool_name = spec.substr(0, hash);
+        if (req.action() == "table_drag") {
+          execute_table_drag(req, tool_name, res);
+          return finish(req, res, "");
+        }
         const std::shared_ptr<const sim::ToolModel> tool = sim::find_tool(tool_name);
         if (hash != std::string::npos) {
           const std::string mine = sim::tool_fingerprint(*tool);
@@ -89,6 +94,10 @@ struct SimServer::Impl {
         error = e.what();
       }
     }
+    finish(req, res, error);
+  }
+
+  void finish(const msg::ActionRequest& req, msg::ActionResult& res, const std::string& error) {
     if (!error.empty()) {
       errors.fetch_add(1);
       res.feasible(false);
@@ -98,6 +107,38 @@ struct SimServer::Impl {
     served.fetch_add(1);  // before the write: a client that has the answer sees it counted
     if (!results->write(&res))
       spdlog::error("sim server {}: cannot write the result of {}", name, req.correlation_id());
+  }
+
+  /// A drag on a table scene (sim::drag_on_table): every object goes back in the result.
+  /// Throws for a tool it does not know or a scene that does not rebuild.
+  void execute_table_drag(const msg::ActionRequest& req, const std::string& tool_name,
+                          msg::ActionResult& res) {
+    const sim::ToolModel& tool =
+        tool_name == "hand" ? sim::hand_pusher() : *sim::find_tool(tool_name);
+    std::vector<sim::TableObject> scene;
+    for (size_t i = 0; i < req.scene().size(); i += sim::kTableObjectValues)
+      scene.push_back(sim::table_object_from(req.scene().data() + i));
+    sim::WorldConfig cfg;
+    if (req.aim())
+      cfg.aim_tooltip_hand = Eigen::Vector3d(req.aim_x_m(), req.aim_y_m(), req.aim_z_m());
+    const sim::TableActionResult r =
+        sim::drag_on_table(tool, sim::Grasp{req.phi_deg(), req.delta_cm(), req.tilt_deg()}, scene,
+                           req.target(), Eigen::Vector2d(req.start_x_m(), req.start_y_m()),
+                           req.param(), req.length_m(), req.seed(), cfg);
+    res.feasible(r.target.feasible);
+    res.reason(r.target.reason);
+    res.effect_m(r.target.effect_m);
+    res.dx_m(r.target.dx_m);
+    res.dy_m(r.target.dy_m);
+    res.direction_deg(r.target.direction_deg);
+    res.rotation_deg(r.target.rotation_deg);
+    res.touched(r.target.touched);
+    res.object_x_m(r.target.object_start.x());
+    res.object_y_m(r.target.object_start.y());
+    res.object_z_m(r.target.object_start.z());
+    std::vector<double> after;
+    for (const sim::TableObject& o : r.after) sim::append_table_object(o, after);
+    res.scene_after(std::move(after));
   }
 
   void run() {

@@ -26,6 +26,7 @@
 #include <thread>
 
 #include "affordflow/dds/participant.h"
+#include "affordflow/sim/table_actions.h"
 #include "affordflow/sim/tool_model.h"
 #include "affordflow/sim/world.h"
 #include "affordflow/sim_service/client.h"
@@ -106,6 +107,73 @@ TEST(SimService, AnswersAreTheInProcessSimulatorsBitForBit) {
   EXPECT_EQ(st.duplicates, 0u);
   EXPECT_EQ(server->stats().served, actions.size());
   EXPECT_EQ(server->stats().errors, 0u);
+}
+
+/// Table drags (several objects, the hand as a pusher, an object knocked over before) come back
+/// as drag_on_table gives them in this process, every object bit for bit.
+TEST(SimService, TableDragsAreTheInProcessSimulatorsBitForBit) {
+  const int domain = 66;
+  auto server = start_server(domain, "test-table");
+  auto client = start_client(domain);
+  ASSERT_TRUE(server && client);
+  auto object = [](const char* shape, double x, double y, double h) {
+    sim::TableObject o;
+    o.shape = shape;
+    o.xy = {x, y};
+    o.yaw_deg = 20;
+    o.size = {0.05, 0.05, h};
+    return o;
+  };
+  std::vector<sim::TableObject> scene = {object("cube", -0.50, 0.10, 0.05),
+                                         object("cylinder", -0.43, 0.10, 0.06),
+                                         object("box", -0.30, 0.15, 0.07)};
+  scene[2].tilt = Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitX()).toRotationMatrix();
+  scene[2].centre_z = -0.155 + 0.025;
+  std::vector<sim::RemoteAction> actions;
+  sim::RemoteAction drag = sim::remote_action("hoe0", {0, 0}, "table_drag", 270, 3, std::nullopt);
+  drag.scene = scene;
+  drag.target = 0;
+  drag.tip_start = {-0.545, 0.10};
+  actions.push_back(drag);
+  sim::RemoteAction push =
+      sim::remote_action("hand", {}, "table_drag", 180, 4, Eigen::Vector3d(0, -0.08, 0.01));
+  push.scene = scene;
+  push.target = 2;
+  push.tip_start = {-0.30, 0.20};
+  push.length_m = 0.18;
+  actions.push_back(push);
+  std::vector<uint64_t> tickets;
+  for (const auto& a : actions) tickets.push_back(client->submit(a));
+  for (size_t i = 0; i < actions.size(); ++i) {
+    const sim::RemoteAction& a = actions[i];
+    const sim::TableActionResult got = client->wait_table(tickets[i]);
+    sim::WorldConfig cfg;
+    cfg.aim_tooltip_hand = a.aim_tooltip_hand;
+    const sim::ToolModel& tool = a.tool == "hand" ? sim::hand_pusher() : *sim::find_tool(a.tool);
+    const sim::TableActionResult want = sim::drag_on_table(
+        tool, a.grasp, a.scene, a.target, a.tip_start, a.value, a.length_m, a.seed, cfg);
+    SCOPED_TRACE(a.tool);
+    EXPECT_TRUE(want.target.feasible) << want.target.reason;
+    expect_same(got.target, want.target);
+    EXPECT_EQ(got.target.object_end, want.target.object_end);
+    ASSERT_EQ(got.after.size(), want.after.size());
+    for (size_t k = 0; k < want.after.size(); ++k) {
+      EXPECT_EQ(got.after[k].xy, want.after[k].xy);
+      EXPECT_EQ(got.after[k].yaw_deg, want.after[k].yaw_deg);
+      EXPECT_EQ(got.after[k].tilt, want.after[k].tilt);
+      EXPECT_EQ(got.after[k].centre_z, want.after[k].centre_z);
+      EXPECT_EQ(got.after[k].shape, want.after[k].shape);
+    }
+  }
+  // A scene that does not rebuild is the request's error, not the server's end.
+  sim::RemoteAction bad = drag;
+  bad.scene[1].size.x() = -1;
+  EXPECT_THROW(client->wait_table(client->submit(bad)), std::runtime_error);
+  bad = drag;
+  bad.target = 7;
+  EXPECT_THROW(client->wait_table(client->submit(bad)), std::runtime_error);
+  EXPECT_THROW(client->wait(client->submit(bad)), std::runtime_error);
+  EXPECT_EQ(server->stats().errors, 3u);
 }
 
 TEST(SimService, BadRequestsGiveErrorsAndTheServerGoesOn) {

@@ -11,22 +11,45 @@
 #include <optional>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "affordflow/sim/grasp.h"
+#include "affordflow/sim/table_actions.h"
+#include "affordflow/sim/table_scene.h"
 #include "affordflow/sim/world.h"
 
 namespace affordflow::sim {
 
-/// One action of a built-in tool held in a grasp (what sim::drag / sim::pull take).
+/// One action of a built-in tool held in a grasp (what sim::drag / sim::pull take), or of a
+/// tool (or "hand", hand_pusher()) on a table scene (what sim::drag_on_table takes).
 struct RemoteAction {
   std::string tool;
   Grasp grasp;
-  std::string action;  ///< drag (value: theta_deg) or pull (value: alpha_cm)
+  std::string action;  ///< drag (value: theta_deg), pull (value: alpha_cm), table_drag (theta)
   double value = 0;
   uint64_t seed = 0;
   std::optional<Eigen::Vector3d> aim_tooltip_hand;  ///< WorldConfig::aim_tooltip_hand
+  // table_drag only:
+  std::vector<TableObject> scene = {};
+  size_t target = 0;
+  Eigen::Vector2d tip_start = Eigen::Vector2d::Zero();
+  double length_m = 0.15;
 };
+
+/// A drag or pull of a built-in tool (the experiment's one-cube actions).
+inline RemoteAction remote_action(std::string tool, const Grasp& grasp, std::string action,
+                                  double value, uint64_t seed,
+                                  std::optional<Eigen::Vector3d> aim_tooltip_hand) {
+  RemoteAction a;
+  a.tool = std::move(tool);
+  a.grasp = grasp;
+  a.action = std::move(action);
+  a.value = value;
+  a.seed = seed;
+  a.aim_tooltip_hand = aim_tooltip_hand;
+  return a;
+}
 
 struct RemoteOptions {
   int domain = -1;      ///< DDS domain; -1 = AFFORDFLOW_DDS_DOMAIN, else 0
@@ -45,6 +68,8 @@ class RemoteExecutor {
   /// Blocks until the ticket's result arrived (each ticket once). Throws std::runtime_error when
   /// the action cannot be executed (a server's error, no server for wait_servers_s).
   virtual ActionResult wait(uint64_t ticket) = 0;
+  /// The same for a table_drag ticket: the target's result and every object afterwards.
+  virtual TableActionResult wait_table(uint64_t ticket) = 0;
   /// One line of counters (sent, re-sent, duplicates dropped, ...), for logs.
   virtual std::string summary() const = 0;
 };

@@ -43,6 +43,14 @@ std::string drag_reach_problem(const Grasp& g, const Eigen::Vector3d& tooltip_ha
                                const Eigen::Vector2d& tip_start, double theta_deg, double length_m,
                                const WorldConfig& cfg = {});
 
+/// A table object as 17 numbers (shape 0 cube, 1 box, 2 cylinder; size x y z; x y; yaw_deg;
+/// tilt row-major; centre_z) appended to `out`, for messages; the numbers rebuild it exactly.
+void append_table_object(const TableObject& o, std::vector<double>& out);
+inline constexpr size_t kTableObjectValues = 17;
+/// The object from 17 numbers; throws std::invalid_argument for an unknown shape code or
+/// non-finite or implausible values (sizes outside (0, 1) m, positions beyond 10 m).
+TableObject table_object_from(const double* values);
+
 /// The robot's open hand as a pusher (a paddle 8 cm wide, 6 cm tall, 2 cm thick), for pushing
 /// an object with drag_on_table in grasp phi 0.
 const ToolModel& hand_pusher();

@@ -32,6 +32,7 @@ class SimClient : public sim::RemoteExecutor {
 
   uint64_t submit(const sim::RemoteAction& action) override;
   sim::ActionResult wait(uint64_t ticket) override;
+  sim::TableActionResult wait_table(uint64_t ticket) override;
   std::string summary() const override;
   SimClientStats stats() const;
 
