@@ -739,13 +739,8 @@ class Episode {
       none.reason = "the oracle finds no object where the map has one";
       return none;
     }
-    std::vector<TableObject> on;
     size_t target = 0;
-    for (size_t j = 0; j < objects_.size(); ++j) {
-      if (!on_table_[j]) continue;
-      if (static_cast<int>(j) == i) target = on.size();
-      on.push_back(objects_[j]);
-    }
+    const std::vector<TableObject> on = on_table(static_cast<size_t>(i), &target);
     const uint64_t seed = action_seed(step);
     const double here =
         cleaning_cost(o_.zones, objects_[static_cast<size_t>(i)].xy, o_.drag_length);
@@ -803,6 +798,18 @@ class Episode {
   }
 
   // -- executing ---------------------------------------------------------------------------
+  /// The objects still on the table (what the physics simulates) and where object `i` is
+  /// among them.
+  std::vector<TableObject> on_table(size_t i, size_t* target) const {
+    std::vector<TableObject> on;
+    for (size_t j = 0; j < objects_.size(); ++j) {
+      if (!on_table_[j]) continue;
+      if (j == i) *target = on.size();
+      on.push_back(objects_[j]);
+    }
+    return on;
+  }
+
   /// The drags in this process, or by the options' runner (simulator servers).
   std::vector<TableActionResult> run(const std::vector<TableDrag>& drags) const {
     if (o_.run_drags) return o_.run_drags(drags);
@@ -828,13 +835,8 @@ class Episode {
       fail_at(s.xy);
       return;
     }
-    std::vector<TableObject> on;
     size_t target = 0;
-    for (size_t j = 0; j < objects_.size(); ++j) {
-      if (!on_table_[j]) continue;
-      if (static_cast<int>(j) == i) target = on.size();
-      on.push_back(objects_[j]);
-    }
+    const std::vector<TableObject> on = on_table(static_cast<size_t>(i), &target);
     record(st, s,
            run({{&tool, tool.name, g, on, target, start, theta, length, action_seed(st.step), cfg}})
                .front());

@@ -520,7 +520,12 @@ class TableCleaningReport : public ReportNode {
     nlohmann::json j{{"episodes", episodes}, {"objects", objects}};
     nlohmann::json timing;
     auto pct = [](int64_t a, int64_t b) { return b > 0 ? 100.0 * a / b : 0.0; };
-    auto round = [](double v, double q) { return std::round(v / q) * q; };
+    // Rounded to `d` decimals: the division by a power of ten gives the double nearest the
+    // decimal, so the JSON shows it as written (a multiplication by 0.01 would not).
+    auto round = [](double v, int d) {
+      const double f = std::pow(10.0, d);
+      return std::round(v * f) / f;
+    };
     std::string md =
         "# Table cleaning: the behaviour of the thesis's chapter 7, per policy\n\n" +
         std::to_string(episodes) + " episodes, " + std::to_string(objects) +
@@ -535,20 +540,19 @@ class TableCleaningReport : public ReportNode {
       const double apo = t.cleared > 0 ? static_cast<double>(t.actions) / t.cleared : 0.0;
       const double tpe = static_cast<double>(t.requests) / std::max<int64_t>(1, t.episodes);
       const double map_median = quantile(t.map_errors_mm, 0.5);
-      nlohmann::json pj{
-          {"cleared_pct", round(pct(t.cleared, t.objects), 0.01)},
-          {"reachable_cleared_pct", round(pct(t.reachable_cleared, t.reachable), 0.01)},
-          {"actions_per_object", round(apo, 0.001)},
-          {"tool_requests_per_episode", round(tpe, 0.001)},
-          {"help_requests", t.help},
-          {"failed_actions", t.failed},
-          {"budget_exhausted_episodes", t.budget},
-          {"actions", t.actions},
-          {"cleared", t.cleared},
-          {"reachable", t.reachable},
-          {"observations", t.observations},
-          {"map_position_error_median_mm", round(map_median, 0.01)},
-          {"map_missed", t.map_missed}};
+      nlohmann::json pj{{"cleared_pct", round(pct(t.cleared, t.objects), 2)},
+                        {"reachable_cleared_pct", round(pct(t.reachable_cleared, t.reachable), 2)},
+                        {"actions_per_object", round(apo, 3)},
+                        {"tool_requests_per_episode", round(tpe, 3)},
+                        {"help_requests", t.help},
+                        {"failed_actions", t.failed},
+                        {"budget_exhausted_episodes", t.budget},
+                        {"actions", t.actions},
+                        {"cleared", t.cleared},
+                        {"reachable", t.reachable},
+                        {"observations", t.observations},
+                        {"map_position_error_median_mm", round(map_median, 2)},
+                        {"map_missed", t.map_missed}};
       for (const auto& [k, v] : t.outcomes) pj["outcomes"][k] = v;
       for (const auto& [k, v] : t.zones)
         pj["start_zones"][k] = {{"objects", v.second}, {"cleared", v.first}};

@@ -135,7 +135,6 @@ struct SceneReportParams {
   }
 };
 
-
 class SceneMapReport : public ReportNode {
  public:
   static constexpr const char* kType = "scene_map_report";

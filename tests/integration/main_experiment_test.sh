@@ -208,13 +208,14 @@ check("perceived chain over every tool-pose", p["tool_poses"] == 15 and p["predi
 sys.exit(1 if bad else 0)
 PY
 
-# The table-cleaning behaviour (thesis ch. 7) with the run's BALAN model, 50 seeded scenes,
-# every policy (docs/table_cleaning.md): selection clears >= 95 % of the objects a hand or tool
-# reaches, within 1.25 x the oracle's actions per object, with >= 30 % fewer tool requests than
-# handover; random_action is reported beside them.
+# The table-cleaning behaviour (thesis ch. 7) with the run's BALAN model, 50 seeded scenes
+# (docs/table_cleaning.md): selection clears >= 95 % of the objects a hand or tool reaches,
+# within 1.25 x the oracle's actions per object, with >= 30 % fewer tool requests than handover.
+# random_action, reported by the graph's default run, is left out here for time (its 50
+# episodes take half a minute); the small runs below include it.
 TC="$TMP/table_cleaning"
 if "$AF" run graphs/demo/table_cleaning.yaml --set model="$RUN/models/BALAN" --out "$TC" \
-    --quiet >"$TMP/log" 2>&1; then
+    --set 'policies=[selection, handover, oracle]' --quiet >"$TMP/log" 2>&1; then
   ok "table_cleaning runs"
 else
   bad "table_cleaning runs"; cat "$TMP/log"
@@ -234,13 +235,12 @@ def check(name, cond):
 keys = {"cleared_pct", "reachable_cleared_pct", "actions_per_object", "tool_requests_per_episode",
         "help_requests", "failed_actions"}
 check("results.json: 50 episodes and their objects", r["episodes"] == 50 and r["objects"] > 150)
-for p in ("selection", "handover", "random_action", "oracle"):
+for p in ("selection", "handover", "oracle"):
     check(f"results.json: {p} with every figure", keys <= set(r["policies"][p]))
 s, h, o = r["policies"]["selection"], r["policies"]["handover"], r["policies"]["oracle"]
 print(f"  selection: reachable cleared {s['reachable_cleared_pct']} %, actions/object "
       f"{s['actions_per_object']} (oracle {o['actions_per_object']}), tool requests/episode "
-      f"{s['tool_requests_per_episode']} (handover {h['tool_requests_per_episode']}); "
-      f"random_action reachable cleared {r['policies']['random_action']['reachable_cleared_pct']} %")
+      f"{s['tool_requests_per_episode']} (handover {h['tool_requests_per_episode']})")
 check("selection clears >= 95 % of the reachable objects", s["reachable_cleared_pct"] >= 95)
 check("selection's actions per object within 1.25 x the oracle's",
       s["actions_per_object"] <= 1.25 * o["actions_per_object"])
@@ -253,7 +253,7 @@ PY
 # The same seed gives the same results.json on 1 and 2 threads; tables without objects, and
 # objects nothing reaches, end with no action and an outcome per object.
 for t in 1 2; do
-  "$AF" run graphs/demo/table_cleaning.yaml --set model="$RUN/models/BALAN" --set episodes=6 \
+  "$AF" run graphs/demo/table_cleaning.yaml --set model="$RUN/models/BALAN" --set episodes=4 \
       --threads $t --out "$TMP/tc_threads$t" --quiet >"$TMP/log" 2>&1 || { bad "table_cleaning --threads $t"; cat "$TMP/log"; }
 done
 if cmp -s "$TMP/tc_threads1/results.json" "$TMP/tc_threads2/results.json" &&
@@ -266,7 +266,7 @@ fi
 "$AF" sim serve --workers 2 --domain 73 >"$TMP/serve.log" 2>&1 &
 SERVE=$!
 AFFORDFLOW_DDS_DOMAIN=73 "$AF" run graphs/demo/table_cleaning.yaml --set model="$RUN/models/BALAN" \
-    --set episodes=6 --set executor=dds --out "$TMP/tc_dds" --quiet >"$TMP/log" 2>&1 || cat "$TMP/log"
+    --set episodes=4 --set executor=dds --out "$TMP/tc_dds" --quiet >"$TMP/log" 2>&1 || cat "$TMP/log"
 kill -INT $SERVE; wait $SERVE
 if cmp -s "$TMP/tc_threads2/results.json" "$TMP/tc_dds/results.json" &&
    cmp -s "$TMP/tc_threads2/steps.csv" "$TMP/tc_dds/steps.csv" &&

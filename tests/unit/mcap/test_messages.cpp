@@ -26,6 +26,7 @@
 #include "affordflow_msgsPubSubTypes.h"
 #include "geometry_msgsPubSubTypes.h"
 #include "sensor_msgsPubSubTypes.h"
+#include "visualization_msgsPubSubTypes.h"
 
 namespace fs = std::filesystem;
 using namespace affordflow;
@@ -202,6 +203,20 @@ std::map<std::string, std::string> samples() {
     m.robot_camera_matrix()[0] = 1.0;
     out["affordflow_msgs/msg/CameraView"] = cdr<affordflow_msgs::msg::CameraViewPubSubType>(m);
   }
+  {
+    visualization_msgs::msg::MarkerArray m;
+    visualization_msgs::msg::Marker k;
+    stamp(k.header(), 11);
+    k.ns("objects");
+    k.id(2);
+    k.type(3);
+    k.scale().x(0.05);
+    k.points().resize(2);
+    k.text("a");
+    m.markers({k, k});
+    out["visualization_msgs/msg/MarkerArray"] =
+        cdr<visualization_msgs::msg::MarkerArrayPubSubType>(m);
+  }
   return out;
 }
 
@@ -241,7 +256,7 @@ std::vector<std::string> msg_fields(const std::string& text) {
 
 TEST(McapMessages, EveryTypeRoundTripsThroughAFile) {
   const auto msgs = samples();
-  ASSERT_EQ(msgs.size(), 12u);  // every message type of schemas/*.idl
+  ASSERT_EQ(msgs.size(), 13u);  // every message type of schemas/*.idl a topic carries
   const fs::path path = temp_dir() / "types.mcap";
   std::map<std::string, uint16_t> channel;
   {
@@ -287,8 +302,8 @@ TEST(McapMessages, EveryTypeRoundTripsThroughAFile) {
 // The ros2msg texts name the IDL's members in the IDL's order (the CDR layout depends on it).
 TEST(McapMessages, SchemaTextsMatchTheIdl) {
   std::string idl;
-  for (const char* f :
-       {"builtin_interfaces", "std_msgs", "geometry_msgs", "sensor_msgs", "affordflow_msgs"}) {
+  for (const char* f : {"builtin_interfaces", "std_msgs", "geometry_msgs", "sensor_msgs",
+                        "visualization_msgs", "affordflow_msgs"}) {
     std::ifstream in(std::string("schemas/") + f + ".idl");
     ASSERT_TRUE(in) << f;
     idl += std::string(std::istreambuf_iterator<char>(in), {});
