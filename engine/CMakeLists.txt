@@ -21,6 +21,7 @@ add_library(affordflow_engine STATIC
   src/scheduler.cpp
   src/stop_signal.cpp
   src/testing.cpp
+  src/write_paths.cpp
 )
 add_library(affordflow::engine ALIAS affordflow_engine)
 target_include_directories(affordflow_engine PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)

@@ -7,6 +7,7 @@ add_executable(engine_tests
   unit/engine/test_loader.cpp
   unit/engine/test_node_api.cpp
   unit/engine/test_scheduler.cpp
+  unit/engine/test_write_paths.cpp
 )
 target_link_libraries(engine_tests PRIVATE
   "$<LINK_LIBRARY:WHOLE_ARCHIVE,affordflow_test_nodes>" affordflow::all_nodes

@@ -66,8 +66,8 @@ struct EndpointParams {
       one_of({"volatile", "transient_local"}));
     v("domain", domain, "DDS domain id; -1 = AFFORDFLOW_DDS_DOMAIN or 0", range(-1, 232));
     v("profile", profile,
-      "participant profile: local (only this machine), network, or a Fast DDS XML file; empty = "
-      "AFFORDFLOW_DDS_PROFILE or local");
+      "participant profile: local (only this machine), network, secure (network with DDS "
+      "Security), or a Fast DDS XML file; empty = AFFORDFLOW_DDS_PROFILE or local");
   }
   std::string validate_endpoint() const { return check_ros_topic_name(topic); }
 

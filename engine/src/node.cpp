@@ -1,6 +1,7 @@
 #include "affordflow/engine/node.h"
 
 #include <filesystem>
+#include <stdexcept>
 
 namespace affordflow {
 
@@ -45,6 +46,10 @@ std::string NodeEnvironment::read_path(const std::string& path) const {
 }
 
 std::string NodeEnvironment::write_path(const std::string& path) const {
+  if (std::string why = write_path_problem(path, run_dir, allowed_write_dirs, true); !why.empty())
+    throw std::runtime_error(why +
+                             " (a run writes outside it only to a directory it allows, "
+                             "--allow-write DIR)");
   return anchored(run_dir, path);
 }
 

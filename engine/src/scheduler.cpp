@@ -189,7 +189,8 @@ bool Run::build(std::string& error) {
     }
     n->decl = n->info->declare(gn.params);
     const NodeDecl& d = n->decl;
-    n->env = NodeEnvironment{gn.name, gn.type, gn.graph_dir, options_.run_dir, threads_};
+    n->env = NodeEnvironment{gn.name,          gn.type,  gn.graph_dir,
+                             options_.run_dir, threads_, options_.allowed_write_dirs};
     for (const auto& in : d.inputs()) {
       auto rt = std::make_unique<InputRt>();
       rt->decl = &in;

@@ -43,7 +43,7 @@ struct RecordParams {
   int64_t chunk_kib = 4096;
   template <class V>
   void visit(V& v) {
-    v("path", path, "MCAP file to write (relative to the run directory)", non_empty());
+    v("path", path, "MCAP file to write (relative to the run directory)", non_empty().written());
     v("topics", topics,
       "ROS 2 topic names of the recorded inputs: one input in<i> per topic, recorded as channel "
       "topics[i]",

@@ -125,7 +125,7 @@ struct CloudFileSinkParams {
   template <class V>
   void visit(V& v) {
     v("directory", directory, "output directory (relative to the run directory); created",
-      non_empty());
+      non_empty().written());
     v("format", format, "file format", one_of({"pcd", "ply"}));
     v("binary", binary, "binary files (true) or ASCII");
     v("prefix", prefix, "file name prefix; files are <prefix><6-digit number>.<format>");

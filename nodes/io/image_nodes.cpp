@@ -13,7 +13,8 @@ struct ImageSinkParams {
   std::string format = "png";
   template <class V>
   void visit(V& v) {
-    v("directory", directory, "output directory (relative to the run directory); created");
+    v("directory", directory, "output directory (relative to the run directory); created",
+      written_path());
     v("prefix", prefix, "file name prefix; files are <prefix><6-digit number>.<format>");
     v("format", format, "file format", one_of({"png", "tiff"}));
   }

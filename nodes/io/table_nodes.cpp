@@ -103,7 +103,7 @@ struct TableSinkParams {
 
   template <class V>
   void visit(V& v) {
-    v("path", path, "table file to write (relative to the run directory)", non_empty());
+    v("path", path, "table file to write (relative to the run directory)", non_empty().written());
   }
 };
 

@@ -90,7 +90,7 @@ struct DatasetSinkParams {
   std::string path = "dataset";
   template <class V>
   void visit(V& v) {
-    v("path", path, "directory to write (relative to the run directory)", non_empty());
+    v("path", path, "directory to write (relative to the run directory)", non_empty().written());
   }
 };
 
@@ -219,14 +219,17 @@ struct LearnParams : LearnConfig {
     v("setup", setup,
       "the run's set-up as key=value entries (tools, models, effect, tilt, observation_deg), "
       "listed in report.md and read by its comparison with the thesis's set-up");
-    v("results", results, "results JSON file (relative to the run directory); empty = none");
+    v("results", results, "results JSON file (relative to the run directory); empty = none",
+      written_path());
     v("report", report,
       "directory for report.md and the pictures (relative to the run directory, '.' = the run "
-      "directory itself); empty = no report");
+      "directory itself); empty = no report",
+      written_path());
     v("title", title, "title of report.md; empty = \"Affordance learning report\"");
     v("models", models,
       "directory for the models trained on every trial, one model directory per preset "
-      "(relative to the run directory); empty = none");
+      "(relative to the run directory); empty = none",
+      written_path());
   }
 
   std::string validate() const {

@@ -82,7 +82,8 @@ struct SomMapParams {
       "cols and lattice; empty = train on the input vectors");
     v("save", save,
       "write the trained map (som.json, prototypes.npy) to this directory (relative to the run "
-      "directory)");
+      "directory)",
+      written_path());
   }
 
   std::string validate() const {
@@ -267,7 +268,8 @@ struct GrnnParams {
       "then the node has no inputs/targets ports");
     v("save", save,
       "write the trained regressor (grnn.json, inputs.npy, targets.npy) to this directory "
-      "(relative to the run directory)");
+      "(relative to the run directory)",
+      written_path());
   }
 
   std::string validate() const {

@@ -63,7 +63,8 @@ struct FuseParams {
       range(0.001, 0.499));
     v("save", save,
       "write the map at the end as an OctoMap binary tree (.bt, for octovis), relative to the "
-      "run directory; empty: none");
+      "run directory; empty: none",
+      written_path());
     v("per_group", per_group,
       "start a new map whenever the frame's group changes (timestamp / 16, CameraView's rule: "
       "the frames of one scene or tool-pose); `save` then holds the last group's map");

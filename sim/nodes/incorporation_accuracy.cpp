@@ -207,10 +207,12 @@ struct AccuracyParams {
   std::string pictures = "pictures";
   template <class V>
   void visit(V& v) {
-    v("json", json, "accuracy.json path (relative to the run directory)", non_empty());
-    v("table", table, "Markdown table path (relative to the run directory); empty = none");
+    v("json", json, "accuracy.json path (relative to the run directory)", non_empty().written());
+    v("table", table, "Markdown table path (relative to the run directory); empty = none",
+      written_path());
     v("pictures", pictures,
-      "directory of the per-tool-pose pictures (relative to the run directory); empty = none");
+      "directory of the per-tool-pose pictures (relative to the run directory); empty = none",
+      written_path());
   }
 };
 

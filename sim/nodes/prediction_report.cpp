@@ -35,10 +35,12 @@ struct ReportParams {
   std::string pictures = "pictures";
   template <class V>
   void visit(V& v) {
-    v("json", json, "prediction.json path (relative to the run directory)", non_empty());
-    v("table", table, "Markdown report path (relative to the run directory); empty = none");
+    v("json", json, "prediction.json path (relative to the run directory)", non_empty().written());
+    v("table", table, "Markdown report path (relative to the run directory); empty = none",
+      written_path());
     v("pictures", pictures,
-      "directory of one picture per tool-pose (relative to the run directory); empty = none");
+      "directory of one picture per tool-pose (relative to the run directory); empty = none",
+      written_path());
   }
 };
 

@@ -238,11 +238,13 @@ struct ReportParams {
   std::string confusion = "confusion";
   template <class V>
   void visit(V& v) {
-    v("json", json, "recognition.json path (relative to the run directory)", non_empty());
-    v("table", table, "Markdown report path (relative to the run directory); empty = none");
+    v("json", json, "recognition.json path (relative to the run directory)", non_empty().written());
+    v("table", table, "Markdown report path (relative to the run directory); empty = none",
+      written_path());
     v("confusion", confusion,
       "directory of the confusion matrices: families.csv and one <family>.csv per family "
-      "(relative to the run directory); empty = none");
+      "(relative to the run directory); empty = none",
+      written_path());
   }
 };
 

@@ -428,10 +428,12 @@ struct CleaningReportParams {
   template <class V>
   void visit(V& v) {
     v("json", json, "results file in the run directory (no timings: the same seed, the same bytes)",
-      non_empty());
-    v("table", table, "Markdown report in the run directory", non_empty());
-    v("timings", timings, "episode times per policy, seconds (median, total)", non_empty());
-    v("pictures", pictures, "directory of top views of the first episodes (\"\" = none)");
+      non_empty().written());
+    v("table", table, "Markdown report in the run directory", non_empty().written());
+    v("timings", timings, "episode times per policy, seconds (median, total)",
+      non_empty().written());
+    v("pictures", pictures, "directory of top views of the first episodes (\"\" = none)",
+      written_path());
     v("pictured_episodes", pictured_episodes, "episodes pictured per policy", range(0, 1000));
   }
 };

@@ -130,8 +130,8 @@ struct SceneReportParams {
   void visit(V& v) {
     v("match_m", match_m, "a found object within this distance of a true one is that object",
       range(0.001, 1.0));
-    v("json", json, "summary file in the run directory", non_empty());
-    v("table", table, "Markdown table in the run directory (\"\" = none)");
+    v("json", json, "summary file in the run directory", non_empty().written());
+    v("table", table, "Markdown table in the run directory (\"\" = none)", written_path());
   }
 };
 

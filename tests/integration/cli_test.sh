@@ -92,6 +92,39 @@ code=$(exit_code "$AF" run tests/data/graphs/invalid-cycle.yaml --out "$TMP/run-
 check "run of an invalid graph exits 1" test "$code" = 1
 check "run of an invalid graph wrote nothing" test ! -e "$TMP/run-invalid"
 
+# Written paths stay in the run directory: leaving it is an error before anything runs, unless
+# the run allows the directory; a symlink out of the run directory is refused when the node opens.
+out_dir="$TMP/outside"
+mkdir -p "$out_dir"
+escape="{type: csv_sink, params: {path: ESCAPE}}"
+cat >"$TMP/escape.yaml" <<YAML
+nodes:
+  count: {type: counter, params: {count: 3}}
+  table: ${escape/ESCAPE/../outside/counts.csv}
+edges:
+  - {from: count.record, to: table.record}
+YAML
+code=$(exit_code "$AF" run "$TMP/escape.yaml" --out "$TMP/run-escape" --quiet)
+check "a write out of the run directory exits 1 (got $code)" test "$code" = 1
+check "... naming the node, the parameter and the path" grep -qF \
+  "error: node 'table': parameter 'path': '../outside/counts.csv' leads outside the run directory" "$TMP/err"
+check "... and nothing was written" test ! -e "$out_dir/counts.csv" -a ! -e "$TMP/run-escape"
+code=$(exit_code "$AF" run "$TMP/escape.yaml" --out "$TMP/run-escape" --quiet --allow-write "$out_dir")
+check "--allow-write DIR allows it (got $code)" test "$code" = 0
+check "... and the file is written there" test -s "$out_dir/counts.csv"
+sed "s|../outside/counts.csv|$out_dir/abs.csv|" "$TMP/escape.yaml" >"$TMP/absolute.yaml"
+check "an absolute path is refused" test "$(exit_code "$AF" run "$TMP/absolute.yaml" --out "$TMP/run-abs" --quiet)" = 1
+check "validate refuses it too" test "$(exit_code "$AF" validate "$TMP/absolute.yaml")" = 1
+check "validate --allow-write allows it" \
+  test "$(exit_code "$AF" validate "$TMP/absolute.yaml" --allow-write "$out_dir")" = 0
+mkdir -p "$TMP/run-link"
+ln -s "$out_dir" "$TMP/run-link/link"
+sed "s|../outside/counts.csv|link/linked.csv|" "$TMP/escape.yaml" >"$TMP/linked.yaml"
+code=$(exit_code "$AF" run "$TMP/linked.yaml" --out "$TMP/run-link" --quiet)
+check "a symlink out of the run directory exits 1 (got $code)" test "$code" = 1
+check "... saying so" grep -q "node 'table' (csv_sink) failed to open: 'link/linked.csv' leads outside the run directory through a symlink" "$TMP/err"
+check "... and nothing was written through it" test ! -e "$out_dir/linked.csv"
+
 # SIGINT ends an endless streaming graph cleanly.
 "$AF" run graphs/examples/ticker.yaml --set count=0 --out "$TMP/run-sigint" >"$TMP/sig.out" 2>"$TMP/sig.err" &
 pid=$!

@@ -128,7 +128,7 @@ check "recover refuses to overwrite its input" test "$(exit_code "$AF" bag recov
 # --- a full disk (4 MiB tmpfs; needs root) ------------------------------------------------------
 mkdir -p "$TMP/small"
 if [ "$(id -u)" = 0 ] && mount -t tmpfs -o size=4m tmpfs "$TMP/small" 2>/dev/null; then
-  code=$(exit_code "$AF" run graphs/examples/record_views.yaml --out "$TMP/full-run" --quiet \
+  code=$(exit_code "$AF" run graphs/examples/record_views.yaml --out "$TMP/full-run" --quiet --allow-write "$TMP/small" \
     --set "recording=$TMP/small/views.mcap")
   check "a full disk fails the run (got $code)" test "$code" = 1
   check "a full disk is reported with file and offset" grep -q "small/views.mcap: offset [0-9]*: cannot write a chunk .*(disk full)" "$TMP/err"

@@ -27,6 +27,15 @@ bool check_registry_or_report() {
   return problems.empty();
 }
 
+bool writes_stay_inside(const Graph& graph, const std::string& file, const std::string& run_dir,
+                        const std::vector<std::string>& allowed) {
+  auto outside = check_write_paths(graph, run_dir, allowed);
+  if (outside.empty()) return true;
+  std::cerr << format_diagnostics(outside);
+  std::cerr << file << ": " << outside.size() << " error(s); nothing was run\n";
+  return false;
+}
+
 void add_validate_command(CLI::App& app, int* exit_code) {
   auto* cmd = app.add_subcommand("validate", "check graph files without running them");
   auto files = std::make_shared<std::vector<std::string>>();
@@ -35,6 +44,10 @@ void add_validate_command(CLI::App& app, int* exit_code) {
   cmd->add_option("graphs", *files, "graph files (YAML)")->required();
   cmd->add_option("--set", *sets, "override: param=value or node.param=value");
   cmd->add_flag("--json", *json, "print machine-readable diagnostics");
+  auto allowed = std::make_shared<std::vector<std::string>>();
+  cmd->add_option("--allow-write", *allowed,
+                  "a directory outside the run directory that nodes may write to (repeatable), "
+                  "as for 'affordflow run'");
   cmd->callback([=]() {
     if (!check_registry_or_report()) {
       *exit_code = 3;
@@ -49,6 +62,14 @@ void add_validate_command(CLI::App& app, int* exit_code) {
     nlohmann::json report = nlohmann::json::array();
     for (const auto& f : *files) {
       LoadResult r = load_graph_file(f, overrides);
+      if (r.ok()) {
+        // As `affordflow run` would check it in its default run directory (runs/NAME-DATE).
+        auto outside = check_write_paths(*r.graph, "runs/" + r.graph->name, *allowed);
+        if (!outside.empty()) {
+          r.diagnostics = std::move(outside);
+          r.graph.reset();
+        }
+      }
       all_ok = all_ok && r.ok();
       if (*json) {
         report.push_back({{"file", f},

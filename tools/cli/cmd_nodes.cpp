@@ -61,6 +61,7 @@ nlohmann::json node_json(const NodeTypeInfo& info) {
     if (!p.constraint.one_of.empty()) pj["one_of"] = p.constraint.one_of;
     if (p.constraint.min_size) pj["min_size"] = *p.constraint.min_size;
     if (p.constraint.max_size) pj["max_size"] = *p.constraint.max_size;
+    if (p.constraint.written_path) pj["written_path"] = true;
     j["params"].push_back(pj);
   }
   return j;
@@ -87,6 +88,7 @@ std::string constraint_text(const ParamInfo& p) {
   bool required =
       p.kind == ParamKind::kString && c.min_size && std::get<std::string>(p.default_value).empty();
   if (required) s += (s.empty() ? "" : ", ") + std::string("required");
+  if (c.written_path) s += (s.empty() ? "" : ", ") + std::string("written, in the run directory");
   return s;
 }
 

@@ -67,7 +67,7 @@ void add_replay_command(CLI::App& app, int* exit_code) {
     double rate = 0;
     bool fast = false, quiet = false;
     int threads = 0;
-    std::vector<std::string> maps, sets;
+    std::vector<std::string> maps, sets, allowed;
   };
   auto o = std::make_shared<Opts>();
   cmd->add_option("file", o->file, "MCAP recording")->required();
@@ -86,6 +86,8 @@ void add_replay_command(CLI::App& app, int* exit_code) {
   cmd->add_option("--threads", o->threads, "worker threads (default: the number of cores)")
       ->check(CLI::Range(0, 256));
   cmd->add_flag("--quiet", o->quiet, "no summary table");
+  cmd->add_option("--allow-write", o->allowed,
+                  "a directory outside the run directory that nodes may write to (repeatable)");
   cmd->callback([=]() {
     if (!check_registry_or_report()) {
       *exit_code = 3;
@@ -211,6 +213,10 @@ void add_replay_command(CLI::App& app, int* exit_code) {
       for (int i = 2; fs::exists(run_dir); ++i)
         run_dir = "runs/replay-" + graph.name + "-" + stamp + "-" + std::to_string(i);
     }
+    if (!writes_stay_inside(graph, o->graph, run_dir, o->allowed)) {
+      *exit_code = 1;
+      return;
+    }
     fs::create_directories(run_dir, ec);
     std::ofstream(fs::path(run_dir) / "graph.resolved.yaml") << graph_to_yaml(graph);
     if (ec || !fs::exists(fs::path(run_dir) / "graph.resolved.yaml")) {
@@ -221,6 +227,7 @@ void add_replay_command(CLI::App& app, int* exit_code) {
     RunOptions options;
     options.threads = o->threads;
     options.run_dir = run_dir;
+    options.allowed_write_dirs = o->allowed;
     options.stop_requests = install_stop_signals();
     RunSummary summary = run_graph(graph, options);
     std::ofstream(fs::path(run_dir) / "summary.json") << summary.to_json() << "\n";

@@ -63,12 +63,18 @@ void add_run_command(CLI::App& app, int* exit_code) {
   cmd->add_option("--threads", *threads, "worker threads (default: the number of cores)")
       ->check(CLI::Range(0, 256));
   cmd->add_flag("--quiet", *quiet, "no progress output and no summary table");
+  auto allowed = std::make_shared<std::vector<std::string>>();
+  cmd->add_option("--allow-write", *allowed,
+                  "a directory outside the run directory that nodes may write to (repeatable); "
+                  "without it, a written path that leaves the run directory is an error");
   auto dds_profile = std::make_shared<std::string>();
   auto dds_domain = std::make_shared<int>(-1);
   cmd->add_option("--dds-profile", *dds_profile,
                   "participant profile of the graph's DDS nodes that set none: local (default: "
                   "shared memory + UDP on 127.0.0.1 only), network (discovery on every "
-                  "interface, for several machines) or a Fast DDS XML profiles file");
+                  "interface, for several machines), secure (network with DDS Security: "
+                  "AFFORDFLOW_DDS_SECURITY_DIR, AFFORDFLOW_DDS_IDENTITY) or a Fast DDS XML "
+                  "profiles file");
   cmd->add_option("--dds-domain", *dds_domain,
                   "DDS domain id of the graph's DDS nodes that set none (default 0)")
       ->check(CLI::Range(0, 232));
@@ -85,11 +91,11 @@ void add_run_command(CLI::App& app, int* exit_code) {
     // The DDS nodes resolve their participant from these when their own parameters are unset.
     if (!dds_profile->empty()) {
       std::string profile = *dds_profile;
-      if (profile != "local" && profile != "network") {
+      if (profile != "local" && profile != "network" && profile != "secure") {
         std::error_code fec;
         if (!fs::is_regular_file(profile, fec)) {
           std::cerr << "error: --dds-profile: '" << profile
-                    << "' is neither local, network nor an XML profiles file\n";
+                    << "' is neither local, network, secure nor an XML profiles file\n";
           *exit_code = 2;
           return;
         }
@@ -146,6 +152,10 @@ void add_run_command(CLI::App& app, int* exit_code) {
       part = graph;
     }
     std::string run_dir = out->empty() ? default_run_dir(graph.name) : *out;
+    if (!writes_stay_inside(part, *file, run_dir, *allowed)) {
+      *exit_code = 1;
+      return;
+    }
     std::error_code ec;
     fs::create_directories(run_dir, ec);
     if (ec) {
@@ -170,6 +180,7 @@ void add_run_command(CLI::App& app, int* exit_code) {
         for (const auto& set : *sets) c.args.insert(c.args.end(), {"--set", set});
         if (*threads > 0) c.args.insert(c.args.end(), {"--threads", std::to_string(*threads)});
         if (*quiet) c.args.push_back("--quiet");
+        for (const auto& dir : *allowed) c.args.insert(c.args.end(), {"--allow-write", dir});
         if (const char* p = std::getenv("AFFORDFLOW_DDS_PROFILE"))
           c.args.insert(c.args.end(), {"--dds-profile", p});
         if (const char* d = std::getenv("AFFORDFLOW_DDS_DOMAIN"))
@@ -193,6 +204,7 @@ void add_run_command(CLI::App& app, int* exit_code) {
     RunOptions options;
     options.threads = *threads;
     options.run_dir = run_dir;
+    options.allowed_write_dirs = *allowed;
     options.stop_requests = stop_requests;
     const bool tty = isatty(STDERR_FILENO) != 0;
     options.progress_period_s = tty ? 0.25 : 5.0;

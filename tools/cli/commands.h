@@ -30,4 +30,9 @@ bool check_registry_or_report();
 /// Parses --set values; prints an error and returns false on a malformed one.
 bool parse_overrides(const std::vector<std::string>& sets, std::vector<Override>& out);
 
+/// check_write_paths for a run of `graph` (from `file`) in `run_dir`: prints the diagnostics and
+/// returns false when a node would write outside it and every --allow-write directory.
+bool writes_stay_inside(const Graph& graph, const std::string& file, const std::string& run_dir,
+                        const std::vector<std::string>& allowed);
+
 }  // namespace affordflow::cli

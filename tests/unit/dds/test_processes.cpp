@@ -341,8 +341,8 @@ edges:
   ScriptResult r = run_script(dir, R"SH(
 S=$(date +%s)
 timeout 60 $CLI run $D/fail.yaml --out $D/run --dds-domain 62 > $D/run.log 2>&1; A=$?
-touch $D/file_not_dir
-timeout 60 $CLI run $D/fail.yaml --out $D/run2 --dds-domain 62 --set sink_dir=$D/file_not_dir \
+mkdir -p $D/run2; touch $D/run2/file_not_dir
+timeout 60 $CLI run $D/fail.yaml --out $D/run2 --dds-domain 62 --set sink_dir=file_not_dir \
     --set clouds=$D/clouds/a_hook.pcd > $D/run2.log 2>&1; B=$?
 echo "codes $A $B seconds $(( $(date +%s) - S ))"
 cat $D/run.log; echo ----; cat $D/run2.log

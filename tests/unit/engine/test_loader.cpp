@@ -56,6 +56,10 @@ TEST(GoldenGraphs, EveryInvalidCaseGivesThePinnedDiagnostics) {
     if (f.filename().string().find("-process") != std::string::npos && !process_transport())
       continue;
     LoadResult r = load_graph_file(f.string());
+    if (r.ok()) {  // as `affordflow validate` checks it: written paths too
+      r.diagnostics = check_write_paths(*r.graph, "runs/" + r.graph->name);
+      r.graph.reset();
+    }
     EXPECT_FALSE(r.ok()) << f;
     EXPECT_FALSE(r.diagnostics.empty()) << f;
     std::string got = format_diagnostics(r.diagnostics);

@@ -97,6 +97,12 @@ LoadResult load_graph_file(const std::string& path, const std::vector<Override>&
 LoadResult load_graph_text(const std::string& text, const std::string& file,
                            const std::vector<Override>& overrides = {});
 
+/// Parameters that name written paths (Constraint::written_path) and lead outside `run_dir` and
+/// every directory of `allowed`, as diagnostics at their nodes (code "write-outside-run").
+/// Lexical: NodeEnvironment::write_path checks symlinks when the node opens.
+std::vector<Diagnostic> check_write_paths(const Graph& graph, const std::string& run_dir,
+                                          const std::vector<std::string>& allowed = {});
+
 /// The resolved graph as YAML (loadable again).
 std::string graph_to_yaml(const Graph& graph);
 /// Picture sources.

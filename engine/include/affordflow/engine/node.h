@@ -268,11 +268,21 @@ struct NodeEnvironment {
   std::string graph_dir;  ///< directory of the graph file that declared the node
   std::string run_dir;    ///< the run's output directory
   int threads = 1;        ///< the run's worker count: a node that parallelises inside uses this
+  /// Directories outside the run directory that this run may write to (`--allow-write`).
+  std::vector<std::string> allowed_write_dirs;
 
   /// Relative paths a node reads are relative to its graph file; those it writes, to the run dir.
   std::string read_path(const std::string& path) const;
+  /// Throws std::runtime_error when the path leads outside the run directory and every allowed
+  /// directory (absolute, `..`, or through a symlink that exists).
   std::string write_path(const std::string& path) const;
 };
+
+/// Why writing `path` (relative to `run_dir`, or absolute) would leave `run_dir` and every
+/// directory of `allowed`; "" when it stays inside. Lexical unless `follow_symlinks`, which
+/// resolves the symlinks of the part of each path that exists.
+std::string write_path_problem(const std::string& path, const std::string& run_dir,
+                               const std::vector<std::string>& allowed, bool follow_symlinks);
 
 /// What a node sees while it runs. Implemented by the scheduler and by the test harness.
 class ProcessContext {

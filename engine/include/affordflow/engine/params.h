@@ -38,6 +38,17 @@ struct Constraint {
   std::vector<std::string> one_of;
   std::optional<size_t> min_size;  ///< lists: minimum element count; strings: minimum length
   std::optional<size_t> max_size;
+  /// Strings: a path the node writes, relative to the run directory. A value that leads outside
+  /// it (absolute, `..`) is an error at validation unless the run allows that directory
+  /// (check_write_paths); NodeEnvironment::write_path checks it again, symlinks included.
+  bool written_path = false;
+
+  /// The same constraint on a written path (e.g. `non_empty().written()`).
+  Constraint written() const {
+    Constraint c = *this;
+    c.written_path = true;
+    return c;
+  }
 };
 
 inline Constraint range(double lo, double hi) {
@@ -60,6 +71,11 @@ inline Constraint list_size(size_t lo, size_t hi) {
   Constraint c;
   c.min_size = lo;
   c.max_size = hi;
+  return c;
+}
+inline Constraint written_path() {
+  Constraint c;
+  c.written_path = true;
   return c;
 }
 inline Constraint non_empty() {

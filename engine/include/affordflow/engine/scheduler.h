@@ -48,6 +48,8 @@ struct RunSummary {
 struct RunOptions {
   int threads = 0;  ///< 0 = the number of cores
   std::string run_dir = ".";
+  /// Directories outside run_dir that nodes may write to (NodeEnvironment::write_path).
+  std::vector<std::string> allowed_write_dirs;
   /// Polled every 50 ms; when it becomes true the run stops cleanly (sources end, queues drain).
   /// When it reaches 2 (a second request), queued packets are dropped and the run ends at once.
   const std::atomic<int>* stop_requests = nullptr;
