@@ -45,6 +45,7 @@ add_library(affordflow_dds STATIC
   src/edge_qos.cpp
   src/participant.cpp
   src/placement.cpp
+  src/shm_cleanup.cpp
   src/topic_names.cpp
 )
 add_library(affordflow::dds ALIAS affordflow_dds)

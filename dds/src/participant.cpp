@@ -14,10 +14,12 @@
 
 #include <charconv>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <regex>
 #include <sstream>
 
+#include "affordflow/dds/shm_cleanup.h"
 #include "affordflow/dds/topic_names.h"
 
 namespace affordflow::dds {
@@ -194,6 +196,8 @@ std::shared_ptr<Participant> Participant::create(const ParticipantOptions& optio
     *status = s;
     return nullptr;
   }
+  // Every profile may use shared memory: files that killed processes left would pile up.
+  clean_dead_shm_files_once();
   std::shared_ptr<Participant> p(new Participant());
   p->domain_ = domain;
   p->profile_ = profile;

@@ -12,6 +12,10 @@
 #include <cstring>
 #include <iostream>
 
+#ifdef AFFORDFLOW_WITH_DDS
+#include "affordflow/dds/shm_cleanup.h"
+#endif
+
 namespace affordflow::cli {
 
 std::string ChildProcess::status_text() const {
@@ -77,6 +81,10 @@ bool Supervisor::start(std::vector<ChildProcess> children, std::string* error) {
       ::setpgid(0, 0);
       ::prctl(PR_SET_PDEATHSIG, SIGTERM);
       if (::getppid() != parent) ::_exit(125);
+      // Its output goes to the supervisor through pipes: once the supervisor is gone, a write
+      // must fail (EPIPE) rather than kill the child before it has closed its participant and
+      // removed its shared-memory files.
+      ::signal(SIGPIPE, SIG_IGN);
       ::dup2(out[1], STDOUT_FILENO);
       ::dup2(err[1], STDERR_FILENO);
       ::execv(argv[0], argv.data());
@@ -208,6 +216,12 @@ void Supervisor::run(std::atomic<int>* stop_requests, std::chrono::milliseconds 
       kill_at_ = std::chrono::steady_clock::time_point::max();
     }
   }
+#ifdef AFFORDFLOW_WITH_DDS
+  // A child killed by a signal could not remove its shared-memory files.
+  bool signalled = false;
+  for (const auto& c : children_) signalled = signalled || c.signal != 0;
+  if (signalled) dds::clean_dead_shm_files();
+#endif
 }
 
 }  // namespace affordflow::cli

@@ -44,7 +44,7 @@ ros2_subscriber(ros2_marker_subscriber ${ros2_marker_dir}
 target_include_directories(ros2_marker_subscriber SYSTEM PRIVATE
                            ${ros2_marker_dir}/visualization_msgs/msg)
 
-add_executable(dds_tests test_codecs.cpp test_pubsub.cpp test_processes.cpp)
+add_executable(dds_tests test_codecs.cpp test_pubsub.cpp test_processes.cpp test_shm_cleanup.cpp)
 if(TARGET affordflow_sim_service)
   target_sources(dds_tests PRIVATE test_sim_service.cpp)
   target_link_libraries(dds_tests PRIVATE affordflow::sim_service)

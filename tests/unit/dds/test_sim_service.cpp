@@ -497,6 +497,56 @@ cat $D/dds.log $D/serve.log
   if (code == 0 && !HasFailure()) fs::remove_all(dir);
 }
 
+/// `sim serve --workers 2` SIGKILLed: its workers end with it (they are told by the kernel,
+/// PR_SET_PDEATHSIG), stop cleanly and leave none of their shared-memory files in /dev/shm.
+/// Their files are the Fast DDS lock files they hold (/proc/locks: pid and inode) and the
+/// segments and ports beside them.
+TEST(SimServiceProcesses, WorkersEndWithTheirKilledSupervisorAndLeaveNoSharedMemory) {
+  if (!fs::exists(AFFORDFLOW_CLI)) GTEST_SKIP() << "the affordflow CLI is not built";
+  if (!fs::exists("/proc/locks") || !fs::is_directory("/dev/shm"))
+    GTEST_SKIP() << "needs /proc/locks and /dev/shm";
+  const std::string d = fresh_dir("pdeath_");
+  auto [code, out] = run_script(d, R"SH(
+$CLI sim serve --domain 69 --workers 2 --name k > $D/serve.log 2>&1 &
+S=$!
+for i in $(seq 1 200); do [ "$(grep -c 'on DDS domain' $D/serve.log)" -ge 2 ] && break; sleep 0.05; done
+sleep 0.5
+W=$(pgrep -P $S | tr '\n' ' ')
+echo "workers: $(echo $W | wc -w)"
+FILES=""
+for w in $W; do
+  for inode in $(awk -v p=$w '$5 == p { n = split($6, a, ":"); print a[n] }' /proc/locks | sort -u); do
+    FILES="$FILES $(find /dev/shm -maxdepth 1 -inum $inode -name 'fastrtps_*' 2>/dev/null)"
+  done
+done
+echo "lock files held: $(echo $FILES | wc -w)"
+kill -9 $S
+wait $S 2>/dev/null
+alive=1
+for i in $(seq 1 100); do
+  alive=0
+  for w in $W; do kill -0 $w 2>/dev/null && alive=1; done
+  [ $alive = 0 ] && break
+  sleep 0.05
+done
+echo "workers alive 5 s after the kill: $alive"
+left=0
+for f in $FILES; do
+  for g in "$f" "${f%_?l}"; do [ -e "$g" ] && { left=$((left + 1)); echo "left: $g"; }; done
+done
+echo "shared-memory files left: $left"
+cat $D/serve.log
+)SH");
+  EXPECT_EQ(code, 0) << out;
+  EXPECT_NE(out.find("workers: 2\n"), std::string::npos) << out;
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(out, m, std::regex(R"(lock files held: (\d+))"))) << out;
+  EXPECT_GE(std::stoi(m[1]), 2) << "each worker holds at least its segment's lock\n" << out;
+  EXPECT_NE(out.find("workers alive 5 s after the kill: 0"), std::string::npos) << out;
+  EXPECT_NE(out.find("shared-memory files left: 0"), std::string::npos) << out;
+  if (code == 0 && !HasFailure()) fs::remove_all(d);
+}
+
 /// A tool loaded from a file under a built-in tool's name: a server that knows only the built-in
 /// one refuses the requests (instead of simulating another tool), and `--tools` fixes it.
 TEST(SimServiceProcesses, ServersCheckTheClientsToolAndLoadToolFiles) {
