@@ -77,11 +77,14 @@ TEST(Determinism, SameSeedSameBitsInAnyThread) {
 TEST(Determinism, AToolFromAMeshFileActsTheSameInAnyThread) {
   // A mesh tool collides as a triangle mesh; Debian's ODE crashed when two simulations collided
   // meshes at once (multi_model with the thesis's tools), so this runs 8 at once.
-  const std::filesystem::path file = std::filesystem::temp_directory_path() /
-                                     ("affordflow_mesh_" + std::to_string(::getpid()) + ".obj");
+  // Its own directory: the OBJ exporter writes a .mtl beside the .obj.
+  const std::filesystem::path dir =
+      std::filesystem::temp_directory_path() / ("affordflow_mesh_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  const std::filesystem::path file = dir / "rake3.obj";
   export_tool(make_tool("rake", 3), file.string());
   const ToolModel t = load_tool_file(file.string());
-  std::filesystem::remove(file);
+  std::filesystem::remove_all(dir);
   ASSERT_FALSE(t.mesh.triangles.empty());
   const ActionResult a = drag(t, {0, 0}, 270, 7);
   EXPECT_TRUE(a.touched);
