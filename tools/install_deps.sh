@@ -19,6 +19,9 @@ packages=(
   # tests and benchmarks; Node.js for the @mcap/core cross-check (tests/mcap_js); NumPy for the
   # model-file check (tests/unit/learning/model_numpy_test.py reads saved models as a user would)
   libgtest-dev libgmock-dev libbenchmark-dev nodejs python3-numpy
+  # the secure DDS profile's lab certificates (tools/dds_security/make_lab_pki.sh); the tests'
+  # simulated hosts (network namespaces: ip, unshare)
+  openssl iproute2 util-linux
 )
 
 missing=()

@@ -66,6 +66,46 @@ Status xml_profile_name(const std::string& spec, std::string* file, std::string*
   return Status::Error("DDS profile file '" + *file + "' has no <participant profile_name=...>");
 }
 
+// The `secure` profile's files: AFFORDFLOW_DDS_SECURITY_DIR as tools/dds_security/make_lab_pki.sh
+// writes it, and this participant's identity AFFORDFLOW_DDS_IDENTITY (NAME_cert.pem, NAME_key.pem).
+Status add_security(fdds::DomainParticipantQos* qos) {
+  namespace fs = std::filesystem;
+  const char* dir_env = std::getenv("AFFORDFLOW_DDS_SECURITY_DIR");
+  const char* who_env = std::getenv("AFFORDFLOW_DDS_IDENTITY");
+  if (!dir_env || !*dir_env)
+    return Status::Error(
+        "DDS profile 'secure' needs AFFORDFLOW_DDS_SECURITY_DIR (a directory made by "
+        "tools/dds_security/make_lab_pki.sh)");
+  if (!who_env || !*who_env)
+    return Status::Error(
+        "DDS profile 'secure' needs AFFORDFLOW_DDS_IDENTITY (the participant's identity: NAME "
+        "of NAME_cert.pem and NAME_key.pem in " +
+        std::string(dir_env) + ")");
+  std::error_code ec;
+  const fs::path dir = fs::absolute(dir_env, ec);
+  const std::string who = who_env;
+  const std::vector<std::pair<const char*, std::string>> files = {
+      {"dds.sec.auth.builtin.PKI-DH.identity_ca", "identity_ca_cert.pem"},
+      {"dds.sec.auth.builtin.PKI-DH.identity_certificate", who + "_cert.pem"},
+      {"dds.sec.auth.builtin.PKI-DH.private_key", who + "_key.pem"},
+      {"dds.sec.access.builtin.Access-Permissions.permissions_ca", "permissions_ca_cert.pem"},
+      {"dds.sec.access.builtin.Access-Permissions.governance", "governance.p7s"},
+      {"dds.sec.access.builtin.Access-Permissions.permissions", "permissions.p7s"}};
+  auto& props = qos->properties().properties();
+  props.emplace_back("dds.sec.auth.plugin", "builtin.PKI-DH");
+  props.emplace_back("dds.sec.access.plugin", "builtin.Access-Permissions");
+  props.emplace_back("dds.sec.crypto.plugin", "builtin.AES-GCM-GMAC");
+  for (const auto& [property, name] : files) {
+    const fs::path file = dir / name;
+    if (!fs::is_regular_file(file, ec))
+      return Status::Error("DDS profile 'secure': " + file.string() + " is missing (identity '" +
+                           who + "', AFFORDFLOW_DDS_SECURITY_DIR=" + dir_env + ")");
+    // Fast DDS takes file:// URIs; an absolute path makes file:///...
+    props.emplace_back(property, "file://" + file.string());
+  }
+  return Status::Ok();
+}
+
 }  // namespace
 
 Status resolve_domain(int requested, int* domain) {
@@ -127,6 +167,11 @@ Status participant_qos(const std::string& profile, fdds::DomainParticipantQos* q
     *qos = fdds::PARTICIPANT_QOS_DEFAULT;
     qos->name("affordflow/" + std::to_string(::getpid()));
     return Status::Ok();
+  }
+  if (profile == "secure") {
+    *qos = fdds::PARTICIPANT_QOS_DEFAULT;
+    qos->name("affordflow/" + std::to_string(::getpid()));
+    return add_security(qos);
   }
   std::string file, name;
   Status s = xml_profile_name(profile, &file, &name);
@@ -205,8 +250,15 @@ std::shared_ptr<Participant> Participant::create(const ParticipantOptions& optio
   p->participant_ = fdds::DomainParticipantFactory::get_instance()->create_participant(
       static_cast<fdds::DomainId_t>(domain), qos, p->listener_.get(), fdds::StatusMask::none());
   if (!p->participant_) {
-    *status = Status::Error("cannot create a DDS participant on domain " + std::to_string(domain) +
-                            " with profile '" + profile + "'");
+    std::string why = "cannot create a DDS participant on domain " + std::to_string(domain) +
+                      " with profile '" + profile + "'";
+    if (profile == "secure")
+      why +=
+          ": Fast DDS refused its security setup (a certificate not signed by the identity "
+          "CA, a key that is not the certificate's, a document not signed by the permissions "
+          "CA, or no grant for the identity's subject in permissions.p7s; its log above says "
+          "which)";
+    *status = Status::Error(why);
     return nullptr;
   }
   p->publisher_ = p->participant_->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);

@@ -72,7 +72,7 @@ void add_record_command(CLI::App& app, int* exit_code) {
                   "within --wait");
   cmd->add_option("--domain", o->domain, "DDS domain id (default: AFFORDFLOW_DDS_DOMAIN or 0)")
       ->check(CLI::Range(-1, 232));
-  cmd->add_option("--dds-profile", o->profile, "local (default), network, or an XML file");
+  cmd->add_option("--dds-profile", o->profile, "local (default), network, secure, or an XML file");
   cmd->add_option("--duration", o->duration, "stop after this many seconds (0: until SIGINT)");
   cmd->add_option("--count", o->count, "stop after this many messages in total (0: no limit)");
   cmd->add_option("--wait", o->wait, "seconds to wait for the publishers of the topics")

@@ -299,7 +299,8 @@ void add_sim_command(CLI::App& app, int* exit_code) {
     cmd->add_option("--domain", a->domain, "DDS domain id (default AFFORDFLOW_DDS_DOMAIN or 0)")
         ->check(CLI::Range(0, 232));
     cmd->add_option("--dds-profile", a->profile,
-                    "local (default: this machine only), network, or a Fast DDS XML file");
+                    "local (default: this machine only), network, secure (network with DDS "
+                    "Security), or a Fast DDS XML file");
     cmd->add_option("--name", a->name, "server name (default hostname:pid; workers add /k)");
     cmd->add_option("--tools", a->tools,
                     "tool files or directories the server knows besides the built-in tools "

@@ -43,7 +43,8 @@ void add_common(CLI::App* cmd, CommonOptions* o) {
   cmd->add_option("--domain", o->domain, "DDS domain id (default: AFFORDFLOW_DDS_DOMAIN or 0)")
       ->check(CLI::Range(-1, 232));
   cmd->add_option("--dds-profile", o->profile,
-                  "local (default: this machine only), network, or a Fast DDS XML profiles file");
+                  "local (default: this machine only), network, secure (network with DDS "
+                  "Security), or a Fast DDS XML profiles file");
 }
 
 std::shared_ptr<ad::Participant> open_participant(const CommonOptions& o) {

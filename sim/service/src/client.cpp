@@ -339,7 +339,15 @@ std::unique_ptr<SimClient> SimClient::create(const sim::RemoteOptions& options, 
   impl->status = p.subscriber()->create_datareader(st_topic, sq, &impl->status_listener,
                                                    fdds::StatusMask::data_available());
   if (!impl->requests || !impl->results || !impl->status) {
-    *status = Status::Error("cannot create the simulator client's DDS endpoints");
+    std::string which = !impl->requests  ? std::string("the writer of ") + kSimRequestTopic
+                        : !impl->results ? std::string("the reader of ") + kSimResultTopic
+                                         : std::string("the reader of ") + kSimStatusTopic;
+    std::string why = "cannot create the simulator client's DDS endpoints (" + which + ")";
+    if (p.profile() == "secure")
+      why +=
+          ": with the secure profile, the identity's permissions may not allow it (Fast DDS's "
+          "log above names the topic)";
+    *status = Status::Error(why);
     return nullptr;
   }
   Impl* raw = impl.get();

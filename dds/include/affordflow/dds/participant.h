@@ -6,6 +6,9 @@
 //            any other interface).
 //   network  Fast DDS's defaults (UDPv4 on every interface, multicast discovery, SHM): for
 //            graphs split over machines.
+//   secure   network with DDS Security (Fast DDS's PKI-DH authentication, permissions and
+//            AES-GCM-GMAC encryption): the files of AFFORDFLOW_DDS_SECURITY_DIR (made by
+//            tools/dds_security/make_lab_pki.sh) for identity AFFORDFLOW_DDS_IDENTITY.
 //   FILE.xml a Fast DDS XML profiles file: its default participant profile is used (e.g. a
 //            discovery-server client setup).
 // The profile comes from the node's `profile` parameter, else AFFORDFLOW_DDS_PROFILE, else
