@@ -76,11 +76,23 @@ if(TARGET affordflow_sim AND TARGET affordflow_scene_algorithms)
   add_subdirectory(unit/scene)  # its test scenes are rendered by the simulator's camera
 endif()
 
-# The thesis's main experiment end to end (about a minute): the README's first command.
+# The thesis's main experiment end to end (the README's first command, about 3 minutes), then
+# what its model drives and the other architectures, as separate tests: CTest runs them beside
+# the rest instead of one after the other. perceive and table_cleaning use the main run's model
+# (a fixture); COST makes CTest start the long ones first.
 if(TARGET affordflow_learning_nodes AND TARGET affordflow_feature_nodes AND TARGET affordflow_sim_nodes)
-  add_test(NAME main_experiment
-           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/main_experiment_test.sh
-                   $<TARGET_FILE:affordflow>
-           WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
-  set_tests_properties(main_experiment PROPERTIES TIMEOUT 1800)
+  set(main_experiment_work ${CMAKE_BINARY_DIR}/test_work/main_experiment)
+  foreach(part main architectures models perceive table_cleaning)
+    add_test(NAME main_experiment_${part}
+             COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/main_experiment_test.sh
+                     $<TARGET_FILE:affordflow> ${main_experiment_work} ${part}
+             WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+    set_tests_properties(main_experiment_${part} PROPERTIES TIMEOUT 1800)
+  endforeach()
+  set_tests_properties(main_experiment_main PROPERTIES FIXTURES_SETUP main_experiment_model
+                                                       COST 1000)
+  set_tests_properties(main_experiment_models PROPERTIES COST 900)
+  set_tests_properties(main_experiment_architectures PROPERTIES COST 800)
+  set_tests_properties(main_experiment_perceive main_experiment_table_cleaning PROPERTIES
+                       FIXTURES_REQUIRED main_experiment_model COST 700)
 endif()

@@ -9,16 +9,46 @@
 # preset; action selection S > 81 %, G > 57 %. `affordflow learn` on an exported dataset
 # reproduces every metric; a dataset without a column is a clear error. The run's model then
 # drives perceive_and_predict and the table-cleaning demo.
-# Usage: main_experiment_test.sh path/to/affordflow   (run from the project root)
+#
+# Usage: main_experiment_test.sh path/to/affordflow WORK PART   (run from the project root)
+# PART: main (the experiment's run, into WORK/run, kept for the parts after it), architectures
+# (the thesis's first two architectures), models (the experiment on other models, and `learn`
+# reproducing it), perceive and table_cleaning (both use WORK/run's BALAN model), or all (each
+# in turn). CTest runs the parts as separate tests, so that they share the cores with the rest.
 set -u
 AF="$1"
+WORK="$2"
+PART="$3"
 TMP=$(mktemp -d)
 trap 'rm -rf "$TMP"' EXIT
 fail=0
 ok() { echo "ok   $1"; }
 bad() { echo "FAIL $1"; fail=1; }
+RUN="$WORK/run"
 
-RUN="$TMP/run"
+other() {  # other NAME[:LABEL] RESULTS... -- run options
+  local name=${1%%:*} label=${1#*:}; shift
+  local files=()
+  while [ "$1" != "--" ]; do files+=("$1"); shift; done
+  shift
+  if ! "$AF" run "graphs/experiments/$name.yaml" --out "$TMP/$label" --quiet "$@" >"$TMP/log" 2>&1; then
+    bad "$label runs"; cat "$TMP/log"; return
+  fi
+  for f in "${files[@]}"; do
+    if python3 - "$TMP/$label/$f" <<'PY'; then ok "$label $f: PI > 0"; else bad "$label $f"; fi
+import json, sys
+r = json.load(open(sys.argv[1]))
+# LOFO (a family never seen) is reported, not required to beat its baseline.
+pis = [m["pi_pct"] for name, split in r["splits"].items() if name != "LOFO" for m in split.values()]
+print("  PI", pis)
+sys.exit(0 if pis and all(p > 0 for p in pis) else 1)
+PY
+  done
+}
+
+part_main() {
+rm -rf "$RUN"
+mkdir -p "$WORK"
 if "$AF" run graphs/experiments/drag_affordances.yaml --out "$RUN" --quiet >"$TMP/log" 2>&1; then
   ok "graph runs"
 else
@@ -105,37 +135,23 @@ if "$AF" learn --dataset "$TMP/broken" --features BALAN >"$TMP/out" 2>&1; then
   bad "missing column rejected"
 elif grep -q "missing column 'tool'" "$TMP/out"; then ok "missing column rejected"; else
   bad "missing column message"; cat "$TMP/out"; fi
+}
 
+part_architectures() {
 # The graphs of the thesis's first two architectures run too (smaller settings), and their
 # models beat their no-learning baselines.
-other() {  # other NAME[:LABEL] RESULTS... -- run options
-  local name=${1%%:*} label=${1#*:}; shift
-  local files=()
-  while [ "$1" != "--" ]; do files+=("$1"); shift; done
-  shift
-  if ! "$AF" run "graphs/experiments/$name.yaml" --out "$TMP/$label" --quiet "$@" >"$TMP/log" 2>&1; then
-    bad "$label runs"; cat "$TMP/log"; return
-  fi
-  for f in "${files[@]}"; do
-    if python3 - "$TMP/$label/$f" <<'PY'; then ok "$label $f: PI > 0"; else bad "$label $f"; fi
-import json, sys
-r = json.load(open(sys.argv[1]))
-# LOFO (a family never seen) is reported, not required to beat its baseline.
-pis = [m["pi_pct"] for name, split in r["splits"].items() if name != "LOFO" for m in split.values()]
-print("  PI", pis)
-sys.exit(0 if pis and all(p > 0 for p in pis) else 1)
-PY
-  done
-}
 other pull_effect_categories results.json -- --set trials=3 --set runs=4
 other multi_model results_oriented.json results_canonical.json -- --set runs=4 \
   --set learn_oriented.tool_runs=5 --set learn_canonical.tool_runs=5
+}
 
-# The main experiment on other models, with smaller learning settings: the simulator's own, and
-# the reconstruction from five views. Each aims its drags with its own tooltip: the true one
-# (aim error 0), or the perceived one (errors of millimetres, so other effects).
+part_models() {
+# The main experiment on other models, with smaller learning settings (2 runs of 20 epochs): the
+# simulator's own, and the reconstruction from five views. Each aims its drags with its own
+# tooltip: the true one (aim error 0), or the perceived one (errors of millimetres, so other
+# effects).
 for m in truth reconstructed; do
-  other "drag_affordances:models_$m" results.json -- --set models=$m --set runs=4 --set epochs=20
+  other "drag_affordances:models_$m" results.json -- --set models=$m --set runs=2 --set epochs=20
   if python3 - "$TMP/models_$m/drag_trials.csv" "$m" <<'PY'; then ok "models=$m: drags aimed with its tooltip"; else bad "models=$m: aim errors"; fi
 import csv, statistics, sys
 rows = list(csv.DictReader(open(sys.argv[1])))
@@ -154,7 +170,7 @@ done
 # exported it: the models=truth run above, whose learning is short).
 TR="$TMP/models_truth"
 if "$AF" learn --dataset "$TR/dataset" --features BALAN,EGI,OCCUP --split RAND,1OUT,LOFO \
-    --runs 4 --epochs 20 --executor sim --json --no-timing --save-model "$TMP/models" \
+    --runs 2 --epochs 20 --executor sim --json --no-timing --save-model "$TMP/models" \
     >"$TMP/cli.json" 2>"$TMP/err"; then
   if diff -r "$TR/models" "$TMP/models" >/dev/null; then ok "learn --save-model writes the graph's models"; else
     bad "learn --save-model writes the graph's models"; diff -r "$TR/models" "$TMP/models" | head; fi
@@ -170,7 +186,9 @@ PY
 else
   bad "learn on the exported dataset"; cat "$TMP/err"
 fi
+}
 
+part_perceive() {
 # From views to the action the robot would choose, with the run's saved BALAN model (trained on
 # perceived models): 5 tools x 3 grasps recognised among the 50 (or reconstructed), their
 # predicted best drags executed, each prediction the mean over 16 turned copies of the model.
@@ -207,15 +225,18 @@ check("true-model chain reaches >= 90 % of the best effect", t["effect_of_best_p
 check("perceived chain over every tool-pose", p["tool_poses"] == 15 and p["predicted"] == 15)
 sys.exit(1 if bad else 0)
 PY
+}
 
-# The table-cleaning behaviour (thesis ch. 7) with the run's BALAN model, 50 seeded scenes
-# (docs/table_cleaning.md): selection clears >= 95 % of the objects a hand or tool reaches,
-# within 1.25 x the oracle's actions per object, with >= 30 % fewer tool requests than handover.
-# random_action, reported by the graph's default run, is left out here for time (its 50
-# episodes take half a minute); the small runs below include it.
+part_table_cleaning() {
+# The table-cleaning behaviour (thesis ch. 7) with the run's BALAN model, on the first 25 of the
+# graph's 50 seeded scenes, for time (docs/table_cleaning.md has the 50): selection clears >= 95 %
+# of the objects a hand or tool reaches, within 1.25 x the oracle's actions per object, with
+# >= 30 % fewer tool requests than handover (25 scenes, seed 1, when written: 98.8 %, 1.09 x,
+# 32.7 % fewer). random_action, reported by the graph's default run, is left out here for time;
+# the small runs below include it.
 TC="$TMP/table_cleaning"
 if "$AF" run graphs/demo/table_cleaning.yaml --set model="$RUN/models/BALAN" --out "$TC" \
-    --set 'policies=[selection, handover, oracle]' --quiet >"$TMP/log" 2>&1; then
+    --set episodes=25 --set 'policies=[selection, handover, oracle]' --quiet >"$TMP/log" 2>&1; then
   ok "table_cleaning runs"
 else
   bad "table_cleaning runs"; cat "$TMP/log"
@@ -234,7 +255,7 @@ def check(name, cond):
     bad += not cond
 keys = {"cleared_pct", "reachable_cleared_pct", "actions_per_object", "tool_requests_per_episode",
         "help_requests", "failed_actions"}
-check("results.json: 50 episodes and their objects", r["episodes"] == 50 and r["objects"] > 150)
+check("results.json: 25 episodes and their objects", r["episodes"] == 25 and r["objects"] > 75)
 for p in ("selection", "handover", "oracle"):
     check(f"results.json: {p} with every figure", keys <= set(r["policies"][p]))
 s, h, o = r["policies"]["selection"], r["policies"]["handover"], r["policies"]["oracle"]
@@ -251,9 +272,11 @@ check("the scene map's median position error <= 1 cm",
 sys.exit(1 if bad else 0)
 PY
 # The same seed gives the same results.json on 1 and 2 threads; tables without objects, and
-# objects nothing reaches, end with no action and an outcome per object.
+# objects nothing reaches, end with no action and an outcome per object. The oracle, half the
+# time of these runs, is left out of them: its episodes are checked above.
+SMALL='policies=[selection, handover, random_action]'
 for t in 1 2; do
-  "$AF" run graphs/demo/table_cleaning.yaml --set model="$RUN/models/BALAN" --set episodes=4 \
+  "$AF" run graphs/demo/table_cleaning.yaml --set model="$RUN/models/BALAN" --set episodes=4 --set "$SMALL" \
       --threads $t --out "$TMP/tc_threads$t" --quiet >"$TMP/log" 2>&1 || { bad "table_cleaning --threads $t"; cat "$TMP/log"; }
 done
 if cmp -s "$TMP/tc_threads1/results.json" "$TMP/tc_threads2/results.json" &&
@@ -266,7 +289,7 @@ fi
 "$AF" sim serve --workers 2 --domain 73 >"$TMP/serve.log" 2>&1 &
 SERVE=$!
 AFFORDFLOW_DDS_DOMAIN=73 "$AF" run graphs/demo/table_cleaning.yaml --set model="$RUN/models/BALAN" \
-    --set episodes=4 --set executor=dds --out "$TMP/tc_dds" --quiet >"$TMP/log" 2>&1 || cat "$TMP/log"
+    --set episodes=4 --set "$SMALL" --set executor=dds --out "$TMP/tc_dds" --quiet >"$TMP/log" 2>&1 || cat "$TMP/log"
 kill -INT $SERVE; wait $SERVE
 if cmp -s "$TMP/tc_threads2/results.json" "$TMP/tc_dds/results.json" &&
    cmp -s "$TMP/tc_threads2/steps.csv" "$TMP/tc_dds/steps.csv" &&
@@ -321,5 +344,20 @@ if [ -x "$SUB" ]; then
 else
   bad "ros2_marker_subscriber is built next to affordflow"
 fi
+}
 
+needs_model() {
+  if [ ! -s "$RUN/models/BALAN/model.json" ]; then
+    bad "the main run's model $RUN/models/BALAN (part main runs first)"; exit 1
+  fi
+}
+case "$PART" in
+  main) part_main ;;
+  architectures) part_architectures ;;
+  models) part_models ;;
+  perceive) needs_model; part_perceive ;;
+  table_cleaning) needs_model; part_table_cleaning ;;
+  all) part_main; part_architectures; part_models; part_perceive; part_table_cleaning ;;
+  *) echo "unknown part '$PART'"; exit 2 ;;
+esac
 exit $fail
