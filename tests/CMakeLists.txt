@@ -51,14 +51,22 @@ if(NOT AFFORDFLOW_SKIP_AREAS)
   set_tests_properties(docs_nodes_up_to_date PROPERTIES TIMEOUT 60)
 endif()
 
-# The `secure` DDS profile between three hosts simulated in network namespaces (needs root; 77 =
-# skipped): authentication, permissions and encryption on the wire.
+# The `secure` DDS profile between three hosts simulated in network namespaces
+# (integration/lib/netns_hosts.sh; needs root; 77 = skipped): authentication, permissions and
+# encryption on the wire.
 if(TARGET affordflow_sim_service AND TARGET affordflow_sim_nodes)
   add_test(NAME dds_security
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/dds_security_test.sh
                    $<TARGET_FILE:affordflow>
            WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
   set_tests_properties(dds_security PROPERTIES TIMEOUT 300 SKIP_RETURN_CODE 77)
+  # The simulator service across three such hosts: network and discovery-server profiles, packet
+  # loss, a killed host and a host cut off during the gather (needs root and nft; 77 = skipped).
+  add_test(NAME many_hosts
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/many_hosts_test.sh
+                   $<TARGET_FILE:affordflow>
+           WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+  set_tests_properties(many_hosts PROPERTIES TIMEOUT 600 SKIP_RETURN_CODE 77)
 endif()
 
 # Per-area test suites: tests/unit/<area>/CMakeLists.txt (the perception tests render views with

@@ -20,8 +20,8 @@ packages=(
   # model-file check (tests/unit/learning/model_numpy_test.py reads saved models as a user would)
   libgtest-dev libgmock-dev libbenchmark-dev nodejs python3-numpy
   # the secure DDS profile's lab certificates (tools/dds_security/make_lab_pki.sh); the tests'
-  # simulated hosts (network namespaces: ip, unshare)
-  openssl iproute2 util-linux
+  # simulated hosts (network namespaces: ip, unshare; packet loss: nft)
+  openssl iproute2 util-linux nftables
 )
 
 missing=()

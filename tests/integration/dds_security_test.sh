@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
-# The `secure` DDS profile across three hosts simulated here: network namespaces joined by a
-# bridge in a fourth (veth pairs, private addresses 10.77.0.1-3 that exist only inside the test),
-# each host with its own /dev/shm, so that every sample crosses the bridge as a packet. A lab's
+# The `secure` DDS profile across three hosts simulated here (tests/integration/lib/netns_hosts.sh:
+# network namespaces joined by a bridge, each with its own /dev/shm, so that every sample crosses
+# the bridge as a packet). A lab's
 # files come from tools/dds_security/make_lab_pki.sh. Checks:
 #  - a gather with the simulator server on host 1 and the experiment on host 3, both
 #    authenticated, gives the in-process gather's records byte for byte;
@@ -17,12 +17,11 @@
 # Usage: dds_security_test.sh PATH/TO/affordflow   (run from the project root)
 set -u
 AF=$(readlink -f "$1")
-if [ "$(id -u)" != 0 ] || ! command -v ip >/dev/null || ! command -v unshare >/dev/null ||
-   ! command -v openssl >/dev/null; then
+. "$(dirname "$0")/lib/netns_hosts.sh"
+if ! netns_hosts_available || ! command -v openssl >/dev/null; then
   echo "SKIP: needs root, ip, unshare and openssl"; exit 77
 fi
 TMP=$(mktemp -d)
-P="afs$$"  # interface and namespace names: at most 15 characters
 pass=0
 fail=0
 check() {  # check NAME COMMAND...: passes when the command succeeds
@@ -31,33 +30,11 @@ check() {  # check NAME COMMAND...: passes when the command succeeds
 }
 cleanup() {
   for pid in $(jobs -p); do kill -9 "$pid" 2>/dev/null; done
-  for n in 1 2 3 sw; do ip netns pids "${P}$n" 2>/dev/null | xargs -r kill -9 2>/dev/null; done
-  for n in 1 2 3 sw; do ip netns del "${P}$n" 2>/dev/null; done
+  netns_hosts_down
   if [ -n "${AFFORDFLOW_KEEP_TMP:-}" ]; then echo "kept $TMP"; else rm -rf "$TMP"; fi
 }
 trap cleanup EXIT
-
-ip netns add "${P}sw" || { echo "SKIP: cannot create network namespaces here"; exit 77; }
-ip -n "${P}sw" link add br0 type bridge
-ip -n "${P}sw" link set br0 up
-for n in 1 2 3; do
-  ip netns add "${P}$n"
-  ip link add "${P}v$n" type veth peer name "${P}p$n"
-  ip link set "${P}v$n" netns "${P}$n"
-  ip link set "${P}p$n" netns "${P}sw"
-  ip -n "${P}sw" link set "${P}p$n" master br0 up
-  ip -n "${P}$n" link set lo up
-  ip -n "${P}$n" addr add "10.77.0.$n/24" dev "${P}v$n"
-  ip -n "${P}$n" link set "${P}v$n" up multicast on
-  ip -n "${P}$n" route add 224.0.0.0/4 dev "${P}v$n"  # discovery's multicast
-done
-# host N COMMAND...: runs COMMAND on host N, in its network namespace with a /dev/shm of its own.
-# Each step execs the next, so that a background host's $! is COMMAND's own pid (signals reach it).
-cat >"$TMP/host.sh" <<SH
-n=\$1; shift
-exec ip netns exec "${P}\$n" unshare -m bash -c 'mount -t tmpfs -o size=256m tmpfs /dev/shm && exec "\$@"' bash "\$@"
-SH
-host() { bash "$TMP/host.sh" "$@"; }
+netns_hosts_up 3 "$TMP" || { echo "SKIP: cannot create network namespaces here"; exit 77; }
 
 LAB="$TMP/lab"
 check "make_lab_pki.sh makes a lab" bash tools/dds_security/make_lab_pki.sh "$LAB" >/dev/null
@@ -79,7 +56,7 @@ check "the in-process gather runs" test -s "$TMP/local/t.csv"
 # capture N IFACE OUT: counts the packets on host N's interface and the ones holding a tool name
 # (raw AF_PACKET socket; stops when OUT.stop exists).
 capture() {
-  bash "$TMP/host.sh" "$1" python3 - "$2" "$3" <<'PY' &
+  bash "$HOST_SH" "$1" python3 - "$2" "$3" <<'PY' &
 import os, socket, sys
 iface, out = sys.argv[1], sys.argv[2]
 s = socket.socket(socket.AF_PACKET, socket.SOCK_RAW, socket.ntohs(3))
@@ -103,10 +80,10 @@ PY
 # on host 1 and the experiment on host 3, captured on host 3.
 gather() {
   local profile=$1 server=$2 client=$3 name=$4
-  bash "$TMP/host.sh" 1 env AFFORDFLOW_DDS_SECURITY_DIR="$LAB" AFFORDFLOW_DDS_IDENTITY="$server" \
+  bash "$HOST_SH" 1 env AFFORDFLOW_DDS_SECURITY_DIR="$LAB" AFFORDFLOW_DDS_IDENTITY="$server" \
     "$AF" sim serve --domain 21 --dds-profile "$profile" --name s1 >"$TMP/$name.serve.log" 2>&1 &
   local serve=$!
-  capture 3 "${P}v3" "$TMP/$name.capture"
+  capture 3 "${NS}v3" "$TMP/$name.capture"
   host 3 env AFFORDFLOW_DDS_SECURITY_DIR="$LAB" AFFORDFLOW_DDS_IDENTITY="$client" \
     "$AF" run "$TMP/g.yaml" --out "$TMP/$name" --set executor=dds --dds-domain 21 \
     --dds-profile "$profile" >"$TMP/$name.log" 2>&1
@@ -133,7 +110,7 @@ check "network (control): the capture sees the tool names in plain text" test "$
 
 # A participant without authentication, and an authenticated one without publish permission,
 # beside a secure server.
-bash "$TMP/host.sh" 1 env AFFORDFLOW_DDS_SECURITY_DIR="$LAB" AFFORDFLOW_DDS_IDENTITY=simulator \
+bash "$HOST_SH" 1 env AFFORDFLOW_DDS_SECURITY_DIR="$LAB" AFFORDFLOW_DDS_IDENTITY=simulator \
   "$AF" sim serve --domain 22 --dds-profile secure --name s1 >"$TMP/guard.serve.log" 2>&1 &
 serve=$!
 sleep 2

@@ -85,8 +85,18 @@ inline bool make_service_topics(Participant& p, ServiceTopics* t, Status* status
   return t->status != nullptr;
 }
 
+// A lost sample is sent again when the writer's next heartbeat brings the reader's NACK. Fast
+// DDS's default period of 3 s stalled every request and result that a lossy network dropped, and
+// heartbeats repaired that late made live servers look silent (20 % of packets dropped: 880 of
+// 1200 drags done in 8 minutes); 50 ms repairs them within a round trip or two.
+inline void repair_soon(fdds::DataWriterQos& q) {
+  q.reliable_writer_qos().times.heartbeatPeriod = eprosima::fastrtps::Duration_t(0, 50'000'000);
+}
+inline void repair_soon(fdds::DataReaderQos&) {}
+
 template <class Qos>
 void work_qos(Qos& q) {
+  repair_soon(q);
   q.reliability().kind = fdds::RELIABLE_RELIABILITY_QOS;
   // Transient-local: an endpoint matched a moment after a sample was written still gets it
   // (a client may hear a server's heartbeat before its request writer matched the server).
@@ -100,6 +110,7 @@ void work_qos(Qos& q) {
 
 template <class Qos>
 void status_qos(Qos& q) {
+  repair_soon(q);
   q.reliability().kind = fdds::RELIABLE_RELIABILITY_QOS;
   q.durability().kind = fdds::VOLATILE_DURABILITY_QOS;
   q.history().kind = fdds::KEEP_LAST_HISTORY_QOS;
