@@ -252,7 +252,8 @@ cat $D/pub.log $D/bad.log
 )");
   EXPECT_EQ(r.status, 0) << r.output;
   EXPECT_NE(r.output.find("codes 0 0 2"), std::string::npos) << r.output;
-  EXPECT_NE(r.output.find("is neither local, network nor an XML profiles file"), std::string::npos)
+  EXPECT_NE(r.output.find("is neither local, network, secure nor an XML profiles file"),
+            std::string::npos)
       << r.output;
   EXPECT_NE(read_file(dir + "/echo.json").find("\"frame\":\"hand\""), std::string::npos)
       << r.output;
@@ -409,6 +410,57 @@ cat $D/int.log; echo ----; cat $D/kill.log
   EXPECT_NE(read_file(dir + "/kill.log").find("error: process 'sink' failed (killed by signal 9"),
             std::string::npos)
       << r.output;
+  if (r.status == 0 && !HasFailure()) fs::remove_all(dir);
+}
+
+/// `affordflow run` SIGKILLed while its graph runs in three processes: the children end with it
+/// (PR_SET_PDEATHSIG) within 5 s, and none of their shared-memory files (the Fast DDS lock files
+/// they held, found through /proc/locks, and the files beside them) is left once the next
+/// participant has started (their ports, which the killed supervisor wrote to, outlive them).
+TEST(ProcessPlacement, ChildrenEndWithTheirKilledSupervisorAndLeaveNoSharedMemory) {
+  const std::string dir = work_dir("orphans");
+  if (!fs::exists(AFFORDFLOW_CLI)) GTEST_SKIP() << "the affordflow CLI is not built";
+  if (!fs::exists("/proc/locks") || !fs::is_directory("/dev/shm"))
+    GTEST_SKIP() << "needs /proc/locks and /dev/shm";
+  write_endless_graph(dir);
+  ScriptResult r = run_script(dir, R"SH(
+$CLI run $D/endless.yaml --out $D/o --dds-domain 65 > $D/run.log 2>&1 &
+P=$!
+for i in $(seq 1 600); do [ -f $D/o/ticks.csv ] && [ $(wc -l < $D/o/ticks.csv) -ge 20 ] && break; sleep 0.1; done
+C=$(pgrep -P $P | tr '\n' ' ')
+echo "children: $(echo $C | wc -w)"
+FILES=""
+for c in $C; do
+  for inode in $(awk -v p=$c '$5 == p { n = split($6, a, ":"); print a[n] }' /proc/locks | sort -u); do
+    FILES="$FILES $(find /dev/shm -maxdepth 1 -inum $inode -name 'fastrtps_*' 2>/dev/null)"
+  done
+done
+echo "lock files held: $(echo $FILES | wc -w)"
+kill -9 $P
+wait $P 2>/dev/null
+alive=1
+for i in $(seq 1 100); do
+  alive=0
+  for c in $C; do kill -0 $c 2>/dev/null && alive=1; done
+  [ $alive = 0 ] && break
+  sleep 0.05
+done
+echo "children alive 5 s after the kill: $alive"
+# What the killed supervisor held itself (and the children's ports it wrote to) goes when the
+# next participant starts, once 2 s old.
+sleep 2.5
+$CLI topics list --domain 65 --wait 0.1 > /dev/null 2>&1
+left=0
+for f in $FILES; do
+  for g in "$f" "${f%_?l}"; do [ -e "$g" ] && { left=$((left + 1)); echo "left: $g"; }; done
+done
+echo "shared-memory files left: $left"
+)SH");
+  EXPECT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("children: 2\n"), std::string::npos) << r.output;
+  EXPECT_EQ(r.output.find("lock files held: 0\n"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("children alive 5 s after the kill: 0"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("shared-memory files left: 0"), std::string::npos) << r.output;
   if (r.status == 0 && !HasFailure()) fs::remove_all(dir);
 }
 
