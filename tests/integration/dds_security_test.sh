@@ -21,20 +21,7 @@ AF=$(readlink -f "$1")
 if ! netns_hosts_available || ! command -v openssl >/dev/null; then
   echo "SKIP: needs root, ip, unshare and openssl"; exit 77
 fi
-TMP=$(mktemp -d)
-pass=0
-fail=0
-check() {  # check NAME COMMAND...: passes when the command succeeds
-  local name="$1"; shift
-  if "$@"; then pass=$((pass + 1)); echo "ok   $name"; else fail=$((fail + 1)); echo "FAIL $name"; fi
-}
-cleanup() {
-  for pid in $(jobs -p); do kill -9 "$pid" 2>/dev/null; done
-  netns_hosts_down
-  if [ -n "${AFFORDFLOW_KEEP_TMP:-}" ]; then echo "kept $TMP"; else rm -rf "$TMP"; fi
-}
-trap cleanup EXIT
-netns_hosts_up 3 "$TMP" || { echo "SKIP: cannot create network namespaces here"; exit 77; }
+netns_test_start 3
 
 LAB="$TMP/lab"
 check "make_lab_pki.sh makes a lab" bash tools/dds_security/make_lab_pki.sh "$LAB" >/dev/null

@@ -22,20 +22,7 @@ if ! netns_hosts_available || ! command -v nft >/dev/null ||
 fi
 TRIALS=${AFFORDFLOW_MANY_HOSTS_TRIALS:-1}
 ROWS=$((50 * 3 * 8 * TRIALS))
-TMP=$(mktemp -d)
-pass=0
-fail=0
-check() {  # check NAME COMMAND...: passes when the command succeeds
-  local name="$1"; shift
-  if "$@"; then pass=$((pass + 1)); echo "ok   $name"; else fail=$((fail + 1)); echo "FAIL $name"; fi
-}
-cleanup() {
-  for pid in $(jobs -p); do kill -9 "$pid" 2>/dev/null; done
-  netns_hosts_down
-  if [ -n "${AFFORDFLOW_KEEP_TMP:-}" ]; then echo "kept $TMP"; else rm -rf "$TMP"; fi
-}
-trap cleanup EXIT
-netns_hosts_up 3 "$TMP" || { echo "SKIP: cannot create network namespaces here"; exit 77; }
+netns_test_start 3
 
 G=graphs/experiments/gather_drag.yaml
 "$AF" run $G --out "$TMP/local" --set trials="$TRIALS" --quiet

@@ -9,6 +9,10 @@
 #   host_link K up|down      connect host K to the bridge, or cut it off
 #   host_loss K PERCENT      drop PERCENT % of the UDP packets host K receives (nftables); 0 = none
 #   netns_hosts_down         kill every process of the hosts, remove them
+#   netns_test_start N       for a test: a scratch directory TMP, N hosts, check NAME COMMAND...
+#                            (counts pass/fail), and on exit the background jobs and the hosts
+#                            ended and TMP removed (kept with AFFORDFLOW_KEEP_TMP=1); exits 77
+#                            (skipped) when the hosts cannot be made
 NS="afh$$"  # interface and namespace names: at most 15 characters
 
 netns_hosts_available() {
@@ -61,4 +65,24 @@ netns_hosts_down() {
     ip netns pids "${NS}$k" 2>/dev/null | xargs -r kill -9 2>/dev/null
   done
   for k in $(seq 1 "${NETNS_HOSTS:-0}") sw; do ip netns del "${NS}$k" 2>/dev/null; done
+}
+
+check() {  # check NAME COMMAND...: passes when the command succeeds
+  local name="$1"; shift
+  if "$@"; then pass=$((pass + 1)); echo "ok   $name"; else fail=$((fail + 1)); echo "FAIL $name"; fi
+}
+
+netns_test_cleanup() {
+  local pid
+  for pid in $(jobs -p); do kill -9 "$pid" 2>/dev/null; done
+  netns_hosts_down
+  if [ -n "${AFFORDFLOW_KEEP_TMP:-}" ]; then echo "kept $TMP"; else rm -rf "$TMP"; fi
+}
+
+netns_test_start() {
+  TMP=$(mktemp -d)
+  pass=0
+  fail=0
+  trap netns_test_cleanup EXIT
+  netns_hosts_up "$1" "$TMP" || { echo "SKIP: cannot create network namespaces here"; exit 77; }
 }
