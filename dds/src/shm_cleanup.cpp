@@ -80,27 +80,6 @@ ShmCleanup clean_dead_shm_files(const std::string& dir, double min_age_s) {
     ::close(fd);
     ++(kind == LockKind::kPort ? result.ports : result.segments);
   }
-  // A port whose lock files are gone: its listener removed them when it closed, but a process
-  // that wrote to the port was killed and never let go of it, so the port stayed (seen when
-  // `affordflow run` is SIGKILLed: its children end cleanly, their ports stay). Nobody listens.
-  fs::directory_iterator again(dir, ec);
-  if (ec) return result;
-  for (const auto& entry : again) {
-    const std::string name = entry.path().filename().string();
-    std::string base;
-    if (lock_kind(name + "_el", &base) != LockKind::kPort) continue;
-    const fs::path d(dir);
-    if (fs::exists(d / (name + "_el"), ec) || fs::exists(d / (name + "_sl"), ec)) continue;
-    struct stat st {};
-    if (::lstat(entry.path().c_str(), &st) != 0 || !S_ISREG(st.st_mode)) continue;
-    if (static_cast<double>(now - st.st_mtime) < min_age_s) {
-      ++result.in_use;
-      continue;
-    }
-    fs::remove(entry.path(), ec);
-    fs::remove(d / ("sem." + name + "_mutex"), ec);
-    ++result.ports;
-  }
   return result;
 }
 

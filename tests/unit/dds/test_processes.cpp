@@ -415,8 +415,9 @@ cat $D/int.log; echo ----; cat $D/kill.log
 
 /// `affordflow run` SIGKILLed while its graph runs in three processes: the children end with it
 /// (PR_SET_PDEATHSIG) within 5 s, and none of their shared-memory files (the Fast DDS lock files
-/// they held, found through /proc/locks, and the files beside them) is left once the next
-/// participant has started (their ports, which the killed supervisor wrote to, outlive them).
+/// they held, found through /proc/locks, and the segments beside them) is left once the next
+/// participant has started. Their ports, which the killed supervisor wrote to and never let go,
+/// stay (Fast DDS reuses them by number; shm_cleanup.h says why they are not removed).
 TEST(ProcessPlacement, ChildrenEndWithTheirKilledSupervisorAndLeaveNoSharedMemory) {
   const std::string dir = work_dir("orphans");
   if (!fs::exists(AFFORDFLOW_CLI)) GTEST_SKIP() << "the affordflow CLI is not built";
@@ -446,15 +447,21 @@ for i in $(seq 1 100); do
   sleep 0.05
 done
 echo "children alive 5 s after the kill: $alive"
-# What the killed supervisor held itself (and the children's ports it wrote to) goes when the
-# next participant starts, once 2 s old.
+# What the killed supervisor held itself goes when the next participant starts, once 2 s old.
 sleep 2.5
 $CLI topics list --domain 65 --wait 0.1 > /dev/null 2>&1
 left=0
+ports=0
 for f in $FILES; do
-  for g in "$f" "${f%_?l}"; do [ -e "$g" ] && { left=$((left + 1)); echo "left: $g"; }; done
+  for g in "$f" "${f%_?l}"; do
+    [ -e "$g" ] || continue
+    case "$g" in
+      /dev/shm/fastrtps_port[0-9]*[0-9]) ports=$((ports + 1)); echo "port left: $g" ;;
+      *) left=$((left + 1)); echo "left: $g" ;;
+    esac
+  done
 done
-echo "shared-memory files left: $left"
+echo "shared-memory files left: $left (and $ports port(s) the killed supervisor wrote to)"
 )SH");
   EXPECT_EQ(r.status, 0) << r.output;
   EXPECT_NE(r.output.find("children: 2\n"), std::string::npos) << r.output;

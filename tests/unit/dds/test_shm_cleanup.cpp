@@ -51,11 +51,8 @@ TEST(ShmCleanup, RemovesTheFilesOfLockFilesNobodyHolds) {
   const int held_sh = ::open((d / "fastrtps_port7412_sl").c_str(), O_RDONLY);
   ASSERT_EQ(::flock(held_ex, LOCK_EX | LOCK_NB), 0);
   ASSERT_EQ(::flock(held_sh, LOCK_SH | LOCK_NB), 0);
-  // A port without lock files (its listener closed, a writer was killed): removed; a young one
-  // (its listener may be about to lock it): kept.
+  // A port without lock files: kept (nothing shows whether a process still writes to it).
   touch(d / "fastrtps_port7413", 60);
-  touch(d / "sem.fastrtps_port7413_mutex", 60);
-  touch(d / "fastrtps_port7414", 0);
   // A lock file too young to judge (its owner may be about to lock it): kept.
   touch(d / "fastrtps_bbbbbbbbbbbbbbbb", 0);
   touch(d / "fastrtps_bbbbbbbbbbbbbbbb_el", 0);
@@ -67,8 +64,8 @@ TEST(ShmCleanup, RemovesTheFilesOfLockFilesNobodyHolds) {
 
   const ShmCleanup r = clean_dead_shm_files(d.string(), 5.0);
   EXPECT_EQ(r.segments, 1);
-  EXPECT_EQ(r.ports, 2);
-  EXPECT_EQ(r.in_use, 4);
+  EXPECT_EQ(r.ports, 1);
+  EXPECT_EQ(r.in_use, 3);
   std::set<std::string> left;
   for (const auto& e : fs::directory_iterator(d)) left.insert(e.path().filename().string());
   const std::set<std::string> expected = {"fastrtps_aaaaaaaaaaaaaaaa",
@@ -83,7 +80,7 @@ TEST(ShmCleanup, RemovesTheFilesOfLockFilesNobodyHolds) {
                                           "fastrtps_port123456_el",
                                           "fastrtps_short_el",
                                           "fastrtps_cccccccccccccccc_el",
-                                          "fastrtps_port7414"};
+                                          "fastrtps_port7413"};
   EXPECT_EQ(left, expected);
   ::close(held_ex);
   ::close(held_sh);

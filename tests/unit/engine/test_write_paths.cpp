@@ -121,7 +121,8 @@ TEST(WritePaths, EveryParameterDocumentedAsWrittenIsChecked) {
       written += p.constraint.written_path;
     }
   }
-  EXPECT_GE(written, 20) << "the shipped nodes write through at least this many parameters";
+  // Builds that skip areas register fewer (16 in the asan preset, 28 with every area).
+  EXPECT_GT(written, 10) << "too few written parameters: the check above saw almost none";
 }
 
 }  // namespace

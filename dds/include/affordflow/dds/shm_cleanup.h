@@ -6,8 +6,10 @@
 // `_sl`) that the owning process holds locked (flock) while it lives. A process that ends
 // normally removes its files; one that is killed (SIGKILL, a crash) leaves them, and /dev/shm
 // fills up run after run. A lock file nobody holds belongs to a dead owner: its files can go.
-// This is the rule of Fast DDS's own `fastdds shm clean`. A port file without any lock file
-// goes too: its listener is gone (it stays when a process that wrote to it was killed).
+// This is the rule of Fast DDS's own `fastdds shm clean`. A port file without any lock file is
+// left alone: a process that wrote to a port and was killed leaves it behind its listener, but
+// nothing shows whether another still writes to it. Ports are named by number (domain and
+// participant), so such files are reused rather than piling up as segments do.
 #pragma once
 
 #include <string>
