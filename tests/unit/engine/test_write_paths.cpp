@@ -121,7 +121,7 @@ TEST(WritePaths, EveryParameterDocumentedAsWrittenIsChecked) {
       written += p.constraint.written_path;
     }
   }
-  // Builds that skip areas register fewer (16 in the asan preset, 28 with every area).
+  // Builds that skip areas register fewer (16 in the asan preset, 27 with every area).
   EXPECT_GT(written, 10) << "too few written parameters: the check above saw almost none";
 }
 
