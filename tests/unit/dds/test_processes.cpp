@@ -430,23 +430,12 @@ P=$!
 for i in $(seq 1 600); do [ -f $D/o/ticks.csv ] && [ $(wc -l < $D/o/ticks.csv) -ge 20 ] && break; sleep 0.1; done
 C=$(pgrep -P $P | tr '\n' ' ')
 echo "children: $(echo $C | wc -w)"
-FILES=""
-for c in $C; do
-  for inode in $(awk -v p=$c '$5 == p { n = split($6, a, ":"); print a[n] }' /proc/locks | sort -u); do
-    FILES="$FILES $(find /dev/shm -maxdepth 1 -inum $inode -name 'fastrtps_*' 2>/dev/null)"
-  done
-done
+. tests/unit/dds/shm_held_by.sh
+FILES=$(shm_held_by $C)
 echo "lock files held: $(echo $FILES | wc -w)"
 kill -9 $P
 wait $P 2>/dev/null
-alive=1
-for i in $(seq 1 100); do
-  alive=0
-  for c in $C; do kill -0 $c 2>/dev/null && alive=1; done
-  [ $alive = 0 ] && break
-  sleep 0.05
-done
-echo "children alive 5 s after the kill: $alive"
+echo "children alive 5 s after the kill: $(wait_gone 5 $C)"
 # What the killed supervisor held itself goes when the next participant starts, once 2 s old.
 sleep 2.5
 $CLI topics list --domain 65 --wait 0.1 > /dev/null 2>&1

@@ -513,23 +513,12 @@ for i in $(seq 1 200); do [ "$(grep -c 'on DDS domain' $D/serve.log)" -ge 2 ] &&
 sleep 0.5
 W=$(pgrep -P $S | tr '\n' ' ')
 echo "workers: $(echo $W | wc -w)"
-FILES=""
-for w in $W; do
-  for inode in $(awk -v p=$w '$5 == p { n = split($6, a, ":"); print a[n] }' /proc/locks | sort -u); do
-    FILES="$FILES $(find /dev/shm -maxdepth 1 -inum $inode -name 'fastrtps_*' 2>/dev/null)"
-  done
-done
+. tests/unit/dds/shm_held_by.sh
+FILES=$(shm_held_by $W)
 echo "lock files held: $(echo $FILES | wc -w)"
 kill -9 $S
 wait $S 2>/dev/null
-alive=1
-for i in $(seq 1 100); do
-  alive=0
-  for w in $W; do kill -0 $w 2>/dev/null && alive=1; done
-  [ $alive = 0 ] && break
-  sleep 0.05
-done
-echo "workers alive 5 s after the kill: $alive"
+echo "workers alive 5 s after the kill: $(wait_gone 5 $W)"
 left=0
 for f in $FILES; do
   for g in "$f" "${f%_?l}"; do [ -e "$g" ] && { left=$((left + 1)); echo "left: $g"; }; done
