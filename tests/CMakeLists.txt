@@ -18,6 +18,7 @@ gtest_discover_tests(engine_tests WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
 add_executable(node_tests
   unit/nodes/test_cloud_io.cpp
   unit/nodes/test_cloud_ops.cpp
+  unit/nodes/test_hostile_files.cpp
   unit/nodes/test_table_io.cpp
 )
 target_link_libraries(node_tests PRIVATE affordflow::io_algorithms affordflow::perception_algorithms

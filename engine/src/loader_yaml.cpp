@@ -9,6 +9,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "affordflow/types/text.h"
 #include "loader_internal.h"
 
 namespace affordflow::loader_detail {
@@ -110,14 +111,20 @@ std::optional<std::string> Loader::read_file(const std::string& path, const Sour
               std::to_string(kMaxGraphFileBytes));
     return std::nullopt;
   }
+  if (!fs::is_regular_file(path, ec)) {  // a device or a pipe (/dev/zero) never ends
+    error(ref, "file-unreadable", "'" + path + "' is not a regular file");
+    return std::nullopt;
+  }
   std::ifstream in(path, std::ios::binary);
   if (!in) {
     error(ref, "file-unreadable", "cannot open graph file '" + path + "'");
     return std::nullopt;
   }
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
+  // Read at most one byte past the limit: the file may have grown since its size was taken.
+  std::string text(kMaxGraphFileBytes + 1, '\0');
+  in.read(text.data(), static_cast<std::streamsize>(text.size()));
+  text.resize(static_cast<size_t>(in.gcount()));
+  return text;
 }
 
 bool Loader::check_text(const std::string& text, const std::string& file) {
@@ -141,6 +148,18 @@ bool Loader::check_text(const std::string& text, const std::string& file) {
       return false;
     }
     ++col;
+  }
+  if (const size_t bad = first_invalid_utf8(text); bad != std::string::npos) {
+    const auto line_of =
+        1 + std::count(text.begin(), text.begin() + static_cast<ptrdiff_t>(bad), '\n');
+    const size_t line_start = bad == 0 ? std::string::npos : text.rfind('\n', bad - 1);
+    const size_t column = line_start == std::string::npos ? bad + 1 : bad - line_start;
+    const auto byte = static_cast<unsigned char>(text[bad]);
+    error(SourceLocation{file, static_cast<int>(line_of), static_cast<int>(column)}, "binary-data",
+          "byte 0x" + std::string(1, "0123456789abcdef"[byte >> 4]) +
+              std::string(1, "0123456789abcdef"[byte & 15]) +
+              " is not UTF-8 text; graph files are UTF-8");
+    return false;
   }
   return true;
 }

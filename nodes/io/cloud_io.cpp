@@ -312,13 +312,20 @@ std::string check_pcd_header(const std::string& path) {
   std::string line;
   long double width = -1, height = 1, points = -1, values = 0, bytes = 0;
   std::vector<long double> sizes, counts;
-  for (int lines = 0; lines < 64 && std::getline(in, line); ++lines) {
+  bool pcd_keys = false;
+  int lines = 0;
+  for (; lines < 64 && std::getline(in, line); ++lines) {
     std::istringstream words(line);
     std::string key;
     words >> key;
-    if (key == "WIDTH") words >> width;
-    if (key == "HEIGHT") words >> height;
-    if (key == "POINTS") words >> points;
+    if (key == "VERSION" || key == "FIELDS") pcd_keys = true;
+    if (key == "WIDTH" || key == "HEIGHT" || key == "POINTS") {
+      long double v = 0;
+      if ((words >> v) && v < 0)
+        return "the PCD header's " + key + " is negative (" +
+               std::to_string(static_cast<long long>(v)) + ")";
+      (key == "WIDTH" ? width : key == "HEIGHT" ? height : points) = v;
+    }
     if (key == "SIZE")
       for (long double v; words >> v;) sizes.push_back(v);
     if (key == "COUNT")
@@ -347,6 +354,9 @@ std::string check_pcd_header(const std::string& path) {
            type + "), more than the file's " + std::to_string(size) +
            " bytes can hold: it is truncated or its header is wrong";
   }
+  // PCL reads a header without DATA as an empty ASCII body and succeeds.
+  if (pcd_keys && lines < 64)
+    return "the PCD header has no DATA line (ascii, binary or binary_compressed)";
   return "";
 }
 

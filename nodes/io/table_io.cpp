@@ -1,6 +1,8 @@
 // CSV (RFC 4180) and JSON table reading and writing.
 #include "io/table_io.h"
 
+#include "affordflow/types/text.h"
+
 #include <charconv>
 #include <cmath>
 #include <cstdint>
@@ -20,6 +22,8 @@
 #include <variant>
 #include <vector>
 
+#include "affordflow/types/text.h"
+
 namespace affordflow {
 namespace {
 
@@ -32,11 +36,42 @@ std::string read_text(const std::string& path, std::string& text) {
   const auto status = std::filesystem::status(path, ec);
   if (!std::filesystem::exists(status)) return path + ": no such file";
   if (std::filesystem::is_directory(status)) return path + ": is a directory, not a file";
+  // A device or a pipe (/dev/zero) would be read without end.
+  if (!std::filesystem::is_regular_file(status)) return path + ": not a regular file";
   std::ifstream in(path, std::ios::binary);
   if (!in) return path + ": cannot open the file for reading";
   text.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
   if (in.bad()) return path + ": read error";
   return "";
+}
+
+/// "" or "line N: what is wrong" for text no table should hold: NUL bytes (a binary file), a
+/// carriage return without a line feed (old Mac line ends, which would read as one line) when
+/// `bare_cr` is an error, bytes that are not UTF-8 (the JSON writers cannot write them back).
+std::string text_problem(std::string_view text, bool bare_cr) {
+  const size_t bad_utf8 = first_invalid_utf8(text);
+  const size_t nul = text.find('\0');
+  size_t cr = std::string_view::npos;
+  if (bare_cr) {
+    for (size_t i = text.find('\r'); i != std::string_view::npos; i = text.find('\r', i + 1)) {
+      if (i + 1 >= text.size() || text[i + 1] != '\n') {
+        cr = i;
+        break;
+      }
+    }
+  }
+  const size_t first = std::min({bad_utf8, nul, cr});
+  if (first == std::string_view::npos) return "";
+  const auto line =
+      1 + std::count(text.begin(), text.begin() + static_cast<ptrdiff_t>(first), '\n');
+  const std::string where = "line " + std::to_string(line) + ": ";
+  if (first == nul) return where + "a NUL byte: not a text file";
+  if (first == cr)
+    return where + "a carriage return without a line feed (use LF or CRLF line ends)";
+  static const char* hex = "0123456789abcdef";
+  const auto byte = static_cast<unsigned char>(text[first]);
+  return where + "byte 0x" + std::string(1, hex[byte >> 4]) + std::string(1, hex[byte & 15]) +
+         " is not UTF-8 text";
 }
 
 TableReadResult failure(std::string message) {
@@ -303,6 +338,7 @@ std::string format_double(double value) {
 }
 
 TableReadResult parse_csv(std::string_view text, const std::string& name) {
+  if (std::string e = text_problem(text, true); !e.empty()) return failure(name + ": " + e);
   CsvScanner scanner(text);
   std::vector<CsvCell> cells;
   int line = 0;
@@ -357,6 +393,7 @@ TableReadResult read_csv_file(const std::string& path) {
 }
 
 TableReadResult parse_json_table(std::string_view text, const std::string& name) {
+  if (std::string e = text_problem(text, false); !e.empty()) return failure(name + ": " + e);
   const size_t start = text.find_first_not_of(" \t\r\n");
   if (start == std::string_view::npos) return failure(name + ": empty file");
   TableReadResult r;

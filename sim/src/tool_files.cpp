@@ -2,10 +2,14 @@
 #include <assimp/postprocess.h>
 #include <assimp/scene.h>
 
+#include <algorithm>
 #include <assimp/Exporter.hpp>
 #include <assimp/Importer.hpp>
+#include <cctype>
 #include <cmath>
+#include <cstdint>
 #include <filesystem>
+#include <fstream>
 #include <map>
 #include <random>
 #include <stdexcept>
@@ -96,6 +100,65 @@ void boxes_from_cloud(ToolModel& t) {
   for (const auto& b : voxel_boxes(t.cloud, 0.004)) t.mesh.append_box(b);
 }
 
+/// Mesh formats read through assimp: the thesis's DirectX .x, and what URDF descriptions and mesh
+/// tools write. Assimp's other importers are left out: each trusts its file's counts in its own
+/// way, and these are the ones checked below.
+constexpr const char* kMeshFormats[] = {".x", ".obj", ".stl", ".ply", ".off", ".dae"};
+constexpr uintmax_t kMaxMeshFileBytes = uintmax_t{256} << 20;
+
+/// "" or why assimp must not read the file: the importers size their arrays by the counts a file
+/// states (a 50-byte OFF or .x file saying 10^9 vertices made assimp allocate gigabytes), so in
+/// a text file no integer may exceed what the file can hold: one element takes at least a byte.
+/// In binary files only the text before the first NUL is checked (a PLY header; binary STL
+/// states a triangle count that assimp checks against the size); binary and compressed .x files
+/// are refused.
+std::string check_mesh_file(const std::string& path, const std::string& ext, uintmax_t size) {
+  bool known = false;
+  for (const char* f : kMeshFormats) known = known || ext == f;
+  if (!known) {
+    std::string list;
+    for (const char* f : kMeshFormats) list += (list.empty() ? "" : ", ") + std::string(f);
+    return "unsupported mesh format '" + ext + "' (meshes: " + list + "; clouds: .pcd, .ply)";
+  }
+  if (size > kMaxMeshFileBytes)
+    return "file is " + std::to_string(size) + " bytes; the limit for meshes is " +
+           std::to_string(kMaxMeshFileBytes);
+  std::ifstream in(path, std::ios::binary);
+  std::string text(static_cast<size_t>(size), '\0');
+  if (!in.read(text.data(), static_cast<std::streamsize>(size))) return "cannot read the file";
+  if (ext == ".x" &&
+      (text.size() < 16 || text.compare(0, 4, "xof ") != 0 || text.compare(8, 4, "txt ") != 0))
+    return "not a text DirectX file (the header must start 'xof 0303txt'; binary and "
+           "compressed .x files are not read)";
+  // In a binary file, only the text before its first NUL (a PLY header) states counts as text.
+  text.resize(std::min(text.size(), text.find('\0')));
+  const uint64_t limit = std::max<uint64_t>(size, 65536);
+  for (size_t i = 0; i < text.size();) {
+    if (!std::isdigit(static_cast<unsigned char>(text[i]))) {
+      ++i;
+      continue;
+    }
+    size_t j = i;
+    while (j < text.size() && std::isdigit(static_cast<unsigned char>(text[j]))) ++j;
+    const bool part_of_real =
+        (i > 0 && (text[i - 1] == '.' || text[i - 1] == 'e' || text[i - 1] == 'E' ||
+                   std::isalpha(static_cast<unsigned char>(text[i - 1])))) ||
+        (j < text.size() && (text[j] == '.' || text[j] == 'e' || text[j] == 'E'));
+    if (!part_of_real) {
+      uint64_t value = 0;
+      bool overflow = j - i > 18;
+      for (size_t k = i; k < j && !overflow; ++k)
+        value = value * 10 + static_cast<uint64_t>(text[k] - '0');
+      if (overflow || value > limit)
+        return "the number " + text.substr(i, std::min<size_t>(j - i, 24)) + " at byte " +
+               std::to_string(i) + " is more elements than a file of " + std::to_string(size) +
+               " bytes can hold: it is truncated or its counts are wrong";
+    }
+    i = j;
+  }
+  return "";
+}
+
 }  // namespace
 
 ToolModel load_tool_file(const std::string& path) {
@@ -110,6 +173,8 @@ ToolModel load_tool_file(const std::string& path) {
   const std::string ext = lower_ext(path);
   bool as_cloud = ext == ".pcd";
   if (!as_cloud) {
+    if (std::string e = check_mesh_file(path, ext, fs::file_size(path, ec)); !e.empty())
+      throw std::runtime_error(path + ": " + e);
     Assimp::Importer importer;
     const aiScene* scene =
         importer.ReadFile(path, aiProcess_Triangulate | aiProcess_JoinIdenticalVertices |

@@ -8,6 +8,7 @@
 #include <cstring>
 #include <limits>
 
+#include "../hostile_files.h"
 #include "affordflow/dds/codecs.h"
 #include "affordflow/dds/conversions.h"
 #include "affordflow/dds/placement.h"
@@ -456,3 +457,25 @@ TEST(DdsEdgeNodes, TheReceiverHasAnOutputPerCodecType) {
 
 }  // namespace
 }  // namespace affordflow::dds
+
+// Hostile samples (tests/data/hostile/cdr/TYPE.case.cdr, TYPE the port type): each decodes to an
+// error, never a crash, within a second and 100 MB (a length prefix of 4 G or a count of 10^9
+// elements must not be allocated).
+TEST(HostileFiles, CdrSamplesAreClearErrors) {
+  affordflow::testing::check_hostile_inputs(
+      "cdr",
+      [](const std::string& path) -> std::string {
+        const std::string name = std::filesystem::path(path).filename().string();
+        auto codec = affordflow::dds::make_codec_for_port_type(name.substr(0, name.find('.')));
+        if (!codec) {
+          ADD_FAILURE() << "no codec for the port type of " << name;
+          return "no codec";
+        }
+        const std::string bytes = affordflow::testing::file_bytes(path);
+        affordflow::Packet packet;
+        const auto status = codec->decode_cdr(reinterpret_cast<const uint8_t*>(bytes.data()),
+                                              bytes.size(), &packet);
+        return status.ok() ? std::string() : status.message();
+      },
+      false);
+}

@@ -6,6 +6,7 @@
 #include <regex>
 #include <sstream>
 
+#include "../hostile_files.h"
 #include "affordflow/engine/graph.h"
 #include "affordflow/engine/registry.h"
 
@@ -265,3 +266,13 @@ TEST(Params, CheckAndText) {
 
 }  // namespace
 }  // namespace affordflow
+
+// Hostile graph files (tests/data/hostile/graph: alias bombs, deep nesting, an include of
+// /dev/zero or of itself, NUL bytes, invalid UTF-8): diagnostics naming the file, within a second
+// and 100 MB.
+TEST(HostileFiles, GraphFilesAreClearErrors) {
+  affordflow::testing::check_hostile_inputs("graph", [](const std::string& path) {
+    const affordflow::LoadResult r = affordflow::load_graph_file(path);
+    return r.ok() ? std::string() : affordflow::format_diagnostics(r.diagnostics);
+  });
+}

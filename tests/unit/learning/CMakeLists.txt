@@ -4,6 +4,7 @@ add_executable(learning_tests
   test_dataset.cpp
   test_evaluation.cpp
   test_grnn.cpp
+  test_hostile_files.cpp
   test_kmeans.cpp
   test_model.cpp
   test_nodes.cpp

@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "../hostile_files.h"
 #include "affordflow/mcap/reader.h"
 #include "affordflow/mcap/recover.h"
 #include "affordflow/mcap/ros2.h"
@@ -493,4 +494,48 @@ TEST(McapRos2, SchemasAndNames) {
 TEST(McapCrc, KnownValue) {
   EXPECT_EQ(crc32("123456789", 9), 0xCBF43926u);  // the CRC-32/ISO-HDLC check value
   EXPECT_EQ(crc32_update(crc32("12345", 5), "6789", 4), 0xCBF43926u);
+}
+
+// Hostile files (tests/data/hostile/mcap, made from seed_ticks.mcap by make_hostile.py): opening,
+// reading every record, attachment and metadata record, and verifying end in a clear error
+// naming the file, within a second and 100 MB. The seed itself reads clean.
+namespace {
+std::string read_whole_mcap(const std::string& path) {
+  using namespace affordflow::mcap;
+  Reader reader;
+  Result r = reader.open(path);
+  if (!r.ok()) return r.message();
+  RecordCursor cursor(reader);
+  ScanEvent event;
+  while (cursor.next(&event)) {
+  }
+  if (!cursor.error().ok()) return cursor.error().message();
+  for (const auto& index : reader.summary().attachments) {
+    Attachment a;
+    r = reader.read_attachment(index, &a);
+    if (!r.ok()) return r.message();
+  }
+  for (const auto& index : reader.summary().metadata) {
+    Metadata m;
+    r = reader.read_metadata(index, &m);
+    if (!r.ok()) return r.message();
+  }
+  r = reader.verify();
+  return r.ok() ? std::string() : r.message();
+}
+}  // namespace
+
+TEST(HostileFiles, McapFilesAreClearErrors) {
+  EXPECT_EQ(read_whole_mcap("tests/data/hostile/mcap/seed_ticks.mcap"), "");
+  affordflow::testing::check_hostile_inputs("mcap", read_whole_mcap);
+  // A footer whose summary offset is wrong leaves the data intact: read by a linear scan, with a
+  // warning saying why.
+  for (const char* name :
+       {"accept_summary_start_past_end.mcap", "accept_summary_start_inside_header.mcap"}) {
+    Reader reader;
+    ASSERT_TRUE(reader.open(std::string("tests/data/hostile/mcap/") + name).ok()) << name;
+    EXPECT_TRUE(reader.summary_from_scan()) << name;
+    EXPECT_FALSE(reader.warnings().empty()) << name;
+    EXPECT_EQ(reader.summary().statistics.message_count, 12u) << name;
+  }
 }

@@ -4,6 +4,7 @@
 #include <fstream>
 #include <set>
 
+#include "../hostile_files.h"
 #include "affordflow/sim/grasp.h"
 #include "affordflow/sim/tool_model.h"
 
@@ -117,3 +118,16 @@ TEST(ToolFiles, TheThesisToolSetLoads) {
 
 }  // namespace
 }  // namespace affordflow::sim
+
+// Hostile tool files (tests/data/hostile/mesh: OBJ, STL, PLY, OFF, X, COLLADA read through
+// assimp): each is a clear error naming the file, within a second and 100 MB.
+TEST(HostileFiles, MeshFilesAreClearErrors) {
+  affordflow::testing::check_hostile_inputs("mesh", [](const std::string& path) -> std::string {
+    try {
+      (void)affordflow::sim::load_tool_file(path);
+      return "";
+    } catch (const std::runtime_error& e) {
+      return e.what();
+    }
+  });
+}

@@ -1,0 +1,3 @@
+name: x
+nodes:
+  s: {type: counter, params: {count: 99999999999999999999999}}

@@ -1,0 +1,4 @@
+name: x
+include:
+  - {file: /dev/zero, as: z}
+nodes: {}

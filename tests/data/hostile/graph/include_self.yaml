@@ -1,0 +1,4 @@
+name: x
+include:
+  - {file: include_self.yaml, as: z}
+nodes: {}

@@ -1,0 +1,3 @@
+name: x
+nodes:
+	src: {type: counter}
