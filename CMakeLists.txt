@@ -11,7 +11,7 @@ endif()
 
 option(AFFORDFLOW_BUILD_TESTS "Build the unit and integration tests" ON)
 option(AFFORDFLOW_BUILD_BENCH "Build the Google Benchmark executables (tools/bench)" ON)
-option(AFFORDFLOW_BUILD_FUZZ "Fuzz-only configuration: the engine and its libFuzzer targets (clang)" OFF)
+option(AFFORDFLOW_BUILD_FUZZ "Fuzz configuration: every library instrumented, the libFuzzer targets (clang)" OFF)
 option(AFFORDFLOW_WERROR "Treat warnings as errors" OFF)
 option(AFFORDFLOW_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
 
@@ -43,14 +43,13 @@ find_package(spdlog REQUIRED)
 find_package(Threads REQUIRED)
 
 if(AFFORDFLOW_BUILD_FUZZ)
+  # Every library instrumented for libFuzzer; the targets (tests/fuzz) link the fuzzer's main.
+  # Build them with `--target fuzz_targets`, which builds only the libraries they need.
   if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
     message(FATAL_ERROR "AFFORDFLOW_BUILD_FUZZ needs clang (CXX=clang++)")
   endif()
   add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer)
   add_link_options(-fsanitize=address,undefined)
-  add_subdirectory(engine)
-  add_subdirectory(tests/fuzz)
-  return()
 endif()
 
 find_package(CLI11 REQUIRED)
@@ -115,6 +114,9 @@ endforeach()
 
 add_subdirectory(tools)
 
+if(AFFORDFLOW_BUILD_FUZZ)
+  add_subdirectory(tests/fuzz)
+endif()
 if(AFFORDFLOW_BUILD_TESTS)
   enable_testing()
   find_package(GTest REQUIRED)

@@ -39,9 +39,18 @@ target_include_directories(affordflow_dds_types SYSTEM PUBLIC $<BUILD_INTERFACE:
 target_link_libraries(affordflow_dds_types PUBLIC fastrtps fastcdr)
 set_target_properties(affordflow_dds_types PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
-add_library(affordflow_dds STATIC
+# The message layer alone (port values <-> ROS 2 messages in CDR): no participants, so the CDR
+# fuzz target builds without the rest.
+add_library(affordflow_dds_codecs STATIC
   src/codecs.cpp
   src/conversions.cpp
+)
+target_include_directories(affordflow_dds_codecs PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
+target_link_libraries(affordflow_dds_codecs
+  PUBLIC affordflow::engine affordflow_dds_types nlohmann_json::nlohmann_json
+  PRIVATE affordflow_warnings)
+
+add_library(affordflow_dds STATIC
   src/edge_qos.cpp
   src/participant.cpp
   src/placement.cpp
@@ -51,7 +60,7 @@ add_library(affordflow_dds STATIC
 add_library(affordflow::dds ALIAS affordflow_dds)
 target_include_directories(affordflow_dds PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 target_link_libraries(affordflow_dds
-  PUBLIC affordflow::engine affordflow_dds_types nlohmann_json::nlohmann_json
+  PUBLIC affordflow::engine affordflow_dds_codecs affordflow_dds_types nlohmann_json::nlohmann_json
   PRIVATE spdlog::spdlog affordflow_warnings)
 
 affordflow_node_library(affordflow_dds_nodes nodes/dds_nodes.cpp nodes/edge_nodes.cpp)

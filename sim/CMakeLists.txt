@@ -5,17 +5,26 @@ pkg_check_modules(ODE REQUIRED IMPORTED_TARGET ode)
 find_package(assimp REQUIRED)
 find_package(embree 3 REQUIRED)
 
+# Tool models and tool files (meshes through assimp, clouds through the io readers): no physics,
+# so the tool-file fuzz target builds without the rest.
+add_library(affordflow_sim_tools STATIC
+  src/tool_files.cpp
+  src/tool_model.cpp
+)
+target_include_directories(affordflow_sim_tools PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
+target_link_libraries(affordflow_sim_tools
+  PUBLIC affordflow::types
+  PRIVATE assimp::assimp affordflow::io_algorithms affordflow_warnings)
+
 add_library(affordflow_sim STATIC
   src/camera.cpp
   src/grasp.cpp
   src/table_scene.cpp
-  src/tool_files.cpp
-  src/tool_model.cpp
   src/world.cpp
 )
 target_include_directories(affordflow_sim PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 target_link_libraries(affordflow_sim
-  PUBLIC affordflow::types
+  PUBLIC affordflow::types affordflow_sim_tools
   PRIVATE PkgConfig::ODE assimp::assimp embree affordflow::io_algorithms affordflow_warnings)
 
 add_library(affordflow::sim ALIAS affordflow_sim)

@@ -1,11 +1,12 @@
 #!/usr/bin/env bash
 # Everything CI checks, from a fresh clone: install what is missing, build with warnings as
-# errors and run every test; then the ASan/UBSan build and the engine's tests; then fuzz the graph loader
-# for a bounded time; then the formatting check. Exits non-zero when anything fails.
-# Usage: tools/test.sh            (AFFORDFLOW_FUZZ_SECONDS=60 by default)
+# errors and run every test; then the ASan/UBSan build and every test it has; then fuzz every
+# reader of outside bytes for a bounded time; then the formatting check. Exits non-zero when
+# anything fails.
+# Usage: tools/test.sh            (AFFORDFLOW_FUZZ_SECONDS=8 per fuzz target by default)
 set -uo pipefail
 cd "$(dirname "$0")/.."
-fuzz_seconds="${AFFORDFLOW_FUZZ_SECONDS:-60}"
+fuzz_seconds="${AFFORDFLOW_FUZZ_SECONDS:-8}"
 failed_steps=()
 passed=0
 failed=0
@@ -47,29 +48,27 @@ else
   failed_steps+=("release build"); failed=$((failed + 1))
 fi
 
-step "ASan + UBSan build (every target of the preset) and the engine, node-library, perception and scene tests"
+step "ASan + UBSan build (every target of the preset) and every test it has"
 # The sanitizer preset builds everything but the areas in its skip list (which keeps each area's
-# build honest on its own); the engine (loader, scheduler, registry), io/cloud-op and
-# incorporation/recognition and scene-map tests (the simulator renders their views) run under the
-# sanitizers.
+# build honest on its own), and CTest runs every test that build has (engine, node library,
+# perception, simulator, scene, MCAP, the CLI on those areas) under the sanitizers.
 if cmake --preset asan >/dev/null && cmake --build --preset asan; then
-  for t in engine_tests node_tests perception_tests scene_tests; do
-    if ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
-        build-asan/bin/$t --gtest_brief=1 2>&1 | tee "build-asan/$t.log"; then :; fi
-    n=$(grep -oE "\[  PASSED  \] [0-9]+ test" "build-asan/$t.log" | grep -oE "[0-9]+" | tail -n 1)
-    if grep -q "\[  FAILED  \]" "build-asan/$t.log" || [ -z "$n" ]; then
-      failed_steps+=("sanitizer $t"); failed=$((failed + 1))
-    else
-      passed=$((passed + n))
-    fi
-  done
+  ctest --preset asan -j2 2>&1 | tee build-asan/ctest.log
+  [ "${PIPESTATUS[0]}" -eq 0 ] || failed_steps+=("sanitizer tests")
+  count_ctest build-asan/ctest.log
 else
   failed_steps+=("sanitizer build"); failed=$((failed + 1))
 fi
 
-step "fuzz the graph loader (${fuzz_seconds} s)"
-if bash tools/fuzz.sh "$fuzz_seconds"; then passed=$((passed + 1)); else
-  failed_steps+=("fuzz"); failed=$((failed + 1)); fi
+step "fuzz every reader (${fuzz_seconds} s each, the graph loader three times as long)"
+mkdir -p build-fuzz
+if bash tools/fuzz.sh "$fuzz_seconds" 2>&1 | tee build-fuzz/summary.log; then
+  passed=$((passed + $(grep -c "^ok " build-fuzz/summary.log)))
+else
+  failed_steps+=("fuzz")
+  failed=$((failed + $(grep -c "^FAIL " build-fuzz/summary.log) + 0))
+  grep -q "^FAIL " build-fuzz/summary.log || failed=$((failed + 1))
+fi
 
 step "formatting (clang-format)"
 mapfile -t sources < <(git ls-files '*.cpp' '*.h')

@@ -92,7 +92,7 @@ std::string graph_to_yaml(const Graph& g) {
   };
   write_ports("inputs", g.inputs, true);
   write_ports("outputs", g.outputs, false);
-  os << "nodes:\n";
+  os << (g.nodes.empty() ? "nodes: {}\n" : "nodes:\n");  // an empty map reads back as one
   for (const auto& n : g.nodes) {
     os << "  " << n.name << ":\n    type: " << n.type << "\n";
     if (n.on_error == ErrorPolicy::kSkip) os << "    on_error: skip\n";

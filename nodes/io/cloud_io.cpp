@@ -228,6 +228,14 @@ std::optional<std::pair<uintmax_t, long double>> size_after_header(std::ifstream
   return std::make_pair(size, static_cast<long double>(size - static_cast<uintmax_t>(pos)));
 }
 
+/// A count from a header as text: an integer, or in exponent form past what 64 bits hold.
+std::string count_text(long double n) {
+  if (n >= 0 && n < 1e18L) return std::to_string(static_cast<unsigned long long>(n));
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.3Lg", n);
+  return buf;
+}
+
 /// Bytes of one value of a PLY scalar type; 0 for an unknown type.
 int ply_type_bytes(const std::string& t) {
   if (t == "char" || t == "uchar" || t == "int8" || t == "uint8") return 1;
@@ -263,14 +271,15 @@ std::string check_ply_header(const std::string& path) {
       if (!left) return "";
       const long double have = left->second;
       long double need = 0;
+      // An element without properties holds no bytes, yet PCL walks its count: a byte each.
       for (const auto& e : elements)
-        need += static_cast<long double>(e.count) * static_cast<long double>(e.min_bytes);
+        need += static_cast<long double>(e.count) *
+                static_cast<long double>(std::max<unsigned long long>(e.min_bytes, 1));
       if (need > have) {
         std::string what;
         for (const auto& e : elements)
           what += (what.empty() ? "" : ", ") + std::to_string(e.count) + " " + e.name;
-        return "the PLY header promises " + what + " (at least " +
-               std::to_string(static_cast<unsigned long long>(need)) +
+        return "the PLY header promises " + what + " (at least " + count_text(need) +
                " bytes of data), the file holds " +
                std::to_string(static_cast<unsigned long long>(have));
       }
@@ -290,6 +299,10 @@ std::string check_ply_header(const std::string& path) {
       words >> type;
       int bytes = 0;
       if (type == "list") {
+        // PCL's reader asserts (aborting the process) on a list among a vertex's properties.
+        if (elements.back().name == "vertex")
+          return "the PLY header has a list property in the vertex element (not a cloud or mesh "
+                 "PCL reads)";
         std::string count_type;
         words >> count_type;
         bytes = ply_type_bytes(count_type);
@@ -299,64 +312,94 @@ std::string check_ply_header(const std::string& path) {
       elements.back().min_bytes += ascii ? 1 : static_cast<unsigned long long>(bytes);
     }
   }
+  // PCL's parser walks the elements of a header that never ends.
+  if (!elements.empty()) return "the PLY header has no end_header line";
   return "";
 }
 
-/// A PCD header's point count against the file's size, before PCL allocates it (its readHeader
-/// sizes the cloud by WIDTH x HEIGHT x the point's bytes): ASCII data needs at least a digit per
-/// value and a separator between two; binary the points' bytes; compressed data expands at most
-/// about 100 times (LZF). "" when the file can hold them, or when the header cannot be read
-/// (PCL reports that).
+/// A PCD header's point count against the file's size, before PCL allocates it. Keys are
+/// matched as PCL's readHeader matches them (by prefix: "FIELDSX" is FIELDS), and PCL sizes the
+/// cloud at each POINTS line (points x the SIZE x COUNT bytes so far), so every POINTS line is
+/// checked: no more than 100 times the file (LZF data expands about that much at most). At DATA,
+/// ASCII data needs at least a digit per value and a separator between two; binary the points'
+/// bytes; compressed data a hundredth. "" when the file can hold them, or when the header cannot
+/// be read (PCL reports that).
 std::string check_pcd_header(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
+  std::error_code ec;
+  const uintmax_t file_size = fs::file_size(path, ec);
+  if (ec) return "";
+  const long double most = 100.0L * file_size + (1 << 20);
   std::string line;
-  long double width = -1, height = 1, points = -1, values = 0, bytes = 0;
+  long double width = -1, height = 1, points = -1;
   std::vector<long double> sizes, counts;
   bool pcd_keys = false;
-  int lines = 0;
-  for (; lines < 64 && std::getline(in, line); ++lines) {
+  auto starts = [](const std::string& key, const char* what) { return key.rfind(what, 0) == 0; };
+  size_t fields = 0;
+  auto layout =
+      [&] {  // values and bytes of one point, as PCL sums them (a field: 4 bytes, 1 value)
+        long double values = 0, bytes = 0;
+        for (size_t i = 0; i < std::max(fields, sizes.size()); ++i) {
+          const long double c = i < counts.size() ? counts[i] : 1;
+          values += c;
+          bytes += c * (i < sizes.size() ? sizes[i] : 4);
+        }
+        return std::make_pair(values, bytes);
+      };
+  while (std::getline(in, line)) {
     std::istringstream words(line);
     std::string key;
-    words >> key;
-    if (key == "VERSION" || key == "FIELDS") pcd_keys = true;
-    if (key == "WIDTH" || key == "HEIGHT" || key == "POINTS") {
-      long double v = 0;
-      if ((words >> v) && v < 0)
-        return "the PCD header's " + key + " is negative (" +
-               std::to_string(static_cast<long long>(v)) + ")";
-      (key == "WIDTH" ? width : key == "HEIGHT" ? height : points) = v;
+    if (!(words >> key) || key[0] == '#') continue;
+    if (starts(key, "VERSION") || starts(key, "FIELDS")) pcd_keys = true;
+    if (starts(key, "FIELDS") || starts(key, "COLUMNS")) {
+      fields = 0;
+      for (std::string f; words >> f;) ++fields;
     }
-    if (key == "SIZE")
+    for (const char* k : {"WIDTH", "HEIGHT", "POINTS"}) {
+      if (!starts(key, k)) continue;
+      long double v = 0;
+      if (!(words >> v)) break;
+      if (v < 0)
+        return "the PCD header's " + std::string(k) + " is negative (-" + count_text(-v) + ")";
+      (starts(key, "WIDTH") ? width : starts(key, "HEIGHT") ? height : points) = v;
+      if (starts(key, "POINTS") && v * layout().second > most)
+        return "the PCD header promises " + count_text(v) + " points of " +
+               count_text(layout().second) + " bytes, more than the file's " +
+               std::to_string(file_size) +
+               " bytes can hold: it is truncated or its header is wrong";
+    }
+    if (starts(key, "SIZE")) {
+      sizes.clear();
       for (long double v; words >> v;) sizes.push_back(v);
-    if (key == "COUNT")
+    }
+    if (starts(key, "COUNT")) {
+      counts.clear();
       for (long double v; words >> v;) counts.push_back(v);
-    if (key != "DATA") continue;
+    }
+    if (!starts(key, "DATA")) continue;
     std::string type;
     words >> type;
     const long double n = points >= 0 ? points : width * height;
     if (!(n > 0)) return "";
-    for (size_t i = 0; i < sizes.size(); ++i) {
-      const long double c = i < counts.size() ? counts[i] : 1;
-      values += c;
-      bytes += c * sizes[i];
-    }
+    const auto [values, bytes] = layout();
     if (!(values > 0)) return "";
     const auto left = size_after_header(in, path);
     if (!left) return "";
     const auto [size, have] = *left;
+    if (type != "ascii" && type != "binary" && type != "binary_compressed")
+      return "the PCD header's DATA is '" + type.substr(0, 40) +
+             "' (expected ascii, binary or binary_compressed)";
     long double need = 0;
     if (type == "ascii") need = 2 * n * values - 1;
     if (type == "binary") need = n * bytes;
     if (type == "binary_compressed") need = n * bytes / 100;
     if (need <= have) return "";
-    return "the PCD header promises " + std::to_string(static_cast<unsigned long long>(n)) +
-           " points of " + std::to_string(static_cast<unsigned long long>(values)) + " values (" +
-           type + "), more than the file's " + std::to_string(size) +
+    return "the PCD header promises " + count_text(n) + " points of " + count_text(values) +
+           " values (" + type + "), more than the file's " + std::to_string(size) +
            " bytes can hold: it is truncated or its header is wrong";
   }
   // PCL reads a header without DATA as an empty ASCII body and succeeds.
-  if (pcd_keys && lines < 64)
-    return "the PCD header has no DATA line (ascii, binary or binary_compressed)";
+  if (pcd_keys) return "the PCD header has no DATA line (ascii, binary or binary_compressed)";
   return "";
 }
 

@@ -3,6 +3,8 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
@@ -51,37 +53,138 @@ std::string write_image_file(const Image& im, const std::string& path) {
 
 namespace {
 
-/// A PNG header's promises against the file's size, before OpenCV allocates the image: deflate
-/// expands at most 1032 times, so a PNG of S bytes decodes to at most about 1032 S bytes; and
-/// at most kMaxImagePixels pixels. "" when the file is not a PNG or can hold what it says.
-std::string check_png_header(const std::string& path, uintmax_t file_size) {
-  std::ifstream in(path, std::ios::binary);
-  unsigned char h[26] = {};
-  if (!in.read(reinterpret_cast<char*>(h), sizeof h)) return "";
-  static const unsigned char kSignature[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
-  if (std::memcmp(h, kSignature, 8) != 0 || std::memcmp(h + 12, "IHDR", 4) != 0) return "";
-  auto be32 = [&](int at) {
-    return (uint64_t{h[at]} << 24) | (uint64_t{h[at + 1]} << 16) | (uint64_t{h[at + 2]} << 8) |
-           uint64_t{h[at + 3]};
-  };
-  const uint64_t width = be32(16), height = be32(20);
-  const int bit_depth = h[24], colour = h[25];
-  const uint64_t channels = colour == 2   ? 3
-                            : colour == 3 ? 3
-                            : colour == 4 ? 2
-                            : colour == 6 ? 4
-                                          : 1;
-  const uint64_t bytes = width * height * channels * (bit_depth == 16 ? 2 : 1);
-  if (width * height > kMaxImagePixels) {
-    return "the PNG header promises " + std::to_string(width) + " x " + std::to_string(height) +
-           " pixels, more than the limit of " + std::to_string(kMaxImagePixels);
-  }
-  if (bytes > 1100 * file_size + (64u << 10)) {
-    return "the PNG header promises " + std::to_string(width) + " x " + std::to_string(height) +
-           " pixels (" + std::to_string(bytes) + " bytes), more than the file's " +
+std::string dims_text(uint64_t width, uint64_t height) {
+  return std::to_string(width) + " x " + std::to_string(height) + " pixels";
+}
+
+/// The pixel count and decoded bytes a header states, against the limits: at most
+/// kMaxImagePixels, and no more bytes than the file can expand to (`most`).
+std::string check_dims(const std::string& format, uint64_t width, uint64_t height,
+                       long double bytes, long double most, uintmax_t file_size) {
+  if (width == 0 || height == 0)
+    return "the " + format + " header states " + dims_text(width, height);
+  if (static_cast<long double>(width) * height > static_cast<long double>(kMaxImagePixels))
+    return "the " + format + " header promises " + dims_text(width, height) +
+           ", more than the limit of " + std::to_string(kMaxImagePixels);
+  if (bytes > most)
+    return "the " + format + " header promises " + dims_text(width, height) + " (" +
+           std::to_string(static_cast<uint64_t>(bytes)) + " bytes), more than the file's " +
            std::to_string(file_size) + " bytes can hold: it is truncated or its header is wrong";
-  }
   return "";
+}
+
+/// Which of the read formats the file is, and whether its header's promises fit the file,
+/// before OpenCV allocates the image (OpenCV sizes it by the header, whatever the extension):
+/// PNG (IHDR; deflate expands at most 1032 times), JPEG (the frame header; entropy-coded blocks
+/// expand less than PNG), TIFF (the first directory; uncompressed strips are stored plainly),
+/// binary and ASCII PGM/PPM (samples stored plainly). Anything else is refused. "" when the file
+/// can hold what it says.
+std::string check_image_header(const std::string& path, uintmax_t file_size) {
+  std::ifstream in(path, std::ios::binary);
+  std::string head(static_cast<size_t>(std::min<uintmax_t>(file_size, 1 << 16)), '\0');
+  in.read(head.data(), static_cast<std::streamsize>(head.size()));
+  head.resize(static_cast<size_t>(in.gcount()));
+  auto byte = [&](size_t at) {
+    return static_cast<uint64_t>(static_cast<unsigned char>(head[at]));
+  };
+  auto be16 = [&](size_t at) { return (byte(at) << 8) | byte(at + 1); };
+  auto be32 = [&](size_t at) { return (be16(at) << 16) | be16(at + 2); };
+  const long double compressed_most = 1100.0L * file_size + (64 << 10);
+  if (head.size() >= 26 && head.compare(0, 8, "\x89PNG\r\n\x1a\n") == 0) {
+    if (head.compare(12, 4, "IHDR") != 0) return "a PNG without an IHDR header";
+    const uint64_t width = be32(16), height = be32(20);
+    const uint64_t bit_depth = byte(24), colour = byte(25);
+    const uint64_t channels = colour == 2 || colour == 3 ? 3
+                              : colour == 4              ? 2
+                              : colour == 6              ? 4
+                                                         : 1;
+    return check_dims(
+        "PNG", width, height,
+        static_cast<long double>(width) * height * channels * (bit_depth == 16 ? 2 : 1),
+        compressed_most, file_size);
+  }
+  if (head.size() >= 4 && byte(0) == 0xFF && byte(1) == 0xD8) {
+    // Segments up to the first frame header (SOF0..SOF15 but DHT, JPG and DAC).
+    for (size_t at = 2; at + 4 <= head.size();) {
+      if (byte(at) != 0xFF) return "a JPEG with a damaged segment list";
+      const uint64_t marker = byte(at + 1);
+      if (marker == 0xD8 || marker == 0x01 || (marker >= 0xD0 && marker <= 0xD7)) {
+        at += 2;
+        continue;
+      }
+      if (marker == 0xD9 || marker == 0xDA) break;
+      const uint64_t length = be16(at + 2);
+      const bool frame =
+          marker >= 0xC0 && marker <= 0xCF && marker != 0xC4 && marker != 0xC8 && marker != 0xCC;
+      if (frame && at + 10 <= head.size()) {
+        const uint64_t height = be16(at + 5), width = be16(at + 7), components = byte(at + 9);
+        return check_dims(
+            "JPEG", width, height,
+            static_cast<long double>(width) * height * std::max<uint64_t>(components, 1),
+            compressed_most, file_size);
+      }
+      if (length < 2) return "a JPEG with a damaged segment list";
+      at += 2 + length;
+    }
+    return "a JPEG without a frame header in its first 64 KiB";
+  }
+  if (head.size() >= 2 && head[0] == 'P' &&
+      (head[1] == '2' || head[1] == '3' || head[1] == '5' || head[1] == '6')) {
+    // Netpbm: magic, width, height, maxval, each a decimal number; '#' starts a comment.
+    size_t at = 2;
+    uint64_t values[3] = {0, 0, 0};
+    for (uint64_t& v : values) {
+      while (at < head.size() &&
+             (std::isspace(static_cast<unsigned char>(head[at])) || head[at] == '#')) {
+        if (head[at] == '#') {
+          while (at < head.size() && head[at] != '\n') ++at;
+        } else {
+          ++at;
+        }
+      }
+      if (at >= head.size() || !std::isdigit(static_cast<unsigned char>(head[at])))
+        return "a PGM/PPM header that is not magic, width, height and maxval";
+      int digits = 0;
+      while (at < head.size() && std::isdigit(static_cast<unsigned char>(head[at]))) {
+        if (++digits > 12) return "a PGM/PPM header number with more than 12 digits";
+        v = v * 10 + static_cast<uint64_t>(head[at++] - '0');
+      }
+    }
+    const bool binary = head[1] == '5' || head[1] == '6';
+    const uint64_t channels = head[1] == '3' || head[1] == '6' ? 3 : 1;
+    const long double samples = static_cast<long double>(values[0]) * values[1] * channels;
+    // Binary: every sample stored (2 bytes past maxval 255); ASCII: a digit and a space each.
+    const long double need = binary ? samples * (values[2] > 255 ? 2 : 1) : 2 * samples - 1;
+    return check_dims(binary ? "binary PGM/PPM" : "ASCII PGM/PPM", values[0], values[1], need,
+                      static_cast<long double>(file_size), file_size);
+  }
+  if (head.size() >= 8 && (head.compare(0, 4, std::string("II*\0", 4)) == 0 ||
+                           head.compare(0, 4, std::string("MM\0*", 4)) == 0)) {
+    // TIFF (image_file_sink writes it): the first IFD's width, height, samples and compression.
+    const bool little = head[0] == 'I';
+    auto u16 = [&](size_t at) { return little ? (byte(at + 1) << 8) | byte(at) : be16(at); };
+    auto u32 = [&](size_t at) { return little ? (u16(at + 2) << 16) | u16(at) : be32(at); };
+    const uint64_t ifd = u32(4);
+    if (ifd + 2 > head.size()) return "a TIFF whose first directory is not in its first 64 KiB";
+    const uint64_t entries = u16(ifd);
+    uint64_t width = 0, height = 0, bits = 8, samples = 1, compression = 1;
+    for (uint64_t k = 0; k < entries && ifd + 2 + 12 * k + 12 <= head.size(); ++k) {
+      const size_t e = static_cast<size_t>(ifd + 2 + 12 * k);
+      const uint64_t tag = u16(e), type = u16(e + 2);
+      const uint64_t value = type == 3 ? u16(e + 8) : u32(e + 8);
+      if (tag == 256) width = value;
+      if (tag == 257) height = value;
+      if (tag == 258 && u32(e + 4) == 1) bits = value;
+      if (tag == 277) samples = value;
+      if (tag == 259) compression = value;
+    }
+    const long double bytes = static_cast<long double>(width) * height *
+                              std::max<uint64_t>(samples, 1) * std::max<uint64_t>(bits, 1) / 8;
+    return check_dims("TIFF", width, height, bytes,
+                      compression == 1 ? static_cast<long double>(file_size) : compressed_most,
+                      file_size);
+  }
+  return "not a PNG, JPEG, TIFF or PGM/PPM file (the image formats read)";
 }
 
 }  // namespace
@@ -92,7 +195,8 @@ std::string read_image_file(const std::string& path, Image& out) {
   if (!std::filesystem::is_regular_file(path, ec)) return path + ": not a regular file";
   const uintmax_t size = std::filesystem::file_size(path, ec);
   if (ec) return path + ": cannot get the file size: " + ec.message();
-  if (std::string e = check_png_header(path, size); !e.empty()) return path + ": " + e;
+  if (size == 0) return path + ": the file is empty";
+  if (std::string e = check_image_header(path, size); !e.empty()) return path + ": " + e;
   cv::Mat mat;
   try {
     mat = cv::imread(path, cv::IMREAD_UNCHANGED);

@@ -178,6 +178,9 @@ NpyReadResult read_npy(const std::string& path) {
   const bool fits = rows == 0 || cols == 0
                         ? available == 0
                         : rows <= available / 8 / cols && rows * cols * 8 == available;
+  // An empty array's other dimension is not bounded by the data; Eigen would still walk it.
+  if (fits && (rows == 0 || cols == 0) && std::max(rows, cols) > (uint64_t{1} << 16))
+    return fail("shape " + shape + ": an empty array with a dimension over 65536");
   if (!fits)
     return fail("shape " + shape + " does not match the " + std::to_string(available) +
                 " bytes of data the file holds");

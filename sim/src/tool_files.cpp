@@ -8,6 +8,7 @@
 #include <cctype>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -109,9 +110,8 @@ constexpr uintmax_t kMaxMeshFileBytes = uintmax_t{256} << 20;
 /// "" or why assimp must not read the file: the importers size their arrays by the counts a file
 /// states (a 50-byte OFF or .x file saying 10^9 vertices made assimp allocate gigabytes), so in
 /// a text file no integer may exceed what the file can hold: one element takes at least a byte.
-/// In binary files only the text before the first NUL is checked (a PLY header; binary STL
-/// states a triangle count that assimp checks against the size); binary and compressed .x files
-/// are refused.
+/// In binary PLY files the header is checked (their data has no text), binary STL files state a
+/// triangle count that must match their size; binary and compressed .x files are refused.
 std::string check_mesh_file(const std::string& path, const std::string& ext, uintmax_t size) {
   bool known = false;
   for (const char* f : kMeshFormats) known = known || ext == f;
@@ -130,8 +130,21 @@ std::string check_mesh_file(const std::string& path, const std::string& ext, uin
       (text.size() < 16 || text.compare(0, 4, "xof ") != 0 || text.compare(8, 4, "txt ") != 0))
     return "not a text DirectX file (the header must start 'xof 0303txt'; binary and "
            "compressed .x files are not read)";
-  // In a binary file, only the text before its first NUL (a PLY header) states counts as text.
-  text.resize(std::min(text.size(), text.find('\0')));
+  // assimp's PLY reader loops for a minute over a header without end_header.
+  if (ext == ".ply" &&
+      (text.compare(0, 3, "ply") != 0 || text.find("\nend_header") == std::string::npos))
+    return "not a PLY file with a complete header (ply ... end_header)";
+  // The counts stated as text: a PLY's header; a binary STL (84 bytes, then 50 a triangle, as
+  // its header says) has none; the other formats are text throughout, NUL bytes refused.
+  if (ext == ".ply") {
+    text.resize(text.find("\nend_header"));
+  } else if (ext == ".stl" && text.size() >= 84) {
+    uint32_t triangles = 0;
+    std::memcpy(&triangles, text.data() + 80, 4);
+    if (text.size() == 84 + 50 * uint64_t{triangles}) text.clear();
+  }
+  if (text.find('\0') != std::string::npos)
+    return "a NUL byte in a text " + ext + " file (binary " + ext + " files are not read)";
   const uint64_t limit = std::max<uint64_t>(size, 65536);
   for (size_t i = 0; i < text.size();) {
     if (!std::isdigit(static_cast<unsigned char>(text[i]))) {

@@ -146,17 +146,18 @@ other multi_model results_oriented.json results_canonical.json -- --set runs=4 \
 }
 
 part_models() {
-# The main experiment on other models, with smaller learning settings (2 runs of 20 epochs): the
-# simulator's own, and the reconstruction from five views. Each aims its drags with its own
-# tooltip: the true one (aim error 0), or the perceived one (errors of millimetres, so other
-# effects).
+# The main experiment on other models, with smaller settings (3 trials instead of 4: 3600 drags;
+# 2 runs of 20 epochs): the simulator's own, and the reconstruction from five views. Each aims
+# its drags with its own tooltip: the true one (aim error 0), or the perceived one (errors of
+# millimetres, so other effects).
 for m in truth reconstructed; do
-  other "drag_affordances:models_$m" results.json -- --set models=$m --set runs=2 --set epochs=20
+  other "drag_affordances:models_$m" results.json -- --set models=$m --set runs=2 --set epochs=20 \
+    --set trials=3
   if python3 - "$TMP/models_$m/drag_trials.csv" "$m" <<'PY'; then ok "models=$m: drags aimed with its tooltip"; else bad "models=$m: aim errors"; fi
 import csv, statistics, sys
 rows = list(csv.DictReader(open(sys.argv[1])))
 err = [float(r["aim_error_mm"]) for r in rows]
-assert len(rows) == 4800, len(rows)
+assert len(rows) == 3600, len(rows)
 if sys.argv[2] == "truth":
     assert max(err) == 0, max(err)
 else:

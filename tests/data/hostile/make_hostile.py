@@ -64,6 +64,15 @@ def pcd():
     put("pcd", "all_nan.pcd", PCD_HEAD.format(w=3, h=1, n=3, data="ascii") + "nan nan nan\n" * 3)
     put("pcd", "garbage.pcd", bytes(range(256)) * 4)
     put("pcd", "empty.pcd", b"")
+    # Found by fuzz_pcd: an unknown DATA type passed the size check and PCL allocated 10^9
+    # points; a count past 2^64 made the message's conversion undefined.
+    put("pcd", "data_type_unknown.pcd", PCD_HEAD.format(w=10**9, h=1, n=10**9, data="aWIDTscii") + "0 0 0\n")
+    # Found by fuzz_pcd: PCL matches keys by prefix ("FIELDSX") and sizes the cloud at POINTS.
+    put("pcd", "prefix_keys_points_1e13.pcd",
+        "# .PCD v0.7\nVERSION 0.7\nFIELDSX x y z\nSIZEX 4 4 4\nTYPEX F F F\nCOUNTX 1 1 1\n"
+        "POINTSX 10000000000000\nDATAX ascii\n0 0 0\n")
+    put("pcd", "fields_without_sizes.pcd", "# .PCD v0.7\nFIELDS T 0 0 0 1 0 0 0\nPOINTS 1000000000\nDATA ascii\n0 0 0\n")
+    put("pcd", "points_1e66.pcd", PCD_HEAD.format(w=10**66, h=1, n=10**66, data="ascii") + "0 0 0\n")
 
 
 def ply():
@@ -90,6 +99,11 @@ def ply():
     put("ply", "no_xyz.ply", "ply\nformat ascii 1.0\nelement vertex 1\nproperty float q\nend_header\n1\n")
     put("ply", "not_ply.ply", "plyx\x00\xff\xfe" * 50)
     put("ply", "empty.ply", b"")
+    # Found by fuzz_ply: PCL walks 2^64 elements of a header that never ends.
+    put("ply", "no_end_header_2_64.ply", "ply\nformat binary_little_endian 1.0\nelement vertex 18446744073709551615\npro_header\n" + "\0" * 24)
+    # Found by fuzz_ply: PCL asserts, aborting the process, on a list property of the vertices.
+    put("ply", "list_in_vertex.ply", "ply\nformat binary_little_endian 1.0\nelement vertex 1\n" + xyz
+        + "property list uint int vertex_indices\nend_header\n" + "\0" * 32)
 
 
 def png_chunk(kind, data):
@@ -123,6 +137,12 @@ def image():
     put("image", "ppm_negative.ppm", b"P6\n-4 4\n255\n" + b"\0" * 48)
     put("image", "not_an_image.png", b"hello, this is text\n" * 10)
     put("image", "empty.png", b"")
+    # Found by fuzz_image: OpenCV reads by content, not extension; a PGM header of 100000 x 10000
+    # 16-bit pixels in a ".png" made it allocate 2 GB.
+    put("image", "pgm_in_png_100000x10000.png", b"P5\n100000 10000\n65535\n" + b"\0" * 64)
+    put("image", "tiff_40000x40000.tif", b"II*\0" + struct.pack("<I", 8) + struct.pack("<H", 3)
+        + struct.pack("<HHII", 256, 4, 1, 40000) + struct.pack("<HHII", 257, 4, 1, 40000)
+        + struct.pack("<HHII", 259, 3, 1, 1) + b"\0\0\0\0")
     # BMP with a 50000 x 50000 x 32-bit header and no pixels.
     bmp_info = struct.pack("<IiiHHIIiiII", 40, 50000, 50000, 1, 32, 0, 0, 2835, 2835, 0, 0)
     put("image", "bmp_50000x50000.bmp", b"BM" + struct.pack("<IHHI", 14 + 40, 0, 0, 54) + bmp_info)
@@ -199,6 +219,8 @@ def npy():
     put("npy", "three_dims.npy", npy_bytes("{'descr': '<f8', 'fortran_order': False, 'shape': (2, 2, 2), }", b"\0" * 64))
     put("npy", "accept_nan_values.npy", npy_bytes("{'descr': '<f8', 'fortran_order': False, 'shape': (1, 2), }", struct.pack("<dd", float("nan"), 1.0)))
     put("npy", "empty.npy", b"")
+    # Found by fuzz_npy: an empty array whose other dimension is 10^15 kept Eigen busy.
+    put("npy", "empty_array_dim_1e15.npy", npy_bytes("{'descr': '<f8', 'fortran_order': False, 'shape': (0, 999999999999999), }"))
 
 
 def model():
@@ -374,6 +396,10 @@ def mesh():
         '<!ENTITY e "&d;&d;&d;&d;&d;&d;&d;&d;&d;&d;"><!ENTITY f "&e;&e;&e;&e;&e;&e;&e;&e;&e;&e;">]>\n'
         '<COLLADA><asset><title>&f;&f;&f;&f;&f;&f;&f;&f;</title></asset></COLLADA>\n')
     put("mesh", "empty.obj", b"")
+    # Found by fuzz_mesh: a NUL byte hid the count of a text .x file from the count check.
+    put("mesh", "x_nul_hides_count.x", b"xof 0B\x003txt 0032\nMesh {\n 1000000000;\n 0.0;0.0;0.0;;\n")
+    # Found by fuzz_mesh: assimp's PLY reader looped for a minute over a header without end_header.
+    put("mesh", "ply_no_end_header.ply", "ply\nformat ascii 1.0\ncomment5 -0.06 -0.0075\n" + "0.0325 -0.06 -0.0075\n" * 300)
     put("mesh", "garbage.stl", bytes(range(256)) * 3)
 
 

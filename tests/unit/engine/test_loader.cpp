@@ -276,3 +276,13 @@ TEST(HostileFiles, GraphFilesAreClearErrors) {
     return r.ok() ? std::string() : affordflow::format_diagnostics(r.diagnostics);
   });
 }
+
+// Found by fuzz_graph_loader: a graph without nodes was written back as "nodes:" (null), which
+// does not load again.
+TEST(Loader, AGraphWithoutNodesLoadsAgainFromItsResolvedYaml) {
+  const affordflow::LoadResult r = affordflow::load_graph_text("name: x\nnodes: {}\n", "g.yaml");
+  ASSERT_TRUE(r.ok()) << affordflow::format_diagnostics(r.diagnostics);
+  const std::string yaml = affordflow::graph_to_yaml(*r.graph);
+  const affordflow::LoadResult again = affordflow::load_graph_text(yaml, "resolved.yaml");
+  EXPECT_TRUE(again.ok()) << yaml << affordflow::format_diagnostics(again.diagnostics);
+}

@@ -539,3 +539,43 @@ TEST(HostileFiles, McapFilesAreClearErrors) {
     EXPECT_EQ(reader.summary().statistics.message_count, 12u) << name;
   }
 }
+
+// A chunk whose uncompressed size is more than its compressed bytes can expand to (LZ4 at most
+// about 255 times, zstd about 32768 times) is an error before the reader allocates (and zeroes)
+// what it says: 3 GB for a chunk of a few KB.
+TEST(McapReader, AChunkPromisingMoreThanItsCompressionCanHoldIsAnError) {
+  for (const std::string compression : {"lz4", "zstd"}) {
+    const fs::path path = temp_dir() / ("lying_" + compression + ".mcap");
+    WriterOptions o;
+    o.compression = compression;
+    o.chunk_size = 4096;
+    write_sample(path, o, 20, 300);
+    std::string bytes;
+    {
+      std::ifstream in(path, std::ios::binary);
+      bytes.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+    }
+    size_t off = 8;  // the first Chunk record (opcode 0x06)
+    while (off + 9 <= bytes.size() && static_cast<uint8_t>(bytes[off]) != 0x06) {
+      uint64_t len = 0;
+      std::memcpy(&len, bytes.data() + off + 1, 8);
+      off += 9 + len;
+    }
+    ASSERT_LT(off + 9 + 24, bytes.size()) << compression;
+    const uint64_t lie = uint64_t{3} << 30;
+    std::memcpy(bytes.data() + off + 9 + 16, &lie, 8);  // start, end time, then the size
+    {
+      std::ofstream out(path, std::ios::binary | std::ios::trunc);
+      out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+    }
+    Reader r;
+    ASSERT_TRUE(r.open(path.string()).ok()) << compression;
+    RecordCursor c(r);
+    ScanEvent e;
+    while (c.next(&e)) {
+    }
+    EXPECT_NE(c.error().message().find("uncompressed size 3221225472 is more than"),
+              std::string::npos)
+        << compression << ": " << c.error().message();
+  }
+}

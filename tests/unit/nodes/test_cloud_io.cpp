@@ -214,9 +214,10 @@ TEST(CloudIo, AHeaderPromisingMoreThanTheFileHoldsIsAnError) {
               "WIDTH 1000000000\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS 1000000000\n"
               "DATA ascii\n0 0 0\n");
   read = read_cloud_file(pcd, true);
-  EXPECT_NE(
-      read.error.find(pcd + ": the PCD header promises 1000000000 points of 3 values (ascii)"),
-      std::string::npos)
+  // (PCL sizes the cloud at the POINTS line, before it sees DATA.)
+  EXPECT_NE(read.error.find(pcd + ": the PCD header promises 1000000000 points of 12 bytes, more "
+                                  "than the file's 156 bytes can hold"),
+            std::string::npos)
       << read.error;
   // The tightest ASCII file that holds what it promises: one point, no final newline.
   const std::string tight = dir.file("tight.pcd");

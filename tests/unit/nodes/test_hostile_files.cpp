@@ -37,3 +37,27 @@ TEST(HostileFiles, JsonTablesAreClearErrors) {
 
 }  // namespace
 }  // namespace affordflow
+
+namespace affordflow {
+namespace {
+
+// The header checks let every format image_file_sink writes read back, at every pixel format.
+TEST(ImageFiles, EveryWrittenFormatReadsBack) {
+  const std::string dir = ::testing::TempDir();
+  for (const char* ext : {"png", "tiff"}) {
+    for (PixelFormat f : {PixelFormat::kGray8, PixelFormat::kRgb8, PixelFormat::kDepth16Mm}) {
+      Image im(7, 5, f);
+      for (size_t i = 0; i < im.data.size(); ++i) im.data[i] = static_cast<uint8_t>(i * 37 + 11);
+      const std::string path = dir + "/image_" + std::to_string(static_cast<int>(f)) + "." + ext;
+      ASSERT_EQ(write_image_file(im, path), "");
+      Image back;
+      ASSERT_EQ(read_image_file(path, back), "") << path;
+      EXPECT_EQ(back.width, 7);
+      EXPECT_EQ(back.height, 5);
+      EXPECT_EQ(back.data, im.data) << path;
+    }
+  }
+}
+
+}  // namespace
+}  // namespace affordflow
