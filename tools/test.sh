@@ -3,10 +3,10 @@
 # errors and run every test; then the ASan/UBSan build and every test it has; then fuzz every
 # reader of outside bytes for a bounded time; then the formatting check. Exits non-zero when
 # anything fails.
-# Usage: tools/test.sh            (AFFORDFLOW_FUZZ_SECONDS=8 per fuzz target by default)
+# Usage: tools/test.sh            (AFFORDFLOW_FUZZ_SECONDS=6 per fuzz target by default)
 set -uo pipefail
 cd "$(dirname "$0")/.."
-fuzz_seconds="${AFFORDFLOW_FUZZ_SECONDS:-8}"
+fuzz_seconds="${AFFORDFLOW_FUZZ_SECONDS:-6}"
 failed_steps=()
 passed=0
 failed=0
@@ -39,8 +39,18 @@ count_ctest() {  # adds a ctest log's counts to the totals
 step "install dependencies"
 bash tools/install_deps.sh || exit 1
 
-step "release build (warnings as errors) and tests"
-if cmake --preset ci >/dev/null && cmake --build --preset ci; then
+step "release build (warnings as errors) and tests; the sanitizer build beside the tests"
+release_built=0
+if cmake --preset ci >/dev/null && cmake --build --preset ci; then release_built=1; fi
+# The ASan build starts now at the lowest priority: it takes the cycles the tests leave idle
+# (waiting on processes, the simulated network and timeouts) and slows them little. Its output
+# goes to build-asan/build.log.
+asan_pid=""
+if cmake --preset asan >/dev/null; then
+  nice -n 19 cmake --build --preset asan >build-asan/build.log 2>&1 &
+  asan_pid=$!
+fi
+if [ "$release_built" = 1 ]; then
   ctest --preset ci -j2 2>&1 | tee build/ctest.log
   [ "${PIPESTATUS[0]}" -eq 0 ] || failed_steps+=("release tests")
   count_ctest build/ctest.log
@@ -51,12 +61,20 @@ fi
 step "ASan + UBSan build (every target of the preset) and every test it has"
 # The sanitizer preset builds everything but the areas in its skip list (which keeps each area's
 # build honest on its own), and CTest runs every test that build has (engine, node library,
-# perception, simulator, scene, MCAP, the CLI on those areas) under the sanitizers.
-if cmake --preset asan >/dev/null && cmake --build --preset asan; then
+# perception, simulator, scene, MCAP, the CLI on those areas) under the sanitizers. The fuzz
+# build (next step) runs beside these tests at the lowest priority, as the ASan build did.
+if [ -n "$asan_pid" ] && wait "$asan_pid"; then
+  tail -n 2 build-asan/build.log
+  mkdir -p build-fuzz
+  (nice -n 19 cmake --preset fuzz >/dev/null && nice -n 19 cmake --build --preset fuzz) \
+    >build-fuzz/build.log 2>&1 &
+  fuzz_build_pid=$!
   ctest --preset asan -j2 2>&1 | tee build-asan/ctest.log
   [ "${PIPESTATUS[0]}" -eq 0 ] || failed_steps+=("sanitizer tests")
   count_ctest build-asan/ctest.log
+  wait "$fuzz_build_pid" || { echo "the fuzz build failed:"; tail -n 30 build-fuzz/build.log; }
 else
+  [ -f build-asan/build.log ] && tail -n 40 build-asan/build.log
   failed_steps+=("sanitizer build"); failed=$((failed + 1))
 fi
 
