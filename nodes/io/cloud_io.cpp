@@ -346,10 +346,23 @@ std::string check_pcd_header(const std::string& path) {
         }
         return std::make_pair(values, bytes);
       };
+  // PCL does not stop at DATA: the key lines after it still count (a POINTS line there sizes the
+  // cloud, a later DATA line is the one used), up to the first line that is no key.
+  static const char* kKeys[] = {"VERSION", "FIELDS", "COLUMNS",   "SIZE",   "TYPE", "COUNT",
+                                "WIDTH",   "HEIGHT", "VIEWPOINT", "POINTS", "DATA"};
+  bool data_seen = false;
+  std::string data_type;
+  std::optional<std::pair<uintmax_t, long double>> data_left;
   while (std::getline(in, line)) {
     std::istringstream words(line);
     std::string key;
     if (!(words >> key) || key[0] == '#') continue;
+    bool known = false;
+    for (const char* k : kKeys) known = known || starts(key, k);
+    if (!known) {
+      if (data_seen) break;
+      continue;
+    }
     if (starts(key, "VERSION") || starts(key, "FIELDS")) pcd_keys = true;
     if (starts(key, "FIELDS") || starts(key, "COLUMNS")) {
       fields = 0;
@@ -376,31 +389,36 @@ std::string check_pcd_header(const std::string& path) {
       counts.clear();
       for (long double v; words >> v;) counts.push_back(v);
     }
-    if (!starts(key, "DATA")) continue;
-    std::string type;
-    words >> type;
-    const long double n = points >= 0 ? points : width * height;
-    if (!(n > 0)) return "";
-    const auto [values, bytes] = layout();
-    if (!(values > 0)) return "";
-    const auto left = size_after_header(in, path);
-    if (!left) return "";
-    const auto [size, have] = *left;
-    if (type != "ascii" && type != "binary" && type != "binary_compressed")
-      return "the PCD header's DATA is '" + type.substr(0, 40) +
-             "' (expected ascii, binary or binary_compressed)";
-    long double need = 0;
-    if (type == "ascii") need = 2 * n * values - 1;
-    if (type == "binary") need = n * bytes;
-    if (type == "binary_compressed") need = n * bytes / 100;
-    if (need <= have) return "";
-    return "the PCD header promises " + count_text(n) + " points of " + count_text(values) +
-           " values (" + type + "), more than the file's " + std::to_string(size) +
-           " bytes can hold: it is truncated or its header is wrong";
+    if (starts(key, "DATA")) {
+      if (data_seen) return "the PCD header has more than one DATA line";
+      data_seen = true;
+      data_type.clear();
+      words >> data_type;
+      data_left = size_after_header(in, path);
+    }
   }
   // PCL reads a header without DATA as an empty ASCII body and succeeds.
-  if (pcd_keys) return "the PCD header has no DATA line (ascii, binary or binary_compressed)";
-  return "";
+  if (!data_seen) {
+    if (pcd_keys) return "the PCD header has no DATA line (ascii, binary or binary_compressed)";
+    return "";
+  }
+  const long double n = points >= 0 ? points : width * height;
+  if (!(n > 0)) return "";
+  const auto [values, bytes] = layout();
+  if (!(values > 0)) return "";
+  if (!data_left) return "";
+  const auto [size, have] = *data_left;
+  if (data_type != "ascii" && data_type != "binary" && data_type != "binary_compressed")
+    return "the PCD header's DATA is '" + data_type.substr(0, 40) +
+           "' (expected ascii, binary or binary_compressed)";
+  long double need = 0;
+  if (data_type == "ascii") need = 2 * n * values - 1;
+  if (data_type == "binary") need = n * bytes;
+  if (data_type == "binary_compressed") need = n * bytes / 100;
+  if (need <= have) return "";
+  return "the PCD header promises " + count_text(n) + " points of " + count_text(values) +
+         " values (" + data_type + "), more than the file's " + std::to_string(size) +
+         " bytes can hold: it is truncated or its header is wrong";
 }
 
 /// Reads into `blob`; "" or an error without the path prefix. PCL reports failures both by

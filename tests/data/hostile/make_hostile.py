@@ -72,6 +72,11 @@ def pcd():
         "# .PCD v0.7\nVERSION 0.7\nFIELDSX x y z\nSIZEX 4 4 4\nTYPEX F F F\nCOUNTX 1 1 1\n"
         "POINTSX 10000000000000\nDATAX ascii\n0 0 0\n")
     put("pcd", "fields_without_sizes.pcd", "# .PCD v0.7\nFIELDS T 0 0 0 1 0 0 0\nPOINTS 1000000000\nDATA ascii\n0 0 0\n")
+    # Found by fuzz_pcd in CI: PCL reads key lines past DATA, so a second header after a bogus
+    # DATA line sized the cloud at 10^9 points of 32 bytes.
+    put("pcd", "keys_after_data.pcd", "# .PCD v0.7\nVERSION 0.7\nFIELDS x y z\nDATA a.7\nPOINTS 10\n"
+        "DATA binary\n# .PCD v0.7\nFIELDS T 0 0 0 1 0 0 0\nPOINTS 1000000000\nDATA ascii\n0 0 0\n")
+    put("pcd", "points_after_data.pcd", PCD_HEAD.format(w=1, h=1, n=1, data="ascii") + "POINTS 1000000000\n0 0 0\n")
     put("pcd", "points_1e66.pcd", PCD_HEAD.format(w=10**66, h=1, n=10**66, data="ascii") + "0 0 0\n")
 
 
