@@ -79,14 +79,15 @@ bool Decompressor::decompress(const std::string& name, const uint8_t* data, size
     return false;
   }
   // Nor more than the compressed bytes can expand to: zstd at most about 32768 times (a 128 KiB
-  // RLE block in 4 bytes), LZ4 about 255 times. A chunk that says more lies, and allocating
-  // (and zeroing) what it says would take the memory first.
+  // RLE block in 4 bytes), LZ4 about 255 times, uncompressed not at all. A chunk that says more
+  // lies, and allocating (and zeroing) what it says would take the memory first.
   const long double most = name == "zstd"  ? 32768.0L * size + (1 << 20)
                            : name == "lz4" ? 256.0L * size + (64 << 10)
-                                           : static_cast<long double>(expected);
+                                           : static_cast<long double>(size);
   if (static_cast<long double>(expected) > most) {
     error = "uncompressed size " + std::to_string(expected) + " is more than " +
-            std::to_string(size) + " bytes of " + name + " can hold";
+            std::to_string(size) + " bytes of " + (name.empty() ? "uncompressed data" : name) +
+            " can hold";
     return false;
   }
   if (name == "zstd") {

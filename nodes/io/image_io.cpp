@@ -103,7 +103,10 @@ std::string check_image_header(const std::string& path, uintmax_t file_size) {
         static_cast<long double>(width) * height * channels * (bit_depth == 16 ? 2 : 1),
         compressed_most, file_size);
   }
-  if (head.size() >= 4 && byte(0) == 0xFF && byte(1) == 0xD8) {
+  // Each signature as strict as OpenCV's own: OpenCV picks its decoder by content, and a file
+  // that one decoder refuses may match another's (a "P5#" that is no PGM but a DICOM file to
+  // GDCM, which then allocated 4 GB).
+  if (head.size() >= 4 && byte(0) == 0xFF && byte(1) == 0xD8 && byte(2) == 0xFF) {
     // Segments up to the first frame header (SOF0..SOF15 but DHT, JPG and DAC).
     for (size_t at = 2; at + 4 <= head.size();) {
       if (byte(at) != 0xFF) return "a JPEG with a damaged segment list";
@@ -128,7 +131,7 @@ std::string check_image_header(const std::string& path, uintmax_t file_size) {
     }
     return "a JPEG without a frame header in its first 64 KiB";
   }
-  if (head.size() >= 2 && head[0] == 'P' &&
+  if (head.size() >= 3 && head[0] == 'P' && std::isspace(static_cast<unsigned char>(head[2])) &&
       (head[1] == '2' || head[1] == '3' || head[1] == '5' || head[1] == '6')) {
     // Netpbm: magic, width, height, maxval, each a decimal number; '#' starts a comment.
     size_t at = 2;

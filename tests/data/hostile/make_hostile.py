@@ -6,6 +6,7 @@ each with a clear error within 1 s and 100 MB (the HostileFiles tests), and the 
 start from them. Deterministic: running it again writes the same bytes.
 
 Usage: tests/data/hostile/make_hostile.py   (from anywhere; rewrites the reader folders)
+Files named found_* are fuzzers' reproducers, kept as found (this script leaves them alone).
 The MCAP cases start from mcap/seed_ticks.mcap, a valid recording affordflow wrote (12 Record
 messages in 3 zstd chunks, with summary), kept in the folder.
 """
@@ -30,7 +31,7 @@ def clean(reader, keep=()):
     if not os.path.isdir(d):
         return
     for n in os.listdir(d):
-        if n in keep:
+        if n in keep or n.startswith("found_"):  # fuzzers' reproducers, kept as they were found
             continue
         p = os.path.join(d, n)
         shutil.rmtree(p) if os.path.isdir(p) else os.remove(p)
@@ -145,6 +146,9 @@ def image():
     # Found by fuzz_image: OpenCV reads by content, not extension; a PGM header of 100000 x 10000
     # 16-bit pixels in a ".png" made it allocate 2 GB.
     put("image", "pgm_in_png_100000x10000.png", b"P5\n100000 10000\n65535\n" + b"\0" * 64)
+    # Found by fuzz_image: "P5#" is no PGM to OpenCV, which then took the file for DICOM ("DICM"
+    # at 128) and GDCM allocated 4 GB.
+    put("image", "dicom_behind_p5.png", b"P5#x\n1 1 255\n" + b"\0" * 114 + b"DICM\x02\x00\x00\x40" + b"\xc2" * 80)
     put("image", "tiff_40000x40000.tif", b"II*\0" + struct.pack("<I", 8) + struct.pack("<H", 3)
         + struct.pack("<HHII", 256, 4, 1, 40000) + struct.pack("<HHII", 257, 4, 1, 40000)
         + struct.pack("<HHII", 259, 3, 1, 1) + b"\0\0\0\0")

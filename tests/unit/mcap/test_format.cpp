@@ -541,10 +541,10 @@ TEST(HostileFiles, McapFilesAreClearErrors) {
 }
 
 // A chunk whose uncompressed size is more than its compressed bytes can expand to (LZ4 at most
-// about 255 times, zstd about 32768 times) is an error before the reader allocates (and zeroes)
-// what it says: 3 GB for a chunk of a few KB.
+// about 255 times, zstd about 32768 times, an uncompressed chunk not at all) is an error before
+// the reader allocates (and zeroes) what it says: 3 GB for a chunk of a few KB.
 TEST(McapReader, AChunkPromisingMoreThanItsCompressionCanHoldIsAnError) {
-  for (const std::string compression : {"lz4", "zstd"}) {
+  for (const std::string compression : {"lz4", "zstd", ""}) {
     const fs::path path = temp_dir() / ("lying_" + compression + ".mcap");
     WriterOptions o;
     o.compression = compression;
@@ -574,8 +574,11 @@ TEST(McapReader, AChunkPromisingMoreThanItsCompressionCanHoldIsAnError) {
     ScanEvent e;
     while (c.next(&e)) {
     }
-    EXPECT_NE(c.error().message().find("uncompressed size 3221225472 is more than"),
-              std::string::npos)
+    // (An uncompressed chunk is refused earlier: its size must be its records'.)
+    EXPECT_NE(
+        c.error().message().find(compression.empty() ? "uncompressed_size 3221225472 differs"
+                                                     : "uncompressed size 3221225472 is more than"),
+        std::string::npos)
         << compression << ": " << c.error().message();
   }
 }
