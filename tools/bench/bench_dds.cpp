@@ -16,6 +16,10 @@
 //      pair with the same QoS and payload.
 //    Rates are counted at the receiver, from its first to its last cloud.
 // The subscriber is this program re-executed with `--child MODE`.
+//
+// --soak W (seconds, with --seconds long; tools/soak.sh runs it for 10 minutes): only the
+// latency stream, and both processes print a line every W seconds: the window's clouds, lost
+// ones, latency median / p99 / max and their resident memory, so that drift shows.
 #include <spawn.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -55,6 +59,22 @@ namespace ad = affordflow::dds;
 namespace fdds = eprosima::fastdds::dds;
 using affordflow::PointCloud;
 using Clock = std::chrono::steady_clock;
+
+/// Resident memory of this process, kB (VmRSS).
+long rss_kb() {
+  long kb = -1;
+  if (FILE* f = std::fopen("/proc/self/status", "r")) {
+    char line[256];
+    while (std::fgets(line, sizeof line, f))
+      if (std::sscanf(line, "VmRSS: %ld", &kb) == 1) break;
+    std::fclose(f);
+  }
+  return kb;
+}
+
+/// --soak: seconds of a reporting window (0: one summary at the end). The child reads it from
+/// BENCH_DDS_WINDOW.
+double g_window_s = 0;
 
 int64_t now_ns() {
   return std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now().time_since_epoch())
@@ -238,23 +258,58 @@ int child(const std::string& mode, int domain, int count, const std::string& res
   int received = 0;
   int64_t first_ns = 0, last_ns = 0;
   fdds::SampleInfo info;
-  const auto deadline = Clock::now() + std::chrono::seconds(120);
+  // Soak windows: latencies and counts of the current window, printed when it ends.
+  std::vector<double> window_us;
+  int window = 0, window_received = 0;
+  int64_t window_start_ns = 0;
+  auto end_window = [&](bool last) {
+    std::sort(window_us.begin(), window_us.end());
+    auto q = [&](double f) {
+      return window_us.empty() ? 0.0 : window_us[static_cast<size_t>(f * (window_us.size() - 1))];
+    };
+    std::printf(
+        "window %d (subscriber): %d clouds, median %.0f us, p99 %.0f us, max %.0f us, "
+        "rss %ld kB%s\n",
+        window, window_received, q(0.5), q(0.99), q(1.0), rss_kb(), last ? " (last)" : "");
+    std::fflush(stdout);
+    window_us.clear();
+    window_received = 0;
+    ++window;
+  };
+  // A soak lasts its --seconds (BENCH_DDS_SECONDS) and two more minutes at most.
+  const char* soak_s = std::getenv("BENCH_DDS_SECONDS");
+  const auto deadline = Clock::now() + std::chrono::seconds(120) +
+                        std::chrono::seconds(g_window_s > 0 && soak_s ? std::atoi(soak_s) : 0);
   while (received < count && Clock::now() < deadline) {
+    if (g_window_s > 0 && window_start_ns > 0 &&
+        now_ns() - window_start_ns >= static_cast<int64_t>((window + 1) * g_window_s * 1e9))
+      end_window(false);
     if (reader->take_next_sample(sample.get(), &info) != ReturnCode_t::RETCODE_OK) {
       reader->wait_for_unread_message(eprosima::fastrtps::Duration_t(0, 10'000'000));
       continue;
     }
     if (!info.valid_data) continue;
-    if (received == 0) first_ns = now_ns();
+    if (received == 0) first_ns = window_start_ns = now_ns();
     ++received;
     if (mode != "raw") {
       affordflow::Packet p;
       if (!e.codec->decode(sample.get(), &p).ok()) return 3;
-      if (mode == "latency") latency_us.push_back((now_ns() - p.timestamp_ns) / 1000.0);
+      if (mode == "latency") {
+        const double us = (now_ns() - p.timestamp_ns) / 1000.0;
+        if (g_window_s > 0) {
+          window_us.push_back(us);
+          ++window_received;
+        } else {
+          latency_us.push_back(us);
+        }
+      }
     }
     last_ns = now_ns();
   }
-  if (mode == "latency") {
+  if (g_window_s > 0) end_window(true);
+  if (mode == "latency" && g_window_s > 0) {
+    std::printf("soak: %d of %d clouds received, lost %d\n", received, count, count - received);
+  } else if (mode == "latency") {
     std::sort(latency_us.begin(), latency_us.end());
     auto q = [&](double f) {
       return latency_us.empty() ? 0.0
@@ -328,8 +383,16 @@ int publish(const char* self, const std::string& mode, const Options& o, int cou
   int failed_writes = 0, last_rc = 0;
   double failed_s = 0;
   const auto start = Clock::now();
+  int window = 0;
   for (int i = 0; i < count; ++i) {
     if (mode == "latency") std::this_thread::sleep_until(start + i * period);
+    if (g_window_s > 0 &&
+        std::chrono::duration<double>(Clock::now() - start).count() >= (window + 1) * g_window_s) {
+      std::printf("window %d (publisher): %d clouds sent so far, rss %ld kB\n", window, i,
+                  rss_kb());
+      std::fflush(stdout);
+      ++window;
+    }
     if (mode != "raw" || i == 0) {
       auto packet = affordflow::make_packet<PointCloud>(cloud, now_ns());
       if (!e.codec->encode(packet, sample.get()).ok()) return 3;
@@ -381,6 +444,7 @@ double median(std::vector<double> v) {
 int main(int argc, char** argv) {
   if (argc == 7 && std::strcmp(argv[1], "--child") == 0) {
     g_engine_threads = std::atoi(argv[6]);
+    if (const char* w = std::getenv("BENCH_DDS_WINDOW")) g_window_s = std::atof(w);
     return child(argv[2], std::atoi(argv[3]), std::atoi(argv[4]), argv[5]);
   }
   Options o;
@@ -394,6 +458,14 @@ int main(int argc, char** argv) {
     if (k == "--burst") o.burst = static_cast<int>(v);
     if (k == "--reps") o.reps = std::max(1, static_cast<int>(v));
     if (k == "--engine-threads") g_engine_threads = std::max(1, static_cast<int>(v));
+    if (k == "--soak") g_window_s = std::max(1.0, v);
+  }
+  if (g_window_s > 0) {
+    ::setenv("BENCH_DDS_WINDOW", std::to_string(g_window_s).c_str(), 1);  // for the child
+    ::setenv("BENCH_DDS_SECONDS", std::to_string(static_cast<int>(o.seconds)).c_str(), 1);
+    std::printf("bench_dds --soak: %d-point clouds at %.0f Hz for %.0f s, a report every %.0f s\n",
+                o.points, o.rate, o.seconds, g_window_s);
+    return publish(argv[0], "latency", o, static_cast<int>(o.rate * o.seconds));
   }
   if (!affordflow::NodeRegistry::instance().check().empty()) {
     std::fprintf(stderr, "bench_dds: bad node declarations\n");
