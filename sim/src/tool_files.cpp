@@ -190,7 +190,10 @@ ToolModel load_tool_file(const std::string& path) {
       throw std::runtime_error(path + ": " + e);
     Assimp::Importer importer;
     const aiScene* scene =
-        importer.ReadFile(path, aiProcess_Triangulate | aiProcess_JoinIdenticalVertices |
+        // ValidateDataStructure runs first and refuses face indices past the vertices, which
+        // the other steps would follow (a binary PLY face crashed JoinIdenticalVertices).
+        importer.ReadFile(path, aiProcess_ValidateDataStructure | aiProcess_Triangulate |
+                                    aiProcess_JoinIdenticalVertices |
                                     aiProcess_PreTransformVertices);
     if (!scene && ext == ".ply") {
       as_cloud = true;  // a PLY cloud without faces
