@@ -95,14 +95,21 @@ std::vector<TableObject> random_table_scene(uint64_t seed, const TableSceneOptio
       t.size = Eigen::Vector3d::Constant(0.05 + 0.01 * u(rng));
     } else if (kind == 1) {
       t.shape = "box";
-      t.size = Eigen::Vector3d(0.04 + 0.04 * u(rng), 0.04 + 0.04 * u(rng), 0.03 + 0.05 * u(rng));
+      // One draw per statement (a call's argument order is unspecified; the scenes were made
+      // with z, y, x).
+      const double rz = u(rng);
+      const double ry = u(rng);
+      const double rx = u(rng);
+      t.size = Eigen::Vector3d(0.04 + 0.04 * rx, 0.04 + 0.04 * ry, 0.03 + 0.05 * rz);
     } else {
       t.shape = "cylinder";
       const double d = 0.04 + 0.03 * u(rng);
       t.size = Eigen::Vector3d(d, d, 0.03 + 0.05 * u(rng));
     }
     t.yaw_deg = t.shape == "cylinder" ? 0.0 : 180.0 * u(rng);
-    t.xy = o.place_min + (o.place_max - o.place_min).cwiseProduct(Eigen::Vector2d(u(rng), u(rng)));
+    const double ry = u(rng);  // y before x, as the scenes were made
+    const double rx = u(rng);
+    t.xy = o.place_min + (o.place_max - o.place_min).cwiseProduct(Eigen::Vector2d(rx, ry));
     bool clear = true;
     for (const auto& p : out)
       clear &= (p.xy - t.xy).norm() > p.footprint_radius() + t.footprint_radius() + o.clearance;

@@ -78,7 +78,13 @@ void sample_cloud(ToolModel& t, uint64_t seed, int points = 0) {
     double f = std::uniform_real_distribution<double>(0, 2 * (ax + ay + az))(rng);
     int axis = f < 2 * ax ? 0 : (f < 2 * (ax + ay) ? 1 : 2);
     double sign = u(rng) < 0 ? -1.0 : 1.0;
-    Eigen::Vector3d local(u(rng) * b.half.x(), u(rng) * b.half.y(), u(rng) * b.half.z());
+    // One draw per statement: the order of a call's arguments is unspecified, and clang and GCC
+    // differ (the same seed gave another cloud). z, y, x is the order the library's clouds
+    // were made in.
+    const double rz = u(rng);
+    const double ry = u(rng);
+    const double rx = u(rng);
+    Eigen::Vector3d local(rx * b.half.x(), ry * b.half.y(), rz * b.half.z());
     local[axis] = sign * b.half[axis];
     Eigen::Vector3d normal_local = Eigen::Vector3d::Zero();
     normal_local[axis] = sign;

@@ -48,7 +48,10 @@ PointCloud make_cloud(int message) {
   std::normal_distribution<float> jitter(0.f, 0.001f);
   for (int k = 0; k < kPoints; ++k) {
     const size_t src = static_cast<size_t>(k) % tool.cloud.size();
-    c.points[k] = tool.cloud.points[src] + Eigen::Vector3f(jitter(rng), jitter(rng), jitter(rng));
+    const float jz = jitter(rng);  // one draw per statement: argument order is unspecified
+    const float jy = jitter(rng);
+    const float jx = jitter(rng);
+    c.points[k] = tool.cloud.points[src] + Eigen::Vector3f(jx, jy, jz);
     c.normals[k] = tool.cloud.normals[src];
   }
   return c;
