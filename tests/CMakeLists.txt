@@ -12,8 +12,10 @@ add_executable(engine_tests
 target_link_libraries(engine_tests PRIVATE
   "$<LINK_LIBRARY:WHOLE_ARCHIVE,affordflow_test_nodes>" affordflow::all_nodes
   GTest::gtest_main affordflow_warnings)
+# Label `threads`: the suites the ThreadSanitizer preset runs (the scheduler here; process edges,
+# DDS and the simulator service in dds_tests).
 gtest_discover_tests(engine_tests WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
-                     PROPERTIES TIMEOUT 120 DISCOVERY_TIMEOUT 60)
+                     PROPERTIES TIMEOUT 120 LABELS threads DISCOVERY_TIMEOUT 60)
 
 add_executable(node_tests
   unit/nodes/test_cloud_io.cpp
@@ -96,7 +98,12 @@ if(TARGET affordflow_learning_nodes AND TARGET affordflow_feature_nodes AND TARG
              COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/main_experiment_test.sh
                      $<TARGET_FILE:affordflow> ${main_experiment_work} ${part}
              WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
-    set_tests_properties(main_experiment_${part} PROPERTIES TIMEOUT 1800)
+    set_tests_properties(main_experiment_${part} PROPERTIES TIMEOUT 1800 LABELS experiment)
+    if(AFFORDFLOW_SANITIZE OR AFFORDFLOW_TSAN)
+      # Sanitized code runs several times slower: small sizes, the figures' limits are the
+      # release run's (main_experiment_test.sh).
+      set_tests_properties(main_experiment_${part} PROPERTIES ENVIRONMENT AFFORDFLOW_TEST_SMALL=1)
+    endif()
   endforeach()
   set_tests_properties(main_experiment_main PROPERTIES FIXTURES_SETUP main_experiment_model
                                                        COST 1000)

@@ -44,10 +44,10 @@ release_built=0
 if cmake --preset ci >/dev/null && cmake --build --preset ci; then release_built=1; fi
 # The ASan build starts now at the lowest priority: it takes the cycles the tests leave idle
 # (waiting on processes, the simulated network and timeouts) and slows them little. Its output
-# goes to build-asan/build.log.
+# goes to build-asan-ci/build.log.
 asan_pid=""
-if cmake --preset asan >/dev/null; then
-  nice -n 19 cmake --build --preset asan >build-asan/build.log 2>&1 &
+if cmake --preset asan-ci >/dev/null; then
+  nice -n 19 cmake --build --preset asan-ci >build-asan-ci/build.log 2>&1 &
   asan_pid=$!
 fi
 if [ "$release_built" = 1 ]; then
@@ -64,17 +64,17 @@ step "ASan + UBSan build (every target of the preset) and every test it has"
 # perception, simulator, scene, MCAP, the CLI on those areas) under the sanitizers. The fuzz
 # build (next step) runs beside these tests at the lowest priority, as the ASan build did.
 if [ -n "$asan_pid" ] && wait "$asan_pid"; then
-  tail -n 2 build-asan/build.log
+  tail -n 2 build-asan-ci/build.log
   mkdir -p build-fuzz
   (nice -n 19 cmake --preset fuzz >/dev/null && nice -n 19 cmake --build --preset fuzz) \
     >build-fuzz/build.log 2>&1 &
   fuzz_build_pid=$!
-  ctest --preset asan -j2 2>&1 | tee build-asan/ctest.log
+  ctest --preset asan-ci -j2 2>&1 | tee build-asan-ci/ctest.log
   [ "${PIPESTATUS[0]}" -eq 0 ] || failed_steps+=("sanitizer tests")
-  count_ctest build-asan/ctest.log
+  count_ctest build-asan-ci/ctest.log
   wait "$fuzz_build_pid" || { echo "the fuzz build failed:"; tail -n 30 build-fuzz/build.log; }
 else
-  [ -f build-asan/build.log ] && tail -n 40 build-asan/build.log
+  [ -f build-asan-ci/build.log ] && tail -n 40 build-asan-ci/build.log
   failed_steps+=("sanitizer build"); failed=$((failed + 1))
 fi
 

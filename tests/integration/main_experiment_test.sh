@@ -10,6 +10,11 @@
 # reproduces every metric; a dataset without a column is a clear error. The run's model then
 # drives perceive_and_predict and the table-cleaning demo.
 #
+# With AFFORDFLOW_TEST_SMALL=1 (the sanitizer builds) every part runs at a small size (1 trial per
+# tool-pose and direction, short learning, few episodes) and checks what does not depend on the
+# size: the files, their structure, finite metrics, determinism, the same bytes over DDS; the
+# figures' limits are checked by the full-size run of the release build.
+#
 # Usage: main_experiment_test.sh path/to/affordflow WORK PART   (run from the project root)
 # PART: main (the experiment's run, into WORK/run, kept for the parts after it), architectures
 # (the thesis's first two architectures), models (the experiment on other models, and `learn`
@@ -25,6 +30,17 @@ fail=0
 ok() { echo "ok   $1"; }
 bad() { echo "FAIL $1"; fail=1; }
 RUN="$WORK/run"
+SMALL=${AFFORDFLOW_TEST_SMALL:-0}
+if [ "$SMALL" = 1 ]; then
+  echo "small sizes (AFFORDFLOW_TEST_SMALL=1): the figures' limits are the release run's"
+  # One grasp (phi 0) of each tool: 50 tool-poses, so a 5 x 6 lattice (the full run's 15 x 20
+  # needs more samples than units).
+  TRIALS=1; POSES=50; SOM_SET=(--set 'poses.phis=[0]' --set learn.som_rows=5 --set learn.som_cols=6)
+  MAIN_SET=(--set trials=1 --set runs=2 --set epochs=5 --set samples=4 "${SOM_SET[@]}")
+else
+  TRIALS=4; POSES=150; SOM_SET=(); MAIN_SET=()
+fi
+DRAGS=$((TRIALS * POSES * 8))  # 8 directions per trial
 
 other() {  # other NAME[:LABEL] RESULTS... -- run options
   local name=${1%%:*} label=${1#*:}; shift
@@ -35,13 +51,14 @@ other() {  # other NAME[:LABEL] RESULTS... -- run options
     bad "$label runs"; cat "$TMP/log"; return
   fi
   for f in "${files[@]}"; do
-    if python3 - "$TMP/$label/$f" <<'PY'; then ok "$label $f: PI > 0"; else bad "$label $f"; fi
-import json, sys
+    if python3 - "$TMP/$label/$f" "$SMALL" <<'PY'; then ok "$label $f: PI > 0 (small: finite)"; else bad "$label $f"; fi
+import json, math, sys
 r = json.load(open(sys.argv[1]))
 # LOFO (a family never seen) is reported, not required to beat its baseline.
 pis = [m["pi_pct"] for name, split in r["splits"].items() if name != "LOFO" for m in split.values()]
 print("  PI", pis)
-sys.exit(0 if pis and all(p > 0 for p in pis) else 1)
+small = sys.argv[2] == "1"
+sys.exit(0 if pis and all(math.isfinite(p) if small else p > 0 for p in pis) else 1)
 PY
   done
 }
@@ -49,7 +66,7 @@ PY
 part_main() {
 rm -rf "$RUN"
 mkdir -p "$WORK"
-if "$AF" run graphs/experiments/drag_affordances.yaml --out "$RUN" --quiet >"$TMP/log" 2>&1; then
+if "$AF" run graphs/experiments/drag_affordances.yaml --out "$RUN" --quiet "${MAIN_SET[@]}" >"$TMP/log" 2>&1; then
   ok "graph runs"
 else
   bad "graph runs"; cat "$TMP/log"; exit 1
@@ -65,13 +82,15 @@ for pattern in '^\| RAND \| BALAN \|' '^\| 1OUT \| OCCUP \|' '^\| \*\*total\*\* 
     bad "report has /$pattern/"; fi
 done
 
-python3 - "$RUN/results.json" <<'PY' || fail=1
-import json, sys
+python3 - "$RUN/results.json" "$SMALL" <<'PY' || fail=1
+import json, math, sys
 r = json.load(open(sys.argv[1]))
+small = sys.argv[2] == "1"
 bad = 0
 def check(name, value, limit, beside):
     global bad
-    ok = value > limit
+    ok = math.isfinite(value) if small else value > limit
+    if small: limit = "finite; the limit " + str(limit) + " is the full run's"
     print(("ok  " if ok else "FAIL") + f" {name} = {value:.1f} (> {limit}; {beside})")
     bad += not ok
 limits = {("RAND", "BALAN"): 47.0, ("RAND", "OCCUP"): 47.0, ("RAND", "EGI"): 25.0,
@@ -80,7 +99,7 @@ for (split, preset), limit in limits.items():
     m = r["splits"][split][preset]
     check(f"{split} {preset} PI %", m["pi_pct"], limit,
           f"MAE {m['mae_cm']:.2f} cm, no learning {m['mae_bl_cm']:.2f} cm")
-    if not (m["mae_cm"] < m["mae_bl_cm"]):
+    if not small and not (m["mae_cm"] < m["mae_bl_cm"]):
         print(f"FAIL {split} {preset}: MAE {m['mae_cm']} not below its baseline {m['mae_bl_cm']}")
         bad += 1
 for preset in ("BALAN", "EGI", "OCCUP"):
@@ -102,10 +121,10 @@ PY
 
 # Every drag's effect is seen by the head camera too, close to the simulator's truth, and the
 # dataset learns from the seen one.
-if python3 - "$RUN/drag_trials.csv" "$RUN/dataset/trials.csv" <<'PY'; then ok "effects seen by the head camera"; else bad "effects seen by the head camera"; fi
+if python3 - "$RUN/drag_trials.csv" "$RUN/dataset/trials.csv" "$DRAGS" <<'PY'; then ok "effects seen by the head camera"; else bad "effects seen by the head camera"; fi
 import csv, statistics, sys
 rows = list(csv.DictReader(open(sys.argv[1])))
-assert len(rows) == 4800, len(rows)
+assert len(rows) == int(sys.argv[3]), len(rows)
 assert all(r["object_seen"] == "1" for r in rows), "a cube out of view"
 err = [float(r["effect_error_mm"]) for r in rows if r["feasible"] == "1"]
 print(f"  effect error median {statistics.median(err):.2f} mm, max {max(err):.2f} mm")
@@ -119,11 +138,11 @@ PY
 # The saved model predicts every trial of the dataset it was trained on.
 if "$AF" predict --model "$RUN/models/BALAN" --features "$RUN/dataset/trials.csv" --json \
     >"$TMP/pred.json" 2>"$TMP/err" &&
-  python3 - "$TMP/pred.json" <<'PY'; then ok "predict with the run's BALAN model"; else bad "predict with the run's BALAN model"; cat "$TMP/err"; fi
+  python3 - "$TMP/pred.json" "$DRAGS" <<'PY'; then ok "predict with the run's BALAN model"; else bad "predict with the run's BALAN model"; cat "$TMP/err"; fi
 import json, math, sys
 p = json.load(open(sys.argv[1]))
 rows = p["predictions"]
-assert len(rows) == 600, len(rows)
+assert len(rows) == int(sys.argv[2]) // 8, len(rows)
 assert all(len(r["effects"]) == 8 and all(math.isfinite(e) for e in r["effects"]) for r in rows)
 assert p["effect_unit"] == "m" and p["action_unit"] == "deg"
 PY
@@ -140,9 +159,15 @@ elif grep -q "missing column 'tool'" "$TMP/out"; then ok "missing column rejecte
 part_architectures() {
 # The graphs of the thesis's first two architectures run too (smaller settings), and their
 # models beat their no-learning baselines.
-other pull_effect_categories results.json -- --set trials=3 --set runs=4
-other multi_model results_oriented.json results_canonical.json -- --set runs=4 \
-  --set learn_oriented.tool_runs=5 --set learn_canonical.tool_runs=5
+if [ "$SMALL" = 1 ]; then
+  other pull_effect_categories results.json -- --set trials=1 --set runs=1
+  other multi_model results_oriented.json results_canonical.json -- --set runs=1 \
+    --set learn_oriented.tool_runs=1 --set learn_canonical.tool_runs=1
+else
+  other pull_effect_categories results.json -- --set trials=3 --set runs=4
+  other multi_model results_oriented.json results_canonical.json -- --set runs=4 \
+    --set learn_oriented.tool_runs=5 --set learn_canonical.tool_runs=5
+fi
 }
 
 part_models() {
@@ -150,14 +175,16 @@ part_models() {
 # 2 runs of 20 epochs): the simulator's own, and the reconstruction from five views. Each aims
 # its drags with its own tooltip: the true one (aim error 0), or the perceived one (errors of
 # millimetres, so other effects).
+if [ "$SMALL" = 1 ]; then M_TRIALS=1 M_RUNS=1 M_EPOCHS=5 M_SOM=5x6; else
+  M_TRIALS=3 M_RUNS=2 M_EPOCHS=20 M_SOM=15x20; fi
 for m in truth reconstructed; do
-  other "drag_affordances:models_$m" results.json -- --set models=$m --set runs=2 --set epochs=20 \
-    --set trials=3
-  if python3 - "$TMP/models_$m/drag_trials.csv" "$m" <<'PY'; then ok "models=$m: drags aimed with its tooltip"; else bad "models=$m: aim errors"; fi
+  other "drag_affordances:models_$m" results.json -- --set models=$m --set runs=$M_RUNS \
+    --set epochs=$M_EPOCHS --set trials=$M_TRIALS "${SOM_SET[@]}"
+  if python3 - "$TMP/models_$m/drag_trials.csv" "$m" "$((M_TRIALS * POSES * 8))" <<'PY'; then ok "models=$m: drags aimed with its tooltip"; else bad "models=$m: aim errors"; fi
 import csv, statistics, sys
 rows = list(csv.DictReader(open(sys.argv[1])))
 err = [float(r["aim_error_mm"]) for r in rows]
-assert len(rows) == 3600, len(rows)
+assert len(rows) == int(sys.argv[3]), len(rows)
 if sys.argv[2] == "truth":
     assert max(err) == 0, max(err)
 else:
@@ -171,7 +198,7 @@ done
 # exported it: the models=truth run above, whose learning is short).
 TR="$TMP/models_truth"
 if "$AF" learn --dataset "$TR/dataset" --features BALAN,EGI,OCCUP --split RAND,1OUT,LOFO \
-    --runs 2 --epochs 20 --executor sim --json --no-timing --save-model "$TMP/models" \
+    --runs $M_RUNS --epochs $M_EPOCHS --som $M_SOM --executor sim --json --no-timing --save-model "$TMP/models" \
     >"$TMP/cli.json" 2>"$TMP/err"; then
   if diff -r "$TR/models" "$TMP/models" >/dev/null; then ok "learn --save-model writes the graph's models"; else
     bad "learn --save-model writes the graph's models"; diff -r "$TR/models" "$TMP/models" | head; fi
@@ -197,17 +224,21 @@ part_perceive() {
 # models must reach 90 % of the truly best effect (98.3 and 98.5 % when written;
 # docs/incorporation.md has both over all 150 tool-poses).
 PP="$TMP/perceive"
+if [ "$SMALL" = 1 ]; then PP_TOOLS='tools=[hook5]' PP_N=3; else
+  PP_TOOLS='tools=[rake2, hoe3, hook5, shovel1, stick4]' PP_N=15; fi
 if "$AF" run graphs/incorporation/perceive_and_predict.yaml --set model="$RUN/models/BALAN" \
-    --set 'tools=[rake2, hoe3, hook5, shovel1, stick4]' --out "$PP" --quiet >"$TMP/log" 2>&1; then
+    --set "$PP_TOOLS" --out "$PP" --quiet >"$TMP/log" 2>&1; then
   ok "perceive_and_predict runs"
 else
   bad "perceive_and_predict runs"; cat "$TMP/log"
 fi
-if [ "$(ls "$PP/pictures" 2>/dev/null | wc -l)" = 15 ]; then ok "perceive_and_predict: 15 pictures"; else
-  bad "perceive_and_predict: 15 pictures"; fi
-python3 - "$PP" <<'PY' || fail=1
+if [ "$(ls "$PP/pictures" 2>/dev/null | wc -l)" = $PP_N ]; then ok "perceive_and_predict: $PP_N pictures"; else
+  bad "perceive_and_predict: $PP_N pictures"; fi
+python3 - "$PP" "$PP_N" "$SMALL" <<'PY' || fail=1
 import csv, json, sys
 d = sys.argv[1]
+n = int(sys.argv[2])
+small = sys.argv[3] == "1"
 j = json.load(open(d + "/prediction.json"))
 rows = list(csv.DictReader(open(d + "/predictions.csv")))
 bad = 0
@@ -215,15 +246,19 @@ def check(name, cond):
     global bad
     print(("ok   " if cond else "FAIL ") + name)
     bad += not cond
-check("predictions.csv: 15 tool-poses", len(rows) == 15)
+check(f"predictions.csv: {n} tool-poses", len(rows) == n)
 check("every tool-pose recognised or reconstructed",
       all(r["source"] in ("recognised", "reconstructed") for r in rows))
 t, p = j["true_model"], j["perceived"]
 print(f"  effect of the truly best: true model {t['effect_of_best_pct']:.1f} %, perceived "
       f"{p['effect_of_best_pct']:.1f} %")
-check("perceived chain reaches >= 90 % of the best effect", p["effect_of_best_pct"] >= 90)
-check("true-model chain reaches >= 90 % of the best effect", t["effect_of_best_pct"] >= 90)
-check("perceived chain over every tool-pose", p["tool_poses"] == 15 and p["predicted"] == 15)
+if small:
+    check("effects of the best finite (the 90 % limits are the full run's)",
+          0 <= p["effect_of_best_pct"] <= 100.0001 and 0 <= t["effect_of_best_pct"] <= 100.0001)
+else:
+    check("perceived chain reaches >= 90 % of the best effect", p["effect_of_best_pct"] >= 90)
+    check("true-model chain reaches >= 90 % of the best effect", t["effect_of_best_pct"] >= 90)
+check("perceived chain over every tool-pose", p["tool_poses"] == n and p["predicted"] == n)
 sys.exit(1 if bad else 0)
 PY
 }
@@ -236,19 +271,22 @@ part_table_cleaning() {
 # 32.7 % fewer). random_action, reported by the graph's default run, is left out here for time;
 # the small runs below include it.
 TC="$TMP/table_cleaning"
+if [ "$SMALL" = 1 ]; then TC_N=2 TC_SMALL_N=1; else TC_N=25 TC_SMALL_N=4; fi
 if "$AF" run graphs/demo/table_cleaning.yaml --set model="$RUN/models/BALAN" --out "$TC" \
-    --set episodes=25 --set 'policies=[selection, handover, oracle]' --quiet >"$TMP/log" 2>&1; then
+    --set episodes=$TC_N --set 'policies=[selection, handover, oracle]' --quiet >"$TMP/log" 2>&1; then
   ok "table_cleaning runs"
 else
   bad "table_cleaning runs"; cat "$TMP/log"
 fi
 for f in results.json report.md timings.json steps.csv pictures/selection_episode0.png \
-    pictures/oracle_episode2.png; do
+    "pictures/oracle_episode$((TC_N - 1)).png"; do
   if [ -s "$TC/$f" ]; then ok "table_cleaning writes $f"; else bad "table_cleaning writes $f"; fi
 done
-python3 - "$TC/results.json" <<'PY' || fail=1
+python3 - "$TC/results.json" "$TC_N" "$SMALL" <<'PY' || fail=1
 import json, sys
 r = json.load(open(sys.argv[1]))
+n = int(sys.argv[2])
+small = sys.argv[3] == "1"
 bad = 0
 def check(name, cond):
     global bad
@@ -256,18 +294,21 @@ def check(name, cond):
     bad += not cond
 keys = {"cleared_pct", "reachable_cleared_pct", "actions_per_object", "tool_requests_per_episode",
         "help_requests", "failed_actions"}
-check("results.json: 25 episodes and their objects", r["episodes"] == 25 and r["objects"] > 75)
+check(f"results.json: {n} episodes and their objects", r["episodes"] == n and r["objects"] >= n)
 for p in ("selection", "handover", "oracle"):
     check(f"results.json: {p} with every figure", keys <= set(r["policies"][p]))
 s, h, o = r["policies"]["selection"], r["policies"]["handover"], r["policies"]["oracle"]
 print(f"  selection: reachable cleared {s['reachable_cleared_pct']} %, actions/object "
       f"{s['actions_per_object']} (oracle {o['actions_per_object']}), tool requests/episode "
       f"{s['tool_requests_per_episode']} (handover {h['tool_requests_per_episode']})")
-check("selection clears >= 95 % of the reachable objects", s["reachable_cleared_pct"] >= 95)
-check("selection's actions per object within 1.25 x the oracle's",
-      s["actions_per_object"] <= 1.25 * o["actions_per_object"])
-check("selection asks for >= 30 % fewer tools than handover",
-      s["tool_requests_per_episode"] <= 0.7 * h["tool_requests_per_episode"])
+if small:
+    print("  (small: the limits on these figures are the full run's)")
+else:
+    check("selection clears >= 95 % of the reachable objects", s["reachable_cleared_pct"] >= 95)
+    check("selection's actions per object within 1.25 x the oracle's",
+          s["actions_per_object"] <= 1.25 * o["actions_per_object"])
+    check("selection asks for >= 30 % fewer tools than handover",
+          s["tool_requests_per_episode"] <= 0.7 * h["tool_requests_per_episode"])
 check("the scene map's median position error <= 1 cm",
       all(v["map_position_error_median_mm"] <= 10 for v in r["policies"].values()))
 sys.exit(1 if bad else 0)
@@ -275,9 +316,9 @@ PY
 # The same seed gives the same results.json on 1 and 2 threads; tables without objects, and
 # objects nothing reaches, end with no action and an outcome per object. The oracle, half the
 # time of these runs, is left out of them: its episodes are checked above.
-SMALL='policies=[selection, handover, random_action]'
+FEW='policies=[selection, handover, random_action]'
 for t in 1 2; do
-  "$AF" run graphs/demo/table_cleaning.yaml --set model="$RUN/models/BALAN" --set episodes=4 --set "$SMALL" \
+  "$AF" run graphs/demo/table_cleaning.yaml --set model="$RUN/models/BALAN" --set episodes=$TC_SMALL_N --set "$FEW" \
       --threads $t --out "$TMP/tc_threads$t" --quiet >"$TMP/log" 2>&1 || { bad "table_cleaning --threads $t"; cat "$TMP/log"; }
 done
 if cmp -s "$TMP/tc_threads1/results.json" "$TMP/tc_threads2/results.json" &&
@@ -290,7 +331,7 @@ fi
 "$AF" sim serve --workers 2 --domain 73 >"$TMP/serve.log" 2>&1 &
 SERVE=$!
 AFFORDFLOW_DDS_DOMAIN=73 "$AF" run graphs/demo/table_cleaning.yaml --set model="$RUN/models/BALAN" \
-    --set episodes=4 --set "$SMALL" --set executor=dds --out "$TMP/tc_dds" --quiet >"$TMP/log" 2>&1 || cat "$TMP/log"
+    --set episodes=$TC_SMALL_N --set "$FEW" --set executor=dds --out "$TMP/tc_dds" --quiet >"$TMP/log" 2>&1 || cat "$TMP/log"
 kill -INT $SERVE; wait $SERVE
 if cmp -s "$TMP/tc_threads2/results.json" "$TMP/tc_dds/results.json" &&
    cmp -s "$TMP/tc_threads2/steps.csv" "$TMP/tc_dds/steps.csv" &&

@@ -64,4 +64,4 @@ target_compile_definitions(dds_tests PRIVATE
   ROS2_SUBSCRIBER="$<TARGET_FILE:ros2_pointcloud2_subscriber>"
   LOCAL_PROFILE_XML="${PROJECT_SOURCE_DIR}/dds/profiles/local_only.xml")
 gtest_discover_tests(dds_tests WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
-                     PROPERTIES TIMEOUT 120 DISCOVERY_TIMEOUT 60)
+                     PROPERTIES TIMEOUT 120 LABELS threads DISCOVERY_TIMEOUT 60)
