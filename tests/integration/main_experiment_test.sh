@@ -271,7 +271,8 @@ part_table_cleaning() {
 # 32.7 % fewer). random_action, reported by the graph's default run, is left out here for time;
 # the small runs below include it.
 TC="$TMP/table_cleaning"
-if [ "$SMALL" = 1 ]; then TC_N=2 TC_SMALL_N=1; else TC_N=25 TC_SMALL_N=4; fi
+# TC_PIC: an episode whose pictures the graph writes (it draws the first few of each policy).
+if [ "$SMALL" = 1 ]; then TC_N=2 TC_SMALL_N=1 TC_PIC=1; else TC_N=25 TC_SMALL_N=4 TC_PIC=2; fi
 if "$AF" run graphs/demo/table_cleaning.yaml --set model="$RUN/models/BALAN" --out "$TC" \
     --set episodes=$TC_N --set 'policies=[selection, handover, oracle]' --quiet >"$TMP/log" 2>&1; then
   ok "table_cleaning runs"
@@ -279,7 +280,7 @@ else
   bad "table_cleaning runs"; cat "$TMP/log"
 fi
 for f in results.json report.md timings.json steps.csv pictures/selection_episode0.png \
-    "pictures/oracle_episode$((TC_N - 1)).png"; do
+    "pictures/oracle_episode$TC_PIC.png"; do
   if [ -s "$TC/$f" ]; then ok "table_cleaning writes $f"; else bad "table_cleaning writes $f"; fi
 done
 python3 - "$TC/results.json" "$TC_N" "$SMALL" <<'PY' || fail=1
