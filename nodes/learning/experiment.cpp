@@ -70,7 +70,7 @@ TrainingData training_data(const AffordanceDataset& ds, const std::string& colum
   return d;
 }
 
-std::string shape_text(const SomShape& s) {
+std::string experiment_shape_text(const SomShape& s) {
   return std::to_string(s.rows) + " x " + std::to_string(s.cols);
 }
 
@@ -261,8 +261,8 @@ std::string check_experiment(const AffordanceDataset& ds, const ExperimentOption
       auto too_few = [&](const std::string& which, const SomShape& shape, int samples,
                          const std::string& what) {
         return std::string(method_name(o.method)) + ": " + which + " has " +
-               std::to_string(shape.units()) + " units (" + shape_text(shape) + ") but " + where +
-               " trains it on only " + std::to_string(samples) + " " + what +
+               std::to_string(shape.units()) + " units (" + experiment_shape_text(shape) +
+               ") but " + where + " trains it on only " + std::to_string(samples) + " " + what +
                ": fewer samples than SOM units; use a smaller map or more trials";
       };
       if (o.method == Method::kSomGrnn) {
@@ -343,8 +343,8 @@ AffordanceModel train_affordance_model(const AffordanceDataset& ds, const Experi
   switch (o.method) {
     case Method::kSomGrnn: {
       const SomGrnnOptions& so = o.som_grnn;
-      info.parameters["tool_pose_som"] = shape_text(so.tool_pose_som);
-      info.parameters["affordance_som"] = shape_text(so.affordance_som);
+      info.parameters["tool_pose_som"] = experiment_shape_text(so.tool_pose_som);
+      info.parameters["affordance_som"] = experiment_shape_text(so.affordance_som);
       info.parameters["lattice"] = lattice_name(so.tool_pose_som.lattice);
       info.parameters["epochs"] = std::to_string(so.som_training.epochs);
       info.parameters["augmentation"] = so.use_augmentation ? "true" : "false";
@@ -353,7 +353,7 @@ AffordanceModel train_affordance_model(const AffordanceDataset& ds, const Experi
     case Method::kMultiModel: {
       MultiModelOptions mo = o.multi_model;
       mo.som_training.threads = o.threads;
-      info.parameters["som"] = shape_text(mo.som);
+      info.parameters["som"] = experiment_shape_text(mo.som);
       info.parameters["lattice"] = lattice_name(mo.som.lattice);
       info.parameters["epochs"] = std::to_string(mo.som_training.epochs);
       info.parameters["variant"] =

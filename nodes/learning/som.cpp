@@ -84,6 +84,11 @@ RowMatrixXf augmented_rows(const Eigen::MatrixXd& samples) {
   return a;
 }
 
+}  // namespace
+
+// Named rather than anonymous: Som::BmuCache (external linkage) has a BmuSearch member.
+namespace som_detail {
+
 /// Nearest-prototype search against fixed prototypes; each row independent, so the result is
 /// the same for any split of the rows among threads. Samples and prototypes are both taken
 /// relative to `centre` (distances do not change), which keeps single precision accurate for
@@ -134,6 +139,10 @@ class BmuSearch {
   simd::Level level_ = simd::active_level();
   simd::PackedMatrix packed_;
 };
+
+}  // namespace som_detail
+
+namespace {
 
 /// Squared lattice distances between all pairs of units, and an index of each pair into the
 /// sorted list of the distinct values (a lattice has few), so that a neighbourhood matrix costs
@@ -270,7 +279,7 @@ struct Som::BmuCache {
   BmuCache(const Eigen::MatrixXd& prototypes)
       : centre(prototypes.colwise().mean()), search(prototypes, centre) {}
   Eigen::RowVectorXd centre;
-  BmuSearch search;
+  som_detail::BmuSearch search;
 };
 
 Som::Som(SomShape shape, Eigen::MatrixXd prototypes)
@@ -449,7 +458,7 @@ SomTrainResult train_batch(const Eigen::MatrixXd& samples, const SomShape& shape
 
   SomTrainResult result;
   auto search = [&] {
-    BmuSearch(w, centre).run(rows, bmu.data(), partial.data(), options.threads);
+    som_detail::BmuSearch(w, centre).run(rows, bmu.data(), partial.data(), options.threads);
     double qe = 0.0;
     for (int i = 0; i < u; ++i) {
       qe += unique.counts[i] * std::sqrt(std::max(0.0, sample_norms(i) + partial[i]));

@@ -4,7 +4,8 @@
 
 namespace affordflow {
 
-namespace {
+// Named rather than anonymous: KdTree::Impl (external linkage) has members of these types.
+namespace kdtree_detail {
 struct Adaptor {
   const std::vector<Eigen::Vector3f>* pts;
   size_t kdtree_get_point_count() const { return pts->size(); }
@@ -16,7 +17,9 @@ struct Adaptor {
 };
 using Tree = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<float, Adaptor>,
                                                  Adaptor, 3, uint32_t>;
+}  // namespace kdtree_detail
 
+namespace {
 /// Counts the points inside a radius without storing them.
 struct CountResult {
   float radius_sq;
@@ -34,8 +37,8 @@ struct CountResult {
 }  // namespace
 
 struct KdTree::Impl {
-  Adaptor adaptor;
-  Tree tree;
+  kdtree_detail::Adaptor adaptor;
+  kdtree_detail::Tree tree;
   explicit Impl(const std::vector<Eigen::Vector3f>* p)
       : adaptor{p}, tree(3, adaptor, nanoflann::KDTreeSingleIndexAdaptorParams(10)) {}
 };

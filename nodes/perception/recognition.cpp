@@ -17,7 +17,7 @@ namespace affordflow {
 
 namespace {
 
-constexpr double kDegToRad = 0.017453292519943295;
+constexpr double kRecognitionDegToRad = 0.017453292519943295;
 
 // Descriptor layout (view_descriptor()).
 constexpr int kHeightBins = 14;  // 3 cm each: 0..42 cm above the lowest point
@@ -51,7 +51,7 @@ float distance2(const std::vector<float>& a, const std::vector<float>& b) {
   return d;
 }
 
-std::string fmt(double v, int decimals = 1) {
+std::string recognition_fmt(double v, int decimals = 1) {
   char buf[32];
   std::snprintf(buf, sizeof buf, "%.*f", decimals, v);
   return buf;
@@ -100,11 +100,11 @@ std::vector<float> view_descriptor(const PointCloud& view) {
 
 PointCloud synthetic_view(const PointCloud& canonical, double phi_deg, double delta_cm,
                           double elevation_deg, const RecognitionParams& params) {
-  const Eigen::Matrix3f R =
-      Eigen::AngleAxisf(static_cast<float>(-phi_deg * kDegToRad), Eigen::Vector3f::UnitY())
-          .toRotationMatrix();
+  const Eigen::Matrix3f R = Eigen::AngleAxisf(static_cast<float>(-phi_deg * kRecognitionDegToRad),
+                                              Eigen::Vector3f::UnitY())
+                                .toRotationMatrix();
   const Eigen::Vector3f t(0, static_cast<float>(-delta_cm / 100.0), 0);
-  const float el = static_cast<float>(elevation_deg * kDegToRad);
+  const float el = static_cast<float>(elevation_deg * kRecognitionDegToRad);
   const float D = static_cast<float>(params.camera_distance_m);
   const Eigen::Vector3f C(0, D * std::sin(el), D * std::cos(el));
   const Eigen::Vector3f target(0, static_cast<float>(-params.camera_look_below_m), 0);
@@ -281,8 +281,9 @@ Recognition ToolRecognizer::recognize_ranked(const PointCloud& view, const Camer
               : out.candidates.front().distance;
   if (nearest > p_.max_descriptor_distance) {
     out.reason = std::string(closest ? "every view is" : "the view is") +
-                 " unlike every known tool's views (descriptor distance " + fmt(nearest, 2) +
-                 " > " + fmt(p_.max_descriptor_distance, 2) + ")";
+                 " unlike every known tool's views (descriptor distance " +
+                 recognition_fmt(nearest, 2) + " > " +
+                 recognition_fmt(p_.max_descriptor_distance, 2) + ")";
     return out;
   }
   const size_t verify = std::min<size_t>(listed, static_cast<size_t>(p_.candidates));
@@ -315,8 +316,8 @@ Recognition ToolRecognizer::recognize_ranked(const PointCloud& view, const Camer
       c.score += p_.explain_weight_m * (1.0 - c.explained);
       if (c.explained < p_.min_explained) {
         c.fits = false;
-        c.why = "only " + fmt(100 * c.explained) + "% of the view lies within " +
-                fmt(p_.explain_distance_m * 1000) + " mm of the model";
+        c.why = "only " + recognition_fmt(100 * c.explained) + "% of the view lies within " +
+                recognition_fmt(p_.explain_distance_m * 1000) + " mm of the model";
       }
     }
     if (c.fits) {

@@ -29,7 +29,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-struct ReportParams {
+struct PredictionReportParams {
   std::string json = "prediction.json";
   std::string table = "prediction.md";
   std::string pictures = "pictures";
@@ -56,7 +56,7 @@ struct Choice {
   std::vector<double> predicted;  ///< predicted effect per action value
 };
 
-struct Tally {
+struct PredictionTally {
   int poses = 0, chosen = 0, optimal = 0;
   double achieved = 0, best = 0, ratio_sum = 0;
   int ratio_n = 0;
@@ -83,7 +83,7 @@ struct Tally {
 class AffordancePredictionReport : public ReportNode {
  public:
   static constexpr const char* kType = "affordance_prediction_report";
-  using Params = ReportParams;
+  using Params = PredictionReportParams;
   struct Ports {
     InputPort<ToolPose> pose;
     InputPort<Record> trials;
@@ -171,8 +171,8 @@ class AffordancePredictionReport : public ReportNode {
     if (!directory_.empty()) fs::create_directories(directory_);
 
     constexpr double kRatioFloor = 0.01;  // best effects below 1 cm give no meaningful ratio
-    Tally all_p, all_t;
-    std::map<std::string, Tally> fam_p, fam_t, source_p;
+    PredictionTally all_p, all_t;
+    std::map<std::string, PredictionTally> fam_p, fam_t, source_p;
     int recognised_right = 0, recognised = 0;
     auto cols = std::make_shared<const std::vector<std::string>>(
         std::vector<std::string>{"pose", "tool", "family", "phi_deg", "delta_cm", "source",

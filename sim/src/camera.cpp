@@ -14,7 +14,7 @@ namespace affordflow::sim {
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
+constexpr double kCameraPi = 3.14159265358979323846;
 
 struct Device {
   RTCDevice device;
@@ -46,7 +46,7 @@ void add_mesh(RTCScene scene, const std::vector<Eigen::Vector3f>& v,
 }
 
 Eigen::Matrix3d rot(const Eigen::Vector3d& axis, double deg) {
-  return Eigen::AngleAxisd(deg * kPi / 180.0, axis).toRotationMatrix();
+  return Eigen::AngleAxisd(deg * kCameraPi / 180.0, axis).toRotationMatrix();
 }
 
 }  // namespace

@@ -3,18 +3,18 @@
 namespace affordflow::sim {
 
 namespace {
-constexpr double kPi = 3.14159265358979323846;
+constexpr double kGraspPi = 3.14159265358979323846;
 }
 
 Eigen::Isometry3d grasp_transform(const Grasp& g) {
   // Rotation about hand Y by -phi takes the effector direction +X to +Z for phi = +90.
   Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
   t.linear() =
-      Eigen::AngleAxisd(-g.phi_deg * kPi / 180.0, Eigen::Vector3d::UnitY()).toRotationMatrix();
+      Eigen::AngleAxisd(-g.phi_deg * kGraspPi / 180.0, Eigen::Vector3d::UnitY()).toRotationMatrix();
   if (g.tilt_deg != 0.0)
-    t.linear() =
-        Eigen::AngleAxisd(g.tilt_deg * kPi / 180.0, Eigen::Vector3d::UnitZ()).toRotationMatrix() *
-        t.linear();
+    t.linear() = Eigen::AngleAxisd(g.tilt_deg * kGraspPi / 180.0, Eigen::Vector3d::UnitZ())
+                     .toRotationMatrix() *
+                 t.linear();
   t.translation() = Eigen::Vector3d(0, -g.delta_cm / 100.0, 0);  // along the hand's -Y
   return t;
 }

@@ -33,7 +33,7 @@ learning::ActionExecutor dds_executor(const AffordanceDataset& ds) {
   };
 }
 
-const bool kRegistered = [] {
+const bool kActionExecutorRegistered = [] {
   learning::register_action_executor("sim_dds", dds_executor);
   return true;
 }();

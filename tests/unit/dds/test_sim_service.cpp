@@ -241,9 +241,9 @@ TEST(SimService, TwoClientsDropEachOthersAnswers) {
 }
 
 /// Arbitrary bytes under the request type's name: what a broken or hostile peer could send.
-class RawType : public eprosima::fastdds::dds::TopicDataType {
+class RawRequestType : public eprosima::fastdds::dds::TopicDataType {
  public:
-  explicit RawType(const std::string& name) {
+  explicit RawRequestType(const std::string& name) {
     setName(name.c_str());
     m_typeSize = 1 << 16;
     m_isGetKeyDefined = false;
@@ -273,7 +273,7 @@ TEST(SimService, MalformedRequestsAreDroppedAndCounted) {
   Status s;
   auto raw = Participant::create({domain, "local"}, &s);
   ASSERT_TRUE(raw) << s.message();
-  fdds::TypeSupport raw_type(new RawType("affordflow_msgs::msg::dds_::ActionRequest_"));
+  fdds::TypeSupport raw_type(new RawRequestType("affordflow_msgs::msg::dds_::ActionRequest_"));
   ASSERT_EQ(raw_type.register_type(raw->get()), ReturnCode_t::RETCODE_OK);
   auto* t =
       raw->get()->create_topic(kSimRequestTopic, raw_type.get_type_name(), fdds::TOPIC_QOS_DEFAULT);

@@ -106,8 +106,6 @@ std::vector<Msg> read_all(const Reader& r, Result* error = nullptr) {
 
 class Compression : public ::testing::TestWithParam<std::string> {};
 
-}  // namespace
-
 TEST_P(Compression, RoundTripWithSummary) {
   const fs::path path = temp_dir() / ("round_" + GetParam() + ".mcap");
   WriterOptions o;
@@ -165,6 +163,8 @@ INSTANTIATE_TEST_SUITE_P(All, Compression, ::testing::Values("zstd", "lz4", ""),
                          [](const auto& param_info) {
                            return param_info.param.empty() ? std::string("none") : param_info.param;
                          });
+
+}  // namespace
 
 TEST(McapWriter, SameBytesEveryTime) {
   const fs::path a = temp_dir() / "det_a.mcap", b = temp_dir() / "det_b.mcap";

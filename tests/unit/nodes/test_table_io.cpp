@@ -19,9 +19,9 @@ namespace {
 
 namespace fs = std::filesystem;
 
-class TempDir {
+class TableTempDir {
  public:
-  TempDir() {
+  TableTempDir() {
     std::random_device rd;
     const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
     std::string name = std::string("affordflow_table_io_") + (info ? info->name() : "test") + "_" +
@@ -31,7 +31,7 @@ class TempDir {
     path_ = fs::temp_directory_path() / name;
     fs::create_directories(path_);
   }
-  ~TempDir() {
+  ~TableTempDir() {
     std::error_code ec;
     fs::remove_all(path_, ec);
   }
@@ -78,7 +78,7 @@ std::vector<std::vector<RecordValue>> sample_rows() {
 }
 
 TEST(Csv, QuotingRoundTrip) {
-  TempDir dir;
+  TableTempDir dir;
   const std::string path = dir.file("table.csv");
   const Columns cols = columns({"id", "name, with comma", "value", "note"});
   const auto rows = sample_rows();
@@ -152,13 +152,13 @@ TEST(Csv, MalformedQuotesAreErrors) {
 }
 
 TEST(Csv, MissingFileIsAnError) {
-  TempDir dir;
+  TableTempDir dir;
   const std::string path = dir.file("missing.csv");
   EXPECT_NE(read_csv_file(path).error.find(path), std::string::npos);
 }
 
 TEST(Csv, WriterRejectsDifferentColumns) {
-  TempDir dir;
+  TableTempDir dir;
   CsvWriter writer;
   ASSERT_EQ(writer.open(dir.file("t.csv")), "");
   ASSERT_EQ(writer.write(record(columns({"a", "b"}), {int64_t{1}, int64_t{2}})), "");
@@ -179,7 +179,7 @@ TEST(FormatDouble, ShortestAndNeverIntegral) {
 }
 
 TEST(Json, RoundTrip) {
-  TempDir dir;
+  TableTempDir dir;
   const std::string path = dir.file("table.json");
   const Columns cols = columns({"z_id", "a_name", "m_value", "note"});  // not sorted
   const auto rows = sample_rows();
@@ -203,7 +203,7 @@ TEST(Json, RoundTrip) {
 }
 
 TEST(Json, EmptyArrayHasNoRows) {
-  TempDir dir;
+  TableTempDir dir;
   const std::string path = dir.file("empty.json");
   {
     JsonWriter writer;
