@@ -15,6 +15,7 @@ option(AFFORDFLOW_BUILD_FUZZ "Fuzz configuration: every library instrumented, th
 option(AFFORDFLOW_WERROR "Treat warnings as errors" OFF)
 option(AFFORDFLOW_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
 option(AFFORDFLOW_TSAN "Build with ThreadSanitizer" OFF)
+option(AFFORDFLOW_BUILD_PYTHON "Build the Python module (pybind11; python/)" ON)
 
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
@@ -42,6 +43,21 @@ if(AFFORDFLOW_TSAN)
   endif()
   add_compile_options(-fsanitize=thread -fno-omit-frame-pointer)
   add_link_options(-fsanitize=thread)
+endif()
+
+if(AFFORDFLOW_BUILD_PYTHON)
+  # The module links the static libraries: every object is position-independent then (the same
+  # code otherwise; Debian's GCC builds position-independent executables anyway).
+  set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+  # The system Python (Debian's, whose numpy and pytest the install script installs), not the
+  # first python3 on PATH, unless the user names one.
+  if(NOT DEFINED Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
+    set(Python3_EXECUTABLE /usr/bin/python3)
+  endif()
+  # Development.Embed: tools/bench/bench_python embeds the interpreter.
+  find_package(Python3 3.9 REQUIRED COMPONENTS Interpreter Development.Module Development.Embed)
+  # Here, not in python/: its imported targets are seen by the directories below this one only.
+  find_package(pybind11 2.10 CONFIG REQUIRED)
 endif()
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
@@ -129,6 +145,9 @@ if(AFFORDFLOW_BUILD_TESTS)
   enable_testing()
   find_package(GTest REQUIRED)
   add_subdirectory(tests)
+endif()
+if(AFFORDFLOW_BUILD_PYTHON)
+  add_subdirectory(python)  # after enable_testing(): its pytest suite is a test
 endif()
 if(AFFORDFLOW_BUILD_BENCH)
   find_package(benchmark REQUIRED)

@@ -19,6 +19,9 @@ packages=(
   # tests and benchmarks; Node.js for the @mcap/core cross-check (tests/mcap_js); NumPy for the
   # model-file check (tests/unit/learning/model_numpy_test.py reads saved models as a user would)
   libgtest-dev libgmock-dev libbenchmark-dev nodejs python3-numpy
+  # the Python module (pybind11 against Debian's python3 and numpy) and its pytest suite; the
+  # examples plot with matplotlib and compare a scikit-learn regressor (examples/python)
+  pybind11-dev python3-dev python3-pytest python3-matplotlib python3-sklearn
   # the secure DDS profile's lab certificates (tools/dds_security/make_lab_pki.sh); the tests'
   # simulated hosts (network namespaces: ip, unshare; packet loss: nft)
   openssl iproute2 util-linux nftables
