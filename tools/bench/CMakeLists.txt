@@ -29,6 +29,17 @@ if(TARGET affordflow_features_algorithms)
                                                benchmark::benchmark affordflow_warnings)
 endif()
 
+# The Python module's overhead beside the C++ it calls (an embedded interpreter imports the build
+# tree's package).
+if(TARGET _affordflow AND TARGET affordflow_features_algorithms)
+  add_executable(bench_python bench_python.cpp)
+  target_link_libraries(bench_python PRIVATE pybind11::embed affordflow::features_algorithms
+                                             benchmark::benchmark affordflow_warnings)
+  target_compile_definitions(bench_python PRIVATE
+                             AFFORDFLOW_PYTHON_DIR="${CMAKE_BINARY_DIR}/python")
+  add_dependencies(bench_python affordflow_python)
+endif()
+
 # Tool incorporation, with PCL's IterativeClosestPoint for comparison (PCL only in this file).
 if(TARGET affordflow_sim)
   find_package(PCL 1.13 REQUIRED COMPONENTS common kdtree search registration)
