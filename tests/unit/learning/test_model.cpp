@@ -41,8 +41,12 @@ ExperimentOptions small(Method method) {
   return o;
 }
 
+/// A fresh directory of this test's own: CTest runs the tests of one fixture in parallel
+/// processes, so the name carries the test's name.
 std::string scratch(const std::string& name) {
-  const fs::path p = fs::temp_directory_path() / ("affordflow_model_test_" + name);
+  const auto* test = ::testing::UnitTest::GetInstance()->current_test_info();
+  const fs::path p = fs::temp_directory_path() /
+                     ("affordflow_model_test_" + name + "_" + (test ? test->name() : ""));
   fs::remove_all(p);
   return p.string();
 }
@@ -157,6 +161,7 @@ class DamagedModel : public ::testing::Test {
     const AffordanceModel m = train_affordance_model(dataset(), small(Method::kSomGrnn), "BALAN");
     ASSERT_EQ(save_model(m, dir_), "");
   }
+  void TearDown() override { fs::remove_all(dir_); }
   std::string file(const std::string& name) const { return (fs::path(dir_) / name).string(); }
   std::string load_error() const { return load_model(dir_).error; }
   void edit_manifest(const std::string& from, const std::string& to) {
