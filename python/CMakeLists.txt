@@ -58,7 +58,7 @@ if(AFFORDFLOW_BUILD_TESTS)
   # The pytest suite, against the package in the build tree and this build's CLI.
   add_test(NAME python_api
            COMMAND ${CMAKE_COMMAND} -E env PYTHONPATH=${CMAKE_BINARY_DIR}/python
-                   AFFORDFLOW_CLI=$<TARGET_FILE:affordflow> AFFORDFLOW_BENCH_DIR=${CMAKE_BINARY_DIR}
+                   AFFORDFLOW_CLI=$<TARGET_FILE:affordflow> AFFORDFLOW_BUILD_DIR=${CMAKE_BINARY_DIR}
                    ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider
                    --ignore=${CMAKE_CURRENT_SOURCE_DIR}/tests/examples ${CMAKE_CURRENT_SOURCE_DIR}/tests
            WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
