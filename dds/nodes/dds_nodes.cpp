@@ -25,6 +25,7 @@
 #include "affordflow/dds/participant.h"
 #include "affordflow/dds/topic_names.h"
 #include "affordflow/engine/registry.h"
+#include "affordflow/types/camera_info.h"
 #include "affordflow/types/camera_view.h"
 #include "affordflow/types/image.h"
 #include "affordflow/types/markers.h"
@@ -106,7 +107,7 @@ struct PublishParams : EndpointParams {
     visit_endpoint(v);
     v("type", type,
       "port type expected on the input (PointCloud, Image, Record, FeatureVector, CameraView, "
-      "MarkerArray); "
+      "MarkerArray, CameraInfo); "
       "empty = the type of the first packet");
     v("wait_for_subscribers", wait_for_subscribers,
       "before the first message, wait until this many subscribers have matched", range(0, 1000));
@@ -142,7 +143,7 @@ class DdsPublish : public Node {
         "the QoS given; header.stamp is the packet timestamp. Types with a codec: PointCloud "
         "(sensor_msgs/PointCloud2), Image (sensor_msgs/Image), Record (affordflow_msgs/Record), "
         "FeatureVector (affordflow_msgs/FeatureVector), CameraView (affordflow_msgs/CameraView), "
-        "MarkerArray (visualization_msgs/MarkerArray).");
+        "MarkerArray (visualization_msgs/MarkerArray), CameraInfo (sensor_msgs/CameraInfo).");
     return {d.input<AnyValue>("in", "packets to publish (a type with a DDS codec)").queue(16)};
   }
   DdsPublish(const Params& p, Ports ports) : p_(p), ports_(ports) {}
@@ -267,8 +268,9 @@ struct SubscribeParams : EndpointParams {
     visit_endpoint(v);
     v("type", type,
       "port type of the topic's messages; packets leave on the output of that type (cloud, "
-      "image, record, features, view)",
-      one_of({"PointCloud", "Image", "Record", "FeatureVector", "CameraView", "MarkerArray"}));
+      "image, record, features, view, markers, info)",
+      one_of({"PointCloud", "Image", "Record", "FeatureVector", "CameraView", "MarkerArray",
+              "CameraInfo"}));
     v("count", count, "stop after this many messages; 0 = no limit", at_least(0));
     v("idle_timeout_s", idle_timeout_s,
       "stop when no message came for this long (from the start, then from the last message); "
@@ -295,6 +297,7 @@ class DdsSubscribe : public Node {
     OutputPort<FeatureVector> features;
     OutputPort<CameraView> view;
     OutputPort<MarkerArray> markers;
+    OutputPort<CameraInfo> info;
   };
   static Ports declare(NodeDecl& d, const Params&) {
     d.category("dds").doc(
@@ -315,12 +318,13 @@ class DdsSubscribe : public Node {
                                  "labels, colour, intrinsics, poses)"),
             d.output<MarkerArray>("markers",
                                   "type MarkerArray: visualization_msgs/MarkerArray messages")
-                .frame_from_param("frame")};
+                .frame_from_param("frame"),
+            d.output<CameraInfo>("info", "type CameraInfo: sensor_msgs/CameraInfo messages")};
   }
   DdsSubscribe(const Params& p, Ports ports) : p_(p) {
     // The output of the declared `type` (one_of() admits only the codecs' types).
     emit_ = emitter_for(p_.type, ports.cloud, ports.image, ports.record, ports.features, ports.view,
-                        ports.markers);
+                        ports.markers, ports.info);
   }
   ~DdsSubscribe() override { close(); }
 

@@ -31,6 +31,7 @@
 #include "affordflow/dds/placement.h"
 #include "affordflow/engine/graph.h"
 #include "affordflow/engine/registry.h"
+#include "affordflow/types/camera_info.h"
 #include "affordflow/types/camera_view.h"
 #include "affordflow/types/markers.h"
 #include "affordflow/types/record.h"
@@ -296,6 +297,7 @@ class ProcessEdgeReceive : public Node {
   /// One output per codec port type, named by the type, in codec_port_types() order (the
   /// placement wires the output named by the edge's type).
   struct Ports {
+    OutputPort<CameraInfo> info;
     OutputPort<CameraView> view;
     OutputPort<FeatureVector> features;
     OutputPort<Image> image;
@@ -308,11 +310,13 @@ class ProcessEdgeReceive : public Node {
         "The other end of an edge between processes, inserted by process placement (`process:`): "
         "emits the edge's packets (timestamps kept, in order) and ends at the sender's end "
         "marker.");
-    return {typed_output<CameraView>(d),  typed_output<FeatureVector>(d), typed_output<Image>(d),
-            typed_output<MarkerArray>(d), typed_output<PointCloud>(d),    typed_output<Record>(d)};
+    return {typed_output<CameraInfo>(d),    typed_output<CameraView>(d),
+            typed_output<FeatureVector>(d), typed_output<Image>(d),
+            typed_output<MarkerArray>(d),   typed_output<PointCloud>(d),
+            typed_output<Record>(d)};
   }
   ProcessEdgeReceive(const Params& p, Ports ports) : p_(p) {
-    emit_ = emitter_for(p_.type, ports.view, ports.features, ports.image, ports.markers,
+    emit_ = emitter_for(p_.type, ports.info, ports.view, ports.features, ports.image, ports.markers,
                         ports.cloud, ports.record);
   }
   ~ProcessEdgeReceive() override { close(); }

@@ -84,6 +84,12 @@ bool scan_image(CdrScan& s) {
   return scan_header(s);
 }
 
+bool scan_camera_info(CdrScan& s) {
+  uint32_t n = 0;
+  return scan_header(s) && s.skip(8, 4) && s.string() && s.count(&n) &&
+         s.skip(uint64_t{n} * 8, 8) && s.skip(72 + 72 + 96, 8) && s.skip(8 + 16, 4) && s.skip(1, 1);
+}
+
 bool scan_record(CdrScan& s) {
   uint32_t n = 0;
   if (!scan_header(s) || !s.count(&n)) return false;
@@ -229,6 +235,22 @@ nlohmann::json TypedCodec<Image, sensor_msgs::msg::Image, sensor_msgs::msg::Imag
 
 template <>
 nlohmann::json
+TypedCodec<CameraInfo, sensor_msgs::msg::CameraInfo, sensor_msgs::msg::CameraInfoPubSubType,
+           scan_camera_info>::describe(const void* sample, size_t) const {
+  const auto& m = *static_cast<const sensor_msgs::msg::CameraInfo*>(sample);
+  return {{"type", dds_type()},
+          {"stamp", stamp_json(m.header().stamp())},
+          {"frame", m.header().frame_id()},
+          {"width", m.width()},
+          {"height", m.height()},
+          {"distortion_model", m.distortion_model()},
+          {"d", m.d()},
+          {"k", m.k()},
+          {"p", m.p()}};
+}
+
+template <>
+nlohmann::json
 TypedCodec<Record, affordflow_msgs::msg::Record, affordflow_msgs::msg::RecordPubSubType,
            scan_record>::describe(const void* sample, size_t) const {
   const auto& m = *static_cast<const affordflow_msgs::msg::Record*>(sample);
@@ -321,6 +343,8 @@ using FeatureCodec = TypedCodec<FeatureVector, affordflow_msgs::msg::FeatureVect
 
 using ViewCodec = TypedCodec<CameraView, affordflow_msgs::msg::CameraView,
                              affordflow_msgs::msg::CameraViewPubSubType, scan_camera_view>;
+using InfoCodec = TypedCodec<CameraInfo, sensor_msgs::msg::CameraInfo,
+                             sensor_msgs::msg::CameraInfoPubSubType, scan_camera_info>;
 using MarkerCodec = TypedCodec<MarkerArray, visualization_msgs::msg::MarkerArray,
                                visualization_msgs::msg::MarkerArrayPubSubType, scan_marker_array>;
 
@@ -338,6 +362,8 @@ std::unique_ptr<TopicCodec> make(const CodecEntry& e) {
 
 const std::vector<CodecEntry>& codec_table() {
   static const std::vector<CodecEntry> table = {
+      {"CameraInfo", "sensor_msgs/msg/CameraInfo", "sensor_msgs::msg::dds_::CameraInfo_",
+       make<InfoCodec>},
       {"CameraView", "affordflow_msgs/msg/CameraView", "affordflow_msgs::msg::dds_::CameraView_",
        make<ViewCodec>},
       {"FeatureVector", "affordflow_msgs/msg/FeatureVector",

@@ -467,6 +467,54 @@ Status from_msg(const affordflow_msgs::msg::CameraView& msg, CameraView& v, int6
   return Status::Ok();
 }
 
+// --- CameraInfo ---------------------------------------------------------------------------
+
+void to_msg(const CameraInfo& info, int64_t stamp_ns, sensor_msgs::msg::CameraInfo& msg) {
+  set_header(msg.header(), stamp_ns, info.frame);
+  msg.height(static_cast<uint32_t>(std::max(info.height, 0)));
+  msg.width(static_cast<uint32_t>(std::max(info.width, 0)));
+  msg.distortion_model(info.distortion_model);
+  msg.d(info.D);
+  msg.k(info.K);
+  msg.r(info.R);
+  msg.p(info.P);
+  msg.binning_x(info.binning_x);
+  msg.binning_y(info.binning_y);
+  msg.roi().x_offset(info.roi_x_offset);
+  msg.roi().y_offset(info.roi_y_offset);
+  msg.roi().width(info.roi_width);
+  msg.roi().height(info.roi_height);
+  msg.roi().do_rectify(info.roi_do_rectify);
+}
+
+Status from_msg(const sensor_msgs::msg::CameraInfo& msg, CameraInfo& info, int64_t* stamp_ns) {
+  info = CameraInfo{};
+  if (stamp_ns) *stamp_ns = from_time(msg.header().stamp());
+  constexpr uint32_t kMaxSide = 1u << 16;
+  if (msg.width() > kMaxSide || msg.height() > kMaxSide)
+    return Status::Error("camera info of " + std::to_string(msg.width()) + "x" +
+                         std::to_string(msg.height()) + " pixels (at most 65536 a side)");
+  if (msg.d().size() > 64)
+    return Status::Error("camera info with " + std::to_string(msg.d().size()) +
+                         " distortion coefficients (at most 64)");
+  info.frame = msg.header().frame_id();
+  info.width = static_cast<int>(msg.width());
+  info.height = static_cast<int>(msg.height());
+  info.distortion_model = msg.distortion_model();
+  info.D = msg.d();
+  info.K = msg.k();
+  info.R = msg.r();
+  info.P = msg.p();
+  info.binning_x = msg.binning_x();
+  info.binning_y = msg.binning_y();
+  info.roi_x_offset = msg.roi().x_offset();
+  info.roi_y_offset = msg.roi().y_offset();
+  info.roi_width = msg.roi().width();
+  info.roi_height = msg.roi().height();
+  info.roi_do_rectify = msg.roi().do_rectify();
+  return Status::Ok();
+}
+
 // --- MarkerArray ----------------------------------------------------------------------------
 
 void to_msg(const MarkerArray& markers, int64_t stamp_ns,

@@ -2,6 +2,7 @@
 #include "affordflow/engine/port_types.h"
 
 #include "affordflow/types/affordance_dataset.h"
+#include "affordflow/types/camera_info.h"
 #include "affordflow/types/camera_view.h"
 #include "affordflow/types/feature_vector.h"
 #include "affordflow/types/image.h"
@@ -23,6 +24,8 @@ AFFORDFLOW_REGISTER_PORT_TYPE(AffordanceDataset, "Dataset",
                               "trials of a tool-use experiment: tool-pose, effects (m), features");
 AFFORDFLOW_REGISTER_PORT_TYPE(CameraView, "CameraView",
                               "a depth/label/colour frame with intrinsics, camera and hand poses");
+AFFORDFLOW_REGISTER_PORT_TYPE(CameraInfo, "CameraInfo",
+                              "a camera's calibration (ROS 2 sensor_msgs/CameraInfo): K, D, R, P");
 AFFORDFLOW_REGISTER_PORT_TYPE(MarkerArray, "MarkerArray",
                               "shapes for a viewer (ROS 2 visualization_msgs/MarkerArray)");
 

@@ -305,6 +305,96 @@ py::object member_image(const std::shared_ptr<const CameraView>& view, const Ima
   return py::cast(PyImage{std::shared_ptr<const Image>(view, &member)});
 }
 
+/// A CameraInfo as a dict: frame, width, height, distortion_model, D (list), K (3, 3), R (3, 3),
+/// P (3, 4) float64 arrays, binning_x, binning_y, roi {x_offset, y_offset, width, height,
+/// do_rectify}.
+py::dict camera_info_dict(const CameraInfo& c) {
+  auto matrix = [](const double* v, py::ssize_t rows, py::ssize_t cols) {
+    py::array_t<double> a({rows, cols});
+    std::memcpy(a.mutable_data(), v, static_cast<size_t>(rows * cols) * sizeof(double));
+    return a;
+  };
+  py::dict d;
+  d["frame"] = c.frame;
+  d["width"] = c.width;
+  d["height"] = c.height;
+  d["distortion_model"] = c.distortion_model;
+  d["D"] = c.D;
+  d["K"] = matrix(c.K.data(), 3, 3);
+  d["R"] = matrix(c.R.data(), 3, 3);
+  d["P"] = matrix(c.P.data(), 3, 4);
+  d["binning_x"] = c.binning_x;
+  d["binning_y"] = c.binning_y;
+  py::dict roi;
+  roi["x_offset"] = c.roi_x_offset;
+  roi["y_offset"] = c.roi_y_offset;
+  roi["width"] = c.roi_width;
+  roi["height"] = c.roi_height;
+  roi["do_rectify"] = c.roi_do_rectify;
+  d["roi"] = roi;
+  return d;
+}
+
+template <size_t N>
+void fixed_from(py::handle obj, std::array<double, N>& out, const std::string& what) {
+  auto a = numbers<double>(obj, what);
+  if (static_cast<size_t>(a.size()) != N)
+    throw py::value_error(what + " has " + std::to_string(a.size()) + " values, not " +
+                          std::to_string(N));
+  std::memcpy(out.data(), a.data(), N * sizeof(double));
+}
+
+CameraInfo camera_info_from(py::handle obj, const std::string& where) {
+  if (!py::isinstance<py::dict>(obj))
+    throw py::type_error(where + ": a CameraInfo is a dict (width, height, K, D, ...), not " +
+                         py_type_name(obj));
+  py::dict d = py::reinterpret_borrow<py::dict>(obj);
+  for (const char* required : {"width", "height", "K"})
+    if (!d.contains(required))
+      throw py::value_error(where + ": a CameraInfo needs '" + std::string(required) + "'");
+  CameraInfo c;
+  c.R = {1, 0, 0, 0, 1, 0, 0, 0, 1};
+  for (auto [k, v] : d) {
+    const std::string key = py::str(k).cast<std::string>();
+    if (key == "frame") {
+      c.frame = v.cast<std::string>();
+    } else if (key == "width") {
+      c.width = v.cast<int>();
+    } else if (key == "height") {
+      c.height = v.cast<int>();
+    } else if (key == "distortion_model") {
+      c.distortion_model = v.cast<std::string>();
+    } else if (key == "D") {
+      c.D = v.cast<std::vector<double>>();
+    } else if (key == "K") {
+      fixed_from(v, c.K, where + ": K");
+    } else if (key == "R") {
+      fixed_from(v, c.R, where + ": R");
+    } else if (key == "P") {
+      fixed_from(v, c.P, where + ": P");
+    } else if (key == "binning_x") {
+      c.binning_x = v.cast<uint32_t>();
+    } else if (key == "binning_y") {
+      c.binning_y = v.cast<uint32_t>();
+    } else if (key == "roi") {
+      py::dict roi = v.cast<py::dict>();
+      if (roi.contains("x_offset")) c.roi_x_offset = roi["x_offset"].cast<uint32_t>();
+      if (roi.contains("y_offset")) c.roi_y_offset = roi["y_offset"].cast<uint32_t>();
+      if (roi.contains("width")) c.roi_width = roi["width"].cast<uint32_t>();
+      if (roi.contains("height")) c.roi_height = roi["height"].cast<uint32_t>();
+      if (roi.contains("do_rectify")) c.roi_do_rectify = roi["do_rectify"].cast<bool>();
+    } else {
+      throw py::value_error(where + ": unknown CameraInfo field '" + key +
+                            "' (frame, width, height, distortion_model, D, K, R, P, binning_x, "
+                            "binning_y, roi)");
+    }
+  }
+  if (!d.contains("P")) {  // the unrectified camera's own projection
+    c.P = {c.K[0], c.K[1], c.K[2], 0, c.K[3], c.K[4], c.K[5], 0, c.K[6], c.K[7], c.K[8], 0};
+  }
+  return c;
+}
+
 std::string registered_name(const Packet& p) {
   const PortTypeInfo* info = PortTypeRegistry::instance().find(p.type);
   return info ? info->name : std::string(p.type.name());
@@ -329,8 +419,8 @@ const char* encoding_name(PixelFormat f) {
 }
 
 const std::vector<std::string>& python_port_types() {
-  static const std::vector<std::string> kTypes = {"PointCloud", "Image",      "FeatureVector",
-                                                  "Record",     "CameraView", "Dataset"};
+  static const std::vector<std::string> kTypes = {
+      "PointCloud", "Image", "FeatureVector", "Record", "CameraView", "CameraInfo", "Dataset"};
   return kTypes;
 }
 
@@ -427,6 +517,7 @@ py::object to_python(const Packet& p) {
   if (p.holds<Record>()) return record_to_python(p.get<Record>());
   if (p.holds<AffordanceDataset>()) return py::cast(PyDataset{p.share<AffordanceDataset>()});
   if (p.holds<CameraView>()) return py::cast(PyCameraView{p.share<CameraView>()});
+  if (p.holds<CameraInfo>()) return camera_info_dict(p.get<CameraInfo>());
   return py::cast(PyPacket{p});
 }
 
@@ -467,6 +558,7 @@ Packet from_python(py::handle obj, const std::string& type_in, int64_t ts, const
       throw py::type_error(where + ": expects an affordflow.Dataset, not " + py_type_name(obj));
     return make_packet<AffordanceDataset>(obj.cast<const PyDataset&>().value, ts);
   }
+  if (type == "CameraInfo") return make_packet<CameraInfo>(camera_info_from(obj, where), ts);
   if (type == "CameraView") {
     if (!py::isinstance<PyCameraView>(obj))
       throw py::type_error(where + ": expects an affordflow.CameraView, not " + py_type_name(obj));

@@ -14,6 +14,7 @@
 
 #include "affordflow/engine/packet.h"
 #include "affordflow/types/affordance_dataset.h"
+#include "affordflow/types/camera_info.h"
 #include "affordflow/types/camera_view.h"
 #include "affordflow/types/feature_vector.h"
 #include "affordflow/types/image.h"

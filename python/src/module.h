@@ -7,6 +7,7 @@
 
 #include "affordflow/engine/port_type_names.h"
 #include "affordflow/types/affordance_dataset.h"
+#include "affordflow/types/camera_info.h"
 #include "affordflow/types/camera_view.h"
 #include "affordflow/types/feature_vector.h"
 #include "affordflow/types/image.h"
@@ -40,6 +41,8 @@ bool with_port_type(const std::string& name, F&& f) {
     f(TypeTag<Record>{});
   } else if (name == "CameraView") {
     f(TypeTag<CameraView>{});
+  } else if (name == "CameraInfo") {
+    f(TypeTag<CameraInfo>{});
   } else if (name == "Dataset") {
     f(TypeTag<AffordanceDataset>{});
   } else if (name == "MarkerArray") {

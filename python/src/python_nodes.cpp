@@ -138,7 +138,8 @@ std::vector<ParamInfo> params_of(py::handle cls, const std::string& label) {
 // ---- ports -------------------------------------------------------------------------------
 
 std::string port_types_text() {
-  return "PointCloud, Image, FeatureVector, Record, CameraView, Dataset, MarkerArray, any";
+  return "PointCloud, Image, FeatureVector, Record, CameraView, CameraInfo, Dataset, MarkerArray, "
+         "any";
 }
 
 template <class T>

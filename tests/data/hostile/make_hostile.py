@@ -377,6 +377,15 @@ def cdr():
     put("cdr", "Record.string_past_end.cdr", align(le + header(), 4) + struct.pack("<I", 1) + struct.pack("<I", 1 << 20) + b"abc")
     # FeatureVector: header, descriptor, values[] (float64), names[]; the values say 2^28.
     put("cdr", "FeatureVector.values_2_28.cdr", align(align(le + header(), 4) + s("omsegi:BALAN"), 4) + struct.pack("<I", 1 << 28) + b"\0" * 64)
+    # CameraInfo: header, height, width, distortion_model, d[], k[9], r[9], p[12], binning, roi
+    def info(d_count, d, fixed):
+        b = align(le + header("camera"), 4) + struct.pack("<II", 480, 640)
+        b = align(b + s("plumb_bob"), 4) + struct.pack("<I", d_count)
+        return align(b, 8) + d + fixed
+
+    put("cdr", "CameraInfo.d_count_2g.cdr", info(0x7FFFFFFF, b"\0" * 64, b""))
+    put("cdr", "CameraInfo.k_truncated.cdr", info(5, struct.pack("<5d", 0.1, 0.2, 0, 0, 0), struct.pack("<3d", 525, 0, 319.5)))
+    put("cdr", "CameraInfo.size_1e9.cdr", align(le + header("camera"), 4) + struct.pack("<II", 10**9, 10**9) + s("") + struct.pack("<I", 0) + b"\0" * 272)
     put("cdr", "CameraView.garbage.cdr", le + bytes(range(256)) * 2)
     put("cdr", "CameraView.truncated.cdr", le + header("camera")[:6])
     put("cdr", "PointCloud.encapsulation_unknown.cdr", b"\x7f\x7f\x00\x00" + pc2(1, 1, xyz, 12, 12, 12, b"\0" * 12)[4:])

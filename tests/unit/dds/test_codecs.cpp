@@ -14,6 +14,7 @@
 #include "affordflow/dds/placement.h"
 #include "affordflow/dds/topic_names.h"
 #include "affordflow/engine/registry.h"
+#include "affordflow/types/camera_info.h"
 #include "affordflow/types/camera_view.h"
 #include "affordflow/types/markers.h"
 
@@ -316,6 +317,32 @@ TEST(DdsCodecs, CameraViewRoundTripIsExact) {
   ASSERT_TRUE(codec);
   EXPECT_EQ(codec->port_type(), "CameraView");
   EXPECT_EQ(codec->dds_type(), "affordflow_msgs::msg::dds_::CameraView_");
+}
+
+TEST(DdsCodecs, CameraInfoRoundTripIsExact) {
+  CameraInfo c;
+  c.frame = "camera_depth_optical_frame";
+  c.width = 640;
+  c.height = 480;
+  c.distortion_model = "plumb_bob";
+  c.D = {-0.25, 0.08, 0.001, -0.0008, 1.0 / 3.0};
+  c.K = {525.5, 0, 319.5, 0, 526.25, 239.5, 0, 0, 1};
+  c.R = {1, 0, 0, 0, 1, 0, 0, 0, 1};
+  c.P = {520.0, 0, 320.0, -0.05, 0, 521.0, 240.0, 0, 0, 0, 1, 0};
+  c.binning_x = 2;
+  c.binning_y = 2;
+  c.roi_x_offset = 8;
+  c.roi_y_offset = 4;
+  c.roi_width = 320;
+  c.roi_height = 240;
+  c.roi_do_rectify = true;
+  Packet p = through_cdr<CameraInfo>("CameraInfo", c, 1'700'000'000'123'456'789);
+  EXPECT_EQ(p.timestamp_ns, 1'700'000'000'123'456'789);
+  EXPECT_TRUE(p.get<CameraInfo>() == c);
+  auto codec = make_codec_for_ros_type("sensor_msgs/msg/CameraInfo");
+  ASSERT_TRUE(codec);
+  EXPECT_EQ(codec->port_type(), "CameraInfo");
+  EXPECT_EQ(codec->dds_type(), "sensor_msgs::msg::dds_::CameraInfo_");
 }
 
 TEST(DdsCodecs, MarkerArrayRoundTripIsExact) {

@@ -8,6 +8,7 @@
 //   Record         affordflow_msgs/msg/Record            affordflow_msgs::msg::dds_::Record_
 //   FeatureVector  affordflow_msgs/msg/FeatureVector     affordflow_msgs::msg::dds_::FeatureVector_
 //   CameraView     affordflow_msgs/msg/CameraView        affordflow_msgs::msg::dds_::CameraView_
+//   CameraInfo     sensor_msgs/msg/CameraInfo            sensor_msgs::msg::dds_::CameraInfo_
 //
 // The packet timestamp travels as header.stamp. Decoding never trusts the bytes: a bad message
 // is an error Status, never a crash. This header exposes neither Fast DDS nor the generated

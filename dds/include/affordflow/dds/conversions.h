@@ -7,6 +7,7 @@
 //   Record        <-> affordflow_msgs/Record (columns + typed values)
 //   FeatureVector <-> affordflow_msgs/FeatureVector
 //   CameraView    <-> affordflow_msgs/CameraView (depth, label, colour, intrinsics, poses)
+//   CameraInfo    <-> sensor_msgs/CameraInfo (every field)
 //   MarkerArray   <-> visualization_msgs/MarkerArray (every marker in the array's frame)
 //
 // The packet timestamp (ns) travels as header.stamp. Decoding never trusts the message: sizes,
@@ -16,6 +17,7 @@
 #include <cstdint>
 
 #include "affordflow/engine/status.h"
+#include "affordflow/types/camera_info.h"
 #include "affordflow/types/camera_view.h"
 #include "affordflow/types/feature_vector.h"
 #include "affordflow/types/image.h"
@@ -52,6 +54,11 @@ Status from_msg(const affordflow_msgs::msg::FeatureVector& msg, FeatureVector& f
 /// prefers (a quaternion round trip is not bit exact).
 void to_msg(const CameraView& view, int64_t stamp_ns, affordflow_msgs::msg::CameraView& msg);
 Status from_msg(const affordflow_msgs::msg::CameraView& msg, CameraView& view, int64_t* stamp_ns);
+
+void to_msg(const CameraInfo& info, int64_t stamp_ns, sensor_msgs::msg::CameraInfo& msg);
+/// Checks sizes (width, height up to 2^16 each; at most 64 coefficients), not the calibration
+/// (check_camera_info does, where it is used).
+Status from_msg(const sensor_msgs::msg::CameraInfo& msg, CameraInfo& info, int64_t* stamp_ns);
 
 void to_msg(const MarkerArray& markers, int64_t stamp_ns,
             visualization_msgs::msg::MarkerArray& msg);

@@ -28,6 +28,7 @@ struct Image;
 struct FeatureVector;
 struct AffordanceDataset;
 struct CameraView;
+struct CameraInfo;
 struct MarkerArray;
 AFFORDFLOW_PORT_TYPE_NAME(PointCloud, "PointCloud");
 AFFORDFLOW_PORT_TYPE_NAME(Record, "Record");
@@ -35,6 +36,7 @@ AFFORDFLOW_PORT_TYPE_NAME(Image, "Image");
 AFFORDFLOW_PORT_TYPE_NAME(FeatureVector, "FeatureVector");
 AFFORDFLOW_PORT_TYPE_NAME(AffordanceDataset, "Dataset");
 AFFORDFLOW_PORT_TYPE_NAME(CameraView, "CameraView");
+AFFORDFLOW_PORT_TYPE_NAME(CameraInfo, "CameraInfo");
 AFFORDFLOW_PORT_TYPE_NAME(MarkerArray, "MarkerArray");
 
 }  // namespace affordflow
