@@ -1,5 +1,5 @@
 # Algorithm libraries: plain C++ over Eigen/PCL/OpenCV, no engine headers.
-find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs)
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs calib3d)
 add_library(affordflow_io_algorithms STATIC
   io/cloud_io.cpp
   io/image_io.cpp
@@ -15,6 +15,7 @@ find_package(nanoflann REQUIRED)
 add_library(affordflow_perception_algorithms STATIC
   perception/cloud_ops.cpp
   perception/cloud_filters.cpp
+  perception/depth_cloud.cpp
   perception/icp.cpp
   perception/incorporation.cpp
   perception/kdtree.cpp
@@ -37,6 +38,7 @@ affordflow_node_library(affordflow_core_nodes
   io/image_nodes.cpp
   io/table_nodes.cpp
   perception/cloud_op_nodes.cpp
+  perception/depth_cloud_nodes.cpp
   perception/incorporation_nodes.cpp
 )
 target_include_directories(affordflow_core_nodes PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>)

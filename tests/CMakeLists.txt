@@ -20,11 +20,14 @@ gtest_discover_tests(engine_tests WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
 add_executable(node_tests
   unit/nodes/test_cloud_io.cpp
   unit/nodes/test_cloud_ops.cpp
+  unit/nodes/test_depth_cloud.cpp
   unit/nodes/test_hostile_files.cpp
   unit/nodes/test_table_io.cpp
 )
+find_package(OpenCV 4 REQUIRED COMPONENTS core calib3d)  # the depth cloud test's reference
+target_include_directories(node_tests SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 target_link_libraries(node_tests PRIVATE affordflow::io_algorithms affordflow::perception_algorithms
-                                         GTest::gtest_main affordflow_warnings)
+                                         ${OpenCV_LIBS} GTest::gtest_main affordflow_warnings)
 gtest_discover_tests(node_tests WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
                      PROPERTIES TIMEOUT 120 DISCOVERY_TIMEOUT 60)
 

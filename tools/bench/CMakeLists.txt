@@ -29,6 +29,13 @@ if(TARGET affordflow_features_algorithms)
                                                benchmark::benchmark affordflow_warnings)
 endif()
 
+# Depth image + CameraInfo -> cloud, from their CDR messages.
+if(TARGET affordflow_dds_codecs)
+  add_executable(bench_depth bench_depth.cpp)
+  target_link_libraries(bench_depth PRIVATE affordflow::perception_algorithms affordflow_dds_codecs
+                                            benchmark::benchmark affordflow_warnings)
+endif()
+
 # The Python module's overhead beside the C++ it calls (an embedded interpreter imports the build
 # tree's package).
 if(TARGET _affordflow AND TARGET affordflow_features_algorithms)
