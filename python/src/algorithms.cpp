@@ -482,6 +482,17 @@ struct PyModel {
   std::string path;
 };
 
+/// A lattice of rows x cols units, each side at least 1 and the product at most 10^7 (the SOM's
+/// unit count is an int and every unit has a prototype row: larger is an allocation, not a map).
+learning::SomShape som_shape_arg(int rows, int cols, learning::Lattice lattice,
+                                 const std::string& where) {
+  if (rows < 1 || cols < 1) throw py::value_error(where + ": the lattice must be at least 1 x 1");
+  if (static_cast<int64_t>(rows) * cols > 10'000'000)
+    throw py::value_error(where + ": a lattice of " + std::to_string(rows) + " x " +
+                          std::to_string(cols) + " units is more than 10^7");
+  return learning::SomShape{rows, cols, lattice};
+}
+
 learning::Lattice lattice_arg(const std::string& name, const std::string& where) {
   learning::Lattice l{};
   if (!learning::parse_lattice(name, l))
@@ -1324,9 +1335,8 @@ void register_learning(py::module_& a) {
                     "unit has 6 neighbours at distance 1. Prototypes are in the samples' unit.")
       .def(py::init([](py::handle weights, int rows, int cols, const std::string& lattice) {
              const std::string where = "algorithms.Som";
-             learning::SomShape shape{rows, cols, lattice_arg(lattice, where)};
-             if (rows < 1 || cols < 1)
-               throw py::value_error(where + ": the lattice must be at least 1 x 1");
+             const learning::SomShape shape =
+                 som_shape_arg(rows, cols, lattice_arg(lattice, where), where);
              Eigen::MatrixXd w = matrix_arg(weights, where + ": weights");
              if (w.rows() != shape.units())
                throw py::value_error(where + ": " + std::to_string(w.rows()) +
@@ -1429,7 +1439,8 @@ void register_learning(py::module_& a) {
          double learning_rate_end, const std::string& learning_rate_decay, uint64_t seed,
          int threads) {
         const std::string where = "algorithms.train_som";
-        learning::SomShape shape{rows, cols, lattice_arg(lattice, where)};
+        const learning::SomShape shape =
+            som_shape_arg(rows, cols, lattice_arg(lattice, where), where);
         learning::SomTrainOptions o;
         if (algorithm == "batch")
           o.algorithm = learning::SomAlgorithm::kBatch;

@@ -354,41 +354,49 @@ CameraInfo camera_info_from(py::handle obj, const std::string& where) {
       throw py::value_error(where + ": a CameraInfo needs '" + std::string(required) + "'");
   CameraInfo c;
   c.R = {1, 0, 0, 0, 1, 0, 0, 0, 1};
-  for (auto [k, v] : d) {
-    const std::string key = py::str(k).cast<std::string>();
-    if (key == "frame") {
-      c.frame = v.cast<std::string>();
-    } else if (key == "width") {
-      c.width = v.cast<int>();
-    } else if (key == "height") {
-      c.height = v.cast<int>();
-    } else if (key == "distortion_model") {
-      c.distortion_model = v.cast<std::string>();
-    } else if (key == "D") {
-      c.D = v.cast<std::vector<double>>();
-    } else if (key == "K") {
-      fixed_from(v, c.K, where + ": K");
-    } else if (key == "R") {
-      fixed_from(v, c.R, where + ": R");
-    } else if (key == "P") {
-      fixed_from(v, c.P, where + ": P");
-    } else if (key == "binning_x") {
-      c.binning_x = v.cast<uint32_t>();
-    } else if (key == "binning_y") {
-      c.binning_y = v.cast<uint32_t>();
-    } else if (key == "roi") {
-      py::dict roi = v.cast<py::dict>();
-      if (roi.contains("x_offset")) c.roi_x_offset = roi["x_offset"].cast<uint32_t>();
-      if (roi.contains("y_offset")) c.roi_y_offset = roi["y_offset"].cast<uint32_t>();
-      if (roi.contains("width")) c.roi_width = roi["width"].cast<uint32_t>();
-      if (roi.contains("height")) c.roi_height = roi["height"].cast<uint32_t>();
-      if (roi.contains("do_rectify")) c.roi_do_rectify = roi["do_rectify"].cast<bool>();
-    } else {
-      throw py::value_error(where + ": unknown CameraInfo field '" + key +
-                            "' (frame, width, height, distortion_model, D, K, R, P, binning_x, "
-                            "binning_y, roi)");
+  try {
+    for (auto [k, v] : d) {
+      const std::string key = py::str(k).cast<std::string>();
+      if (key == "frame") {
+        c.frame = v.cast<std::string>();
+      } else if (key == "width") {
+        c.width = v.cast<int>();
+      } else if (key == "height") {
+        c.height = v.cast<int>();
+      } else if (key == "distortion_model") {
+        c.distortion_model = v.cast<std::string>();
+      } else if (key == "D") {
+        c.D = v.cast<std::vector<double>>();
+      } else if (key == "K") {
+        fixed_from(v, c.K, where + ": K");
+      } else if (key == "R") {
+        fixed_from(v, c.R, where + ": R");
+      } else if (key == "P") {
+        fixed_from(v, c.P, where + ": P");
+      } else if (key == "binning_x") {
+        c.binning_x = v.cast<uint32_t>();
+      } else if (key == "binning_y") {
+        c.binning_y = v.cast<uint32_t>();
+      } else if (key == "roi") {
+        py::dict roi = v.cast<py::dict>();
+        if (roi.contains("x_offset")) c.roi_x_offset = roi["x_offset"].cast<uint32_t>();
+        if (roi.contains("y_offset")) c.roi_y_offset = roi["y_offset"].cast<uint32_t>();
+        if (roi.contains("width")) c.roi_width = roi["width"].cast<uint32_t>();
+        if (roi.contains("height")) c.roi_height = roi["height"].cast<uint32_t>();
+        if (roi.contains("do_rectify")) c.roi_do_rectify = roi["do_rectify"].cast<bool>();
+      } else {
+        throw py::value_error(where + ": unknown CameraInfo field '" + key +
+                              "' (frame, width, height, distortion_model, D, K, R, P, binning_x, "
+                              "binning_y, roi)");
+      }
     }
+  } catch (const py::cast_error& e) {
+    throw py::value_error(where + ": a CameraInfo field has a value of the wrong kind or range (" +
+                          e.what() + ")");
   }
+  if (c.width < 0 || c.height < 0 || c.width > 65536 || c.height > 65536)
+    throw py::value_error(where + ": a CameraInfo of " + std::to_string(c.width) + "x" +
+                          std::to_string(c.height) + " pixels (0 to 65536 a side)");
   if (!d.contains("P")) {  // the unrectified camera's own projection
     c.P = {c.K[0], c.K[1], c.K[2], 0, c.K[3], c.K[4], c.K[5], 0, c.K[6], c.K[7], c.K[8], 0};
   }

@@ -49,10 +49,20 @@ std::shared_ptr<FeedSlot> feed_slot(int64_t id) {
   auto it = g_feeds.find(id);
   return it == g_feeds.end() ? nullptr : it->second;
 }
-std::shared_ptr<CollectSlot> collect_slot(int64_t id) {
+/// A slot taken by the node that uses it: no other node (a second one, or one a graph file names
+/// with a guessed id) can share it.
+template <class Slot>
+std::shared_ptr<Slot> claim(std::map<int64_t, std::shared_ptr<Slot>>& slots, int64_t id,
+                            const char* type) {
   std::lock_guard lock(g_slots_mu);
-  auto it = g_collects.find(id);
-  return it == g_collects.end() ? nullptr : it->second;
+  auto it = slots.find(id);
+  if (it == slots.end())
+    throw std::invalid_argument(std::string(type) + ": slot " + std::to_string(id) +
+                                " is not one of a run's (affordflow.Graph.run adds these nodes; "
+                                "graph files cannot use them)");
+  std::shared_ptr<Slot> s = std::move(it->second);
+  slots.erase(it);
+  return s;
 }
 
 struct SlotParams {
@@ -89,9 +99,9 @@ class PythonFeed : public Node {
     if (!known) index = d.output<PointCloud>("out", "the values").port().index;
     return {OutputPort<AnyValue>{index}};
   }
-  PythonFeed(const Params& p, Ports ports) : slot_(feed_slot(p.slot)), ports_(ports) {}
+  PythonFeed(const Params& p, Ports ports) : slot_(claim(g_feeds, p.slot, kType)), ports_(ports) {}
   Status process(ProcessContext& ctx) override {
-    if (!slot_ || next_ >= slot_->packets.size()) {
+    if (next_ >= slot_->packets.size()) {
       ctx.end_of_stream();
       return Status::Ok();
     }
@@ -119,9 +129,10 @@ class PythonCollect : public Node {
         .category("python");
     return {d.input<AnyValue>("in", "the packets").make_collect()};
   }
-  PythonCollect(const Params& p, Ports ports) : slot_(collect_slot(p.slot)), ports_(ports) {}
+  PythonCollect(const Params& p, Ports ports)
+      : slot_(claim(g_collects, p.slot, kType)), ports_(ports) {}
   Status process(ProcessContext& ctx) override {
-    if (slot_) slot_->packets = ctx.collected(ports_.in);
+    slot_->packets = ctx.collected(ports_.in);
     return Status::Ok();
   }
 
@@ -170,14 +181,20 @@ py::list diagnostic_list(const std::vector<Diagnostic>& ds) {
   throw py::error_already_set();
 }
 
-std::string override_text(py::handle v) {
+/// A Python value as --set text. A str alone is the text itself (as on the command line); a str
+/// inside a list is quoted (JSON's double quotes, which YAML reads the same), so that commas,
+/// brackets and colons stay inside it.
+std::string override_text(py::handle v, bool in_list = false) {
   if (py::isinstance<py::bool_>(v)) return v.cast<bool>() ? "true" : "false";
-  if (py::isinstance<py::str>(v)) return v.cast<std::string>();
+  if (py::isinstance<py::str>(v)) {
+    if (!in_list) return v.cast<std::string>();
+    return py::module_::import("json").attr("dumps")(v).cast<std::string>();
+  }
   if (py::isinstance<py::list>(v) || py::isinstance<py::tuple>(v)) {
     std::string s = "[";
     bool first = true;
     for (auto item : v) {
-      s += (first ? "" : ", ") + override_text(item);
+      s += (first ? "" : ", ") + override_text(item, true);
       first = false;
     }
     return s + "]";
@@ -362,6 +379,11 @@ CoreResult run_core(const PyGraph& g, int threads, const std::string& out_dir,
     }
     if (type.empty()) type = feed.type_of_values();  // every target takes any
     if (type.empty()) type = "PointCloud";
+    if (!with_port_type(type, [](auto) {}) || type == kAnyType)
+      throw py::type_error("inputs: '" + key + "' is a port of type " + type +
+                           ", which Python cannot feed (it feeds " +
+                           "PointCloud, Image, FeatureVector, Record, CameraView, CameraInfo, "
+                           "Dataset, MarkerArray)");
     auto slot = std::make_shared<FeedSlot>();
     slot->type = type;
     slot->packets = feed.packets(type);
@@ -516,12 +538,12 @@ CoreResult run_core(const PyGraph& g, int threads, const std::string& out_dir,
 
 /// The Python values of one input: a list of values (timestamps 0, 1, ...) or of
 /// (timestamp_ns, value) pairs; one value alone is a list of one.
-std::vector<py::handle> items_of(py::handle values) {
-  std::vector<py::handle> out;
+std::vector<py::object> items_of(py::handle values) {
+  std::vector<py::object> out;  // owned: a conversion that changes the list cannot free them
   if (py::isinstance<py::list>(values) || py::isinstance<py::tuple>(values)) {
-    for (auto item : values) out.push_back(item);
+    for (auto item : values) out.push_back(py::reinterpret_borrow<py::object>(item));
   } else {
-    out.push_back(values);
+    out.push_back(py::reinterpret_borrow<py::object>(values));
   }
   return out;
 }
@@ -541,16 +563,21 @@ RunResult run(const PyGraph& g, int threads, py::object out, py::object inputs, 
       FeedRequest f;
       f.key = py::str(key_obj).cast<std::string>();
       const std::string key = f.key;
-      std::vector<py::handle> items = items_of(values_obj);
+      std::vector<py::object> items = items_of(values_obj);
       f.packets = [key, items](const std::string& type) {
         std::vector<Packet> packets;
         ColumnsCache columns;
         for (size_t i = 0; i < items.size(); ++i) {
           int64_t ts = static_cast<int64_t>(i);
-          py::handle value = items[i];
+          py::object value = items[i];
           if (stamped(value)) {
             auto t = py::reinterpret_borrow<py::tuple>(value);
-            ts = t[0].cast<int64_t>();
+            try {
+              ts = t[0].cast<int64_t>();
+            } catch (const py::cast_error&) {
+              throw py::value_error("inputs['" + key + "'][" + std::to_string(i) +
+                                    "]: the timestamp is outside int64 nanoseconds");
+            }
             value = t[1];
           }
           packets.push_back(from_python(
@@ -560,7 +587,7 @@ RunResult run(const PyGraph& g, int threads, py::object out, py::object inputs, 
       };
       f.type_of_values = [items]() -> std::string {
         if (items.empty()) return "";
-        py::handle first = items[0];
+        py::object first = items[0];
         if (stamped(first)) first = py::reinterpret_borrow<py::tuple>(first)[1];
         return python_type_of(first);
       };

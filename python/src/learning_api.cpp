@@ -29,7 +29,9 @@ void register_learning_api(py::module_& a) {
         if (!learning::parse_split(kind_name, kind))
           throw py::value_error("make_splits: unknown split '" + kind_name +
                                 "' (RAND, 1OUT, LOFO, LOPO)");
-        if (runs < 0 || folds < 2) throw py::value_error("make_splits: runs >= 0 and folds >= 2");
+        // Bounded: every split holds every trial's index (2^31 runs of 600 trials took 24 GB).
+        if (runs < 0 || runs > 100000 || folds < 2 || folds > 1000)
+          throw py::value_error("make_splits: runs 0 to 100000 and folds 2 to 1000");
         std::vector<learning::Split> splits;
         try {
           splits = learning::make_splits(d.value->trials, kind, runs, folds, seed);

@@ -116,7 +116,7 @@ std::vector<ParamInfo> params_of(py::handle cls, const std::string& label) {
   for (auto [k, v] : py::reinterpret_borrow<py::dict>(spec)) {
     ParamInfo p;
     p.name = py::str(k).cast<std::string>();
-    py::handle def = v;
+    py::object def = py::reinterpret_borrow<py::object>(v);    // owned: a property's value lives on
     if (py::hasattr(v, "default") && py::hasattr(v, "doc")) {  // affordflow.Param
       def = v.attr("default");
       p.doc = py::str(v.attr("doc")).cast<std::string>();
@@ -399,14 +399,16 @@ void register_class(const std::string& type, py::object cls) {
   NodeTypeInfo info;
   info.name = type;
   info.params = params_of(cls, label);
-  {
+  auto taken_by = [&]() -> py::object {  // the class registered under `type`, or None
     std::lock_guard lock(g_classes_mu);
     auto it = g_classes->find(type);
-    if (it != g_classes->end()) {
-      if (it->second == cls.ptr()) return;  // the same class again: nothing to do
-      throw py::value_error("node type '" + type + "' is already registered (by " +
-                            class_label(it->second) + ")");
-    }
+    return it == g_classes->end() ? py::object(py::none())
+                                  : py::reinterpret_borrow<py::object>(it->second);
+  };
+  if (py::object other = taken_by(); !other.is_none()) {
+    if (other.ptr() == cls.ptr()) return;  // the same class again: nothing to do
+    throw py::value_error("node type '" + type + "' is already registered (by " +
+                          class_label(other) + ")");
   }
   if (NodeRegistry::instance().find(type))
     throw py::value_error("node type '" + type + "' is already a node type of affordflow");
@@ -427,7 +429,11 @@ void register_class(const std::string& type, py::object cls) {
     }
   }
   {
+    // Checked again and taken in one step: the Python code above may have let another thread
+    // register the name meanwhile. No Python runs under the mutex.
     std::lock_guard lock(g_classes_mu);
+    if (g_classes->count(type))
+      throw py::value_error("node type '" + type + "' was registered by another thread meanwhile");
     (*g_classes)[type] = cls.inc_ref().ptr();  // held for the life of the process
   }
   info.declare = [type, label](const ParamValues& values) {
@@ -447,6 +453,27 @@ void register_class(const std::string& type, py::object cls) {
 }
 
 // ---- the generic type `python`: a class named by module and class --------------------------
+
+/// Classes found by module and class name, kept from the first look-up (when the graph loads, on
+/// the caller's thread), so that building the run on the engine's thread imports nothing: an
+/// import there would wait for the import lock of a caller that runs a graph while its own module
+/// is being imported. Never freed, as g_classes.
+std::mutex g_resolved_mu;
+std::map<std::pair<std::string, std::string>, PyObject*>* g_resolved =
+    new std::map<std::pair<std::string, std::string>, PyObject*>();
+
+py::object cached_class(const std::string& module, const std::string& name) {
+  std::lock_guard lock(g_resolved_mu);
+  auto it = g_resolved->find({module, name});
+  if (it == g_resolved->end()) return py::object();
+  return py::reinterpret_borrow<py::object>(it->second);
+}
+
+void cache_class(const std::string& module, const std::string& name, const py::object& cls) {
+  std::lock_guard lock(g_resolved_mu);
+  auto& slot = (*g_resolved)[{module, name}];
+  if (!slot) slot = cls.inc_ref().ptr();
+}
 
 struct ResolvedClass {
   py::object cls;
@@ -468,12 +495,16 @@ ResolvedClass resolve_class(const ParamValues& values) {
       py::str p(path);
       if (!sys_path.contains(p)) sys_path.insert(0, p);
     }
-    py::object mod = py::module_::import(module.c_str());
-    if (!py::hasattr(mod, name.c_str())) {
-      r.error = "module '" + module + "' has no class '" + name + "'";
-      return r;
+    r.cls = cached_class(module, name);
+    if (!r.cls) {
+      py::object mod = py::module_::import(module.c_str());
+      if (!py::hasattr(mod, name.c_str())) {
+        r.error = "module '" + module + "' has no class '" + name + "'";
+        return r;
+      }
+      r.cls = mod.attr(name.c_str());
+      cache_class(module, name, r.cls);
     }
-    r.cls = mod.attr(name.c_str());
     auto infos = params_of(r.cls, r.label);
     for (const auto& p : infos) r.values[p.name] = p.default_value;
     for (const auto& a : args) {

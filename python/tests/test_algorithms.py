@@ -844,3 +844,13 @@ def test_model_predicts_from_a_cloud_as_the_cli(tmp_path):
         m.predict(A.read_cloud(str(cloud_file)))
     with pytest.raises(ValueError, match="omsegi:EGI"):
         m.predict(A.omsegi(cloud, "EGI"))
+
+
+def test_sizes_that_would_only_allocate_are_value_errors():
+    with pytest.raises(ValueError, match="more than 10\\^7"):
+        A.Som(np.zeros((65536, 1)), 65536, 65537, "rectangular")  # the product wraps an int
+    with pytest.raises(ValueError, match="more than 10\\^7"):
+        A.train_som(np.zeros((10, 2)), rows=100000, cols=1000)
+    ds = A.load_dataset(str(ROOT / "tests/data/learning/small"))
+    with pytest.raises(ValueError, match="runs 0 to 100000"):
+        A.make_splits(ds, "RAND", runs=2**31 - 1)  # every split holds every trial's index

@@ -219,3 +219,27 @@ def test_node_types_lists_what_affordflow_nodes_lists(cli):
     assert len(cpp) > 40
     for n in cpp:
         assert f"{n['name']}  [{n['category']}]" in listed, n["name"]
+
+
+def test_set_keeps_each_list_item_whole():
+    g = af.Graph.load("graphs/experiments/drag_affordances.yaml",
+                      set={"learn.features": ["BALAN", "EGI, OCCUP"]})
+    ds = g.validate()
+    if g.ok:  # two items, the second as given (not split into EGI and OCCUP)
+        learn = next(n for n in g.nodes if n["name"] == "learn")
+        assert learn["params"]["features"] == '["BALAN", "EGI, OCCUP"]'
+    else:
+        assert any("EGI, OCCUP" in d.message for d in ds), ds
+
+
+def test_a_port_type_without_a_python_class_is_a_type_error(tmp_path):
+    g = af.Graph.from_text("""
+name: pose
+inputs:
+  pose: {type: ToolPose, to: model.pose}
+nodes:
+  model: {type: tool_canonical_cloud}
+""", file=str(tmp_path / "p.yaml"))
+    assert g.ok, g.validate()
+    with pytest.raises(TypeError, match="type ToolPose, which Python cannot feed"):
+        g.run(out=str(tmp_path / "run"), inputs={"pose": [{"tool": "hook3"}]})

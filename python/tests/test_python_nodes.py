@@ -165,3 +165,52 @@ def test_ctrl_c_stops_a_run_cleanly_and_raises_keyboard_interrupt(tmp_path):
     assert summary["interrupted"] is True
     rows = (tmp_path / "run/ticks.csv").read_text().splitlines()
     assert len(rows) > 10  # the table was flushed on the way out
+
+
+def test_a_graph_that_runs_while_its_own_node_module_is_imported_does_not_hang(tmp_path):
+    # The module runs a graph naming one of its own classes at import time: the class is found
+    # when the graph loads (on this thread), not imported again on the engine's thread, which
+    # would wait for this import's lock for ever.
+    (tmp_path / "selfnodes.py").write_text(textwrap.dedent(f"""
+        import numpy as np
+        import affordflow as af
+
+        class Pass(af.Node):
+            inputs = {{"in": "PointCloud"}}
+            outputs = {{"out": af.Port("PointCloud", same_as="in")}}
+
+            def process(self, ctx):
+                ctx.emit("out", ctx.get("in"))
+
+        g = af.Graph.from_text('''
+        name: self
+        inputs:
+          cloud: {{type: PointCloud, to: p.in}}
+        outputs:
+          cloud: {{type: PointCloud, from: p.out}}
+        nodes:
+          p: {{type: python, params: {{module: selfnodes, class: Pass, path: {str(tmp_path)!r}}}}}
+        ''', file="self.yaml")
+        r = g.run(out={str(tmp_path / "run")!r}, inputs={{"cloud": [np.zeros((3, 3), np.float32)]}},
+                  outputs=["cloud"])
+        print("ran", r.ok, len(r.outputs["cloud"][0]))
+    """))
+    p = subprocess.run([sys.executable, "-c", "import selfnodes"], cwd=tmp_path, timeout=60,
+                       capture_output=True, text=True,
+                       env=dict(os.environ, PYTHONPATH=os.pathsep.join(
+                           [os.environ.get("PYTHONPATH", ""), str(tmp_path)])))
+    assert p.returncode == 0, p.stderr
+    assert p.stdout.strip() == "ran True 3"
+
+
+def test_graph_files_cannot_use_the_runs_own_feed_and_collect_nodes(tmp_path):
+    g = af.Graph.from_text("""
+name: steal
+nodes:
+  rows: {type: py_countdown, params: {n: 2}}
+  grab: {type: python_collect, params: {slot: 1}}
+edges:
+  - {from: rows.record, to: grab.in}
+""", file=str(tmp_path / "s.yaml"))
+    with pytest.raises(af.RunError, match="slot 1 is not one of a run's"):
+        g.run(out=str(tmp_path / "run"), outputs=["rows.record"])
