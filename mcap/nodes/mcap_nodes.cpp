@@ -23,6 +23,7 @@
 #include "affordflow/mcap/reader.h"
 #include "affordflow/mcap/ros2.h"
 #include "affordflow/mcap/writer.h"
+#include "affordflow/types/camera_info.h"
 #include "affordflow/types/camera_view.h"
 #include "provenance.h"
 
@@ -69,7 +70,8 @@ class McapRecord : public Node {
         "order across the inputs (a deterministic merge: the same run gives the same file); the "
         "packet timestamp is the message's log and publish time. The file carries the resolved "
         "graph as an attachment and the command line, version, parameters and seeds as "
-        "metadata. Port types: PointCloud, Image, Record, FeatureVector, CameraView, MarkerArray.");
+        "metadata. Port types: PointCloud, Image, Record, FeatureVector, CameraView, MarkerArray, "
+        "CameraInfo.");
     Ports ports;
     for (size_t i = 0; i < p.topics.size(); ++i)
       ports.in.push_back(d.input<AnyValue>("in" + std::to_string(i),
@@ -182,6 +184,7 @@ constexpr Slot kImages{"images", "image", "sensor_msgs/msg/Image"};
 constexpr Slot kRecords{"records", "record", "affordflow_msgs/msg/Record"};
 constexpr Slot kFeatures{"features", "features", "affordflow_msgs/msg/FeatureVector"};
 constexpr Slot kViews{"views", "view", "affordflow_msgs/msg/CameraView"};
+constexpr Slot kInfos{"infos", "info", "sensor_msgs/msg/CameraInfo"};
 
 /// The outputs of one slot: one per channel named in its list.
 template <class T>
@@ -196,7 +199,7 @@ std::vector<OutputPort<T>> slot_outputs(NodeDecl& d, const Slot& slot,
 
 struct SourceParams {
   std::string path;
-  std::vector<std::string> clouds, images, records, features, views;
+  std::vector<std::string> clouds, images, records, features, views, infos;
   double rate = 0.0;
   template <class V>
   void visit(V& v) {
@@ -210,6 +213,10 @@ struct SourceParams {
     v("features", features, "FeatureVector channels: features[i] plays on output features<i>",
       list_size(0, kMaxListPorts));
     v("views", views, "CameraView channels: views[i] plays on output view<i>",
+      list_size(0, kMaxListPorts));
+    v("infos", infos,
+      "CameraInfo channels (a camera's calibration, e.g. /camera/depth/camera_info): infos[i] "
+      "plays on output info<i>",
       list_size(0, kMaxListPorts));
     v("rate", rate,
       "0: as fast as the graph takes the packets (lock-step, lossless); R > 0: R times the "
@@ -228,6 +235,7 @@ class McapSource : public Node {
     std::vector<OutputPort<Record>> records;
     std::vector<OutputPort<FeatureVector>> features;
     std::vector<OutputPort<CameraView>> views;
+    std::vector<OutputPort<CameraInfo>> infos;
   };
   static Ports declare(NodeDecl& d, const Params& p) {
     d.category("io");
@@ -243,6 +251,7 @@ class McapSource : public Node {
     ports.records = slot_outputs<Record>(d, kRecords, p.records);
     ports.features = slot_outputs<FeatureVector>(d, kFeatures, p.features);
     ports.views = slot_outputs<CameraView>(d, kViews, p.views);
+    ports.infos = slot_outputs<CameraInfo>(d, kInfos, p.infos);
     return ports;
   }
   McapSource(const Params& p, Ports ports) : p_(p), ports_(std::move(ports)) {}
@@ -257,11 +266,12 @@ class McapSource : public Node {
     if (routed.ok()) routed = add_routes(kRecords, p_.records, ports_.records);
     if (routed.ok()) routed = add_routes(kFeatures, p_.features, ports_.features);
     if (routed.ok()) routed = add_routes(kViews, p_.views, ports_.views);
+    if (routed.ok()) routed = add_routes(kInfos, p_.infos, ports_.infos);
     if (!routed.ok()) return routed;
     if (routes_.empty())
       return Status::Error("node '" + env.name +
                            "': no channel to play (set clouds, images, "
-                           "records, features or views)");
+                           "records, features, views or infos)");
     cursor_ = std::make_unique<mcap::RecordCursor>(reader_);
     return Status::Ok();
   }

@@ -67,6 +67,13 @@ const std::map<std::string, Definition>& definitions() {
        {"std_msgs/Header header\nuint32 height\nuint32 width\nstring encoding\n"
         "uint8 is_bigendian\nuint32 step\nuint8[] data\n",
         {"std_msgs/msg/Header"}}},
+      {"sensor_msgs/msg/RegionOfInterest",
+       {"uint32 x_offset\nuint32 y_offset\nuint32 height\nuint32 width\nbool do_rectify\n", {}}},
+      {"sensor_msgs/msg/CameraInfo",
+       {"std_msgs/Header header\nuint32 height\nuint32 width\nstring distortion_model\n"
+        "float64[] d\nfloat64[9] k\nfloat64[9] r\nfloat64[12] p\nuint32 binning_x\n"
+        "uint32 binning_y\nRegionOfInterest roi\n",
+        {"std_msgs/msg/Header", "sensor_msgs/msg/RegionOfInterest"}}},
       {"affordflow_msgs/msg/RecordValue",
        {"uint8 REAL = 0\nuint8 INTEGER = 1\nuint8 TEXT = 2\nuint8 kind\nfloat64 real\n"
         "int64 integer\nstring text\n",

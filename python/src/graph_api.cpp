@@ -336,6 +336,7 @@ CoreResult run_core(const PyGraph& g, int threads, const std::string& out_dir,
   for (const FeedRequest& feed : feeds) {
     const std::string& key = feed.key;
     std::vector<PortRef> targets;
+    std::string type;  // the port type the values are sent as
     auto iface = std::find_if(graph.inputs.begin(), graph.inputs.end(),
                               [&](const GraphPort& p) { return p.name == key; });
     if (iface != graph.inputs.end()) {
@@ -345,13 +346,13 @@ CoreResult run_core(const PyGraph& g, int threads, const std::string& out_dir,
         targets.push_back(r);
       }
       fed_interface.insert(key);
+      if (iface->type != kAnyType) type = iface->type;  // what the file says it takes
     } else {
       PortRef r;
       if (!split_port(key, &r))
         throw py::key_error("inputs: '" + key + "' is neither NODE.PORT nor an interface input");
       targets.push_back(r);
     }
-    std::string type;
     for (const auto& t : targets) {
       const GraphNode& n = find_node_or_raise(graph, t.node, key);
       const NodeDecl d = decl_of(n);

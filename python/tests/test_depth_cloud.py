@@ -1,5 +1,8 @@
 """depth_to_cloud from Python: a depth image and a CameraInfo (a dict) fed to a graph give the
-pinhole closed form, in metres for 16UC1 (mm) and 32FC1 (m) alike."""
+pinhole closed form, in metres for 16UC1 (mm) and 32FC1 (m) alike; recorded into MCAP and
+replayed, they give the same clouds at the recorded stamps."""
+import subprocess
+
 import numpy as np
 import pytest
 
@@ -73,3 +76,51 @@ def test_a_bad_calibration_is_an_error_naming_what_is_wrong(tmp_path):
         g.run(out=str(tmp_path / "run"),
               inputs={"depth": [af.Image(np.ones((48, 64), np.float32))],
                       "info": [dict(info(64, 48), K=[1, 2, 3, 4])]})
+
+
+RECORD = """
+name: record
+inputs:
+  depth: {type: Image, to: bag.in0}
+  info: {type: CameraInfo, to: bag.in1}
+nodes:
+  bag: {type: mcap_record, params: {path: camera.mcap, topics: [/camera/depth/image_raw, /camera/depth/camera_info]}}
+"""
+
+REPLAY = """
+name: replay
+params:
+  bag: {default: camera.mcap}
+nodes:
+  play: {type: mcap_source, params: {path: "${bag}", images: [/camera/depth/image_raw], infos: [/camera/depth/camera_info]}}
+  cloud: {type: depth_to_cloud, params: {max_range: 4.0}}
+edges:
+  - {from: play.image0, to: cloud.depth}
+  - {from: play.info0, to: cloud.info}
+"""
+
+
+def test_a_recorded_depth_camera_replays_into_the_same_cloud(tmp_path, cli):
+    rng = np.random.default_rng(4)
+    frames = [rng.integers(300, 5000, (48, 64)).astype(np.uint16) for _ in range(3)]
+    cal = info(64, 48)
+    stamps = [1_700_000_000_000_000_000 + k * 33_000_000 for k in range(3)]
+    rec = af.Graph.from_text(RECORD, file=str(tmp_path / "record.yaml"))
+    assert rec.ok, rec.validate()
+    rec.run(out=str(tmp_path / "rec"),
+            inputs={"depth": [(t, af.Image(f, frame="camera_depth_optical_frame"))
+                              for t, f in zip(stamps, frames)],
+                    "info": [(t, cal) for t in stamps]})
+    bag = tmp_path / "rec" / "camera.mcap"
+    assert bag.is_file()
+    info_text = subprocess.run([cli, "bag", "info", str(bag)], capture_output=True, text=True)
+    assert info_text.returncode == 0, info_text.stderr
+    assert "sensor_msgs/msg/CameraInfo" in info_text.stdout
+    play = af.Graph.from_text(REPLAY, file=str(tmp_path / "replay.yaml"), set={"bag": str(bag)})
+    assert play.ok, play.validate()
+    r = play.run(out=str(tmp_path / "play"), outputs=["cloud.cloud"])
+    assert r.stamps["cloud.cloud"] == stamps
+    for got, depth in zip(r.outputs["cloud.cloud"], frames):
+        ref, _ = expected(depth.astype(np.float32) / 1000, cal["K"])
+        assert len(got) == len(ref)
+        np.testing.assert_allclose(got.points, ref, atol=1e-6)
