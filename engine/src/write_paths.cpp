@@ -1,4 +1,5 @@
 // Where nodes may write: inside the run directory, or in directories the run allows.
+#include <ctime>
 #include <filesystem>
 
 #include "affordflow/engine/graph.h"
@@ -69,6 +70,18 @@ std::vector<Diagnostic> check_write_paths(const Graph& graph, const std::string&
     }
   }
   return out;
+}
+
+std::string default_run_dir(const std::string& graph_name) {
+  std::time_t t = std::time(nullptr);
+  std::tm tm{};
+  localtime_r(&t, &tm);
+  char stamp[32];
+  std::strftime(stamp, sizeof stamp, "%Y%m%d-%H%M%S", &tm);
+  const std::string base = "runs/" + graph_name + "-" + stamp;
+  std::string dir = base;
+  for (int i = 2; std::filesystem::exists(dir); ++i) dir = base + "-" + std::to_string(i);
+  return dir;
 }
 
 }  // namespace affordflow

@@ -216,18 +216,6 @@ std::vector<Override> overrides_from(py::handle set) {
   return out;
 }
 
-std::string default_run_dir(const std::string& graph_name) {
-  std::time_t t = std::time(nullptr);
-  std::tm tm{};
-  localtime_r(&t, &tm);
-  char stamp[32];
-  std::strftime(stamp, sizeof stamp, "%Y%m%d-%H%M%S", &tm);
-  std::string base = "runs/" + graph_name + "-" + stamp;
-  std::string dir = base;
-  for (int i = 2; fs::exists(dir); ++i) dir = base + "-" + std::to_string(i);
-  return dir;
-}
-
 struct PortRef {
   std::string node, port;
 };

@@ -30,18 +30,6 @@ namespace fs = std::filesystem;
 
 namespace {
 
-std::string default_run_dir(const std::string& graph_name) {
-  std::time_t t = std::time(nullptr);
-  std::tm tm{};
-  localtime_r(&t, &tm);
-  char stamp[32];
-  std::strftime(stamp, sizeof stamp, "%Y%m%d-%H%M%S", &tm);
-  std::string base = "runs/" + graph_name + "-" + stamp;
-  std::string dir = base;
-  for (int i = 2; fs::exists(dir); ++i) dir = base + "-" + std::to_string(i);
-  return dir;
-}
-
 bool write_file(const fs::path& path, const std::string& text) {
   std::ofstream out(path);
   out << text;

@@ -103,6 +103,11 @@ LoadResult load_graph_text(const std::string& text, const std::string& file,
 std::vector<Diagnostic> check_write_paths(const Graph& graph, const std::string& run_dir,
                                           const std::vector<std::string>& allowed = {});
 
+/// The run directory of a run that names none (`affordflow run` without --out, Python's
+/// Graph.run without out=): runs/NAME-YYYYmmdd-HHMMSS in local time, with -2, -3 ... appended
+/// when that exists.
+std::string default_run_dir(const std::string& graph_name);
+
 /// The resolved graph as YAML (loadable again).
 std::string graph_to_yaml(const Graph& graph);
 /// Picture sources.
