@@ -69,6 +69,16 @@ bool omsegi_preset(std::string_view name, OmsEgiSpec* out) {
   return false;
 }
 
+bool omsegi_dataset_preset(std::string_view name, OmsEgiSpec* spec, OmsEgiVariant* variant) {
+  constexpr std::string_view kCanon = "_CANON";
+  *variant = OmsEgiVariant::kOriented;
+  if (name.size() > kCanon.size() && name.substr(name.size() - kCanon.size()) == kCanon) {
+    name.remove_suffix(kCanon.size());
+    *variant = OmsEgiVariant::kCanonical;
+  }
+  return omsegi_preset(name, spec);
+}
+
 std::string omsegi_preset_name(const OmsEgiSpec& spec) {
   for (const Preset& p : kPresets) {
     if (p.spec.depth == spec.depth && p.spec.bins == spec.bins) return p.name;

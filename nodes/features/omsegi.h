@@ -63,6 +63,10 @@ size_t omsegi_length(const OmsEgiSpec& spec);
 size_t omsegi_level_offset(const OmsEgiSpec& spec, int level);
 
 enum class OmsEgiVariant { kOriented, kCanonical };
+/// A dataset's name of an OMS-EGI column group: a preset ("BALAN"), with "_CANON" for the
+/// canonical variant ("BALAN_CANON"), as learning models name what they read. False when the name
+/// is no OMS-EGI preset (e.g. "SHAPE2D").
+bool omsegi_dataset_preset(std::string_view name, OmsEgiSpec* spec, OmsEgiVariant* variant);
 /// The frame a variant's input must be in: "hand" (oriented) or "tool" (canonical).
 const char* omsegi_frame(OmsEgiVariant variant);
 /// "omsegi:BALAN", "omsegi:D3N4" (no preset), with ":canonical" for the canonical variant.

@@ -571,16 +571,9 @@ Eigen::MatrixXd model_features(const learning::AffordanceModel& m, py::handle fe
     return x;
   }
   if (py::isinstance<PyPointCloud>(features)) {
-    std::string preset = info.preset;
-    const std::string canon = "_CANON";
-    OmsEgiVariant variant = OmsEgiVariant::kOriented;
-    if (preset.size() > canon.size() &&
-        preset.compare(preset.size() - canon.size(), canon.size(), canon) == 0) {
-      preset = preset.substr(0, preset.size() - canon.size());
-      variant = OmsEgiVariant::kCanonical;
-    }
     OmsEgiSpec spec;
-    if (!omsegi_preset(preset, &spec))
+    OmsEgiVariant variant = OmsEgiVariant::kOriented;
+    if (!omsegi_dataset_preset(info.preset, &spec, &variant))
       throw py::value_error(where + ": the model reads " + info.preset +
                             " features, which are not OMS-EGI: give feature vectors, not a cloud");
     const std::string frame = omsegi_frame(variant);

@@ -37,16 +37,9 @@ struct PredictArgs {
 /// The OMS-EGI of a cloud file in the model's preset and variant; "" or the error.
 std::string cloud_features(const AffordanceModel& m, const std::string& path, Eigen::MatrixXd* x,
                            std::string* descriptor) {
-  std::string preset = m.info().preset;
-  const std::string canon = "_CANON";
-  OmsEgiVariant variant = OmsEgiVariant::kOriented;
-  if (preset.size() > canon.size() &&
-      preset.compare(preset.size() - canon.size(), canon.size(), canon) == 0) {
-    preset = preset.substr(0, preset.size() - canon.size());
-    variant = OmsEgiVariant::kCanonical;
-  }
   OmsEgiSpec spec;
-  if (!omsegi_preset(preset, &spec))
+  OmsEgiVariant variant = OmsEgiVariant::kOriented;
+  if (!omsegi_dataset_preset(m.info().preset, &spec, &variant))
     return "the model reads " + m.info().preset +
            " features, which are not OMS-EGI: give them with --features CSV";
   CloudReadResult read = read_cloud_file(path, true);

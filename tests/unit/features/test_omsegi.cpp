@@ -56,6 +56,15 @@ TEST(OmsEgi, LengthsFollowTheFormula) {
   ASSERT_TRUE(omsegi_preset("EGI", &s));
   EXPECT_EQ(omsegi_length(s), 216u);
   EXPECT_FALSE(omsegi_preset("FOO", &s));
+  OmsEgiVariant v = OmsEgiVariant::kCanonical;
+  ASSERT_TRUE(omsegi_dataset_preset("OCCUP", &s, &v));
+  EXPECT_EQ(omsegi_length(s), 293u);
+  EXPECT_EQ(v, OmsEgiVariant::kOriented);
+  ASSERT_TRUE(omsegi_dataset_preset("BALAN_CANON", &s, &v));
+  EXPECT_EQ(omsegi_length(s), 296u);
+  EXPECT_EQ(v, OmsEgiVariant::kCanonical);
+  EXPECT_FALSE(omsegi_dataset_preset("SHAPE2D", &s, &v));
+  EXPECT_FALSE(omsegi_dataset_preset("_CANON", &s, &v));
   EXPECT_EQ(omsegi_descriptor({2, 2}, OmsEgiVariant::kOriented), "omsegi:BALAN");
   EXPECT_EQ(omsegi_descriptor({3, 4}, OmsEgiVariant::kCanonical), "omsegi:D3N4:canonical");
   const std::vector<std::string> names = omsegi_value_names({2, 2});
